@@ -1,0 +1,80 @@
+"""Blob detection of e-puck markers in global-eye images (thesis §4.5.1).
+
+Each robot carries a blue disc with a black dot towards its front. A marker is an outer
+contour of the blue mask; its filled area gives the marker centre, the dark pixels inside
+it the dot, and the direction from centre to dot the heading. Both are back-projected
+onto the marker plane with the calibrated camera, so the heading is measured on the
+platform, not in the image.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from controllers.camera import PinholeCamera
+from controllers.messages import BlobDetection
+
+
+@dataclass(frozen=True)
+class BlobDetectorConfig:
+    """Colour thresholds (RGB, 0-255) and size limits of a marker."""
+
+    blue_lower: tuple[int, int, int] = (0, 0, 110)
+    blue_upper: tuple[int, int, int] = (90, 120, 255)
+    dark_max: int = 70  # a dot pixel has every channel at or below this
+    min_area_px: int = 40
+    max_area_px: int = 5000
+    min_dot_px: int = 3
+
+
+class BlobDetector:
+    """Finds e-puck markers in an RGB image and returns their platform poses."""
+
+    def __init__(self, camera: PinholeCamera, marker_height: float, config: BlobDetectorConfig):
+        self.camera = camera
+        self.marker_height = marker_height
+        self.config = config
+        self._lower = np.array(config.blue_lower, dtype=np.uint8)
+        self._upper = np.array(config.blue_upper, dtype=np.uint8)
+
+    def detect(self, image: np.ndarray) -> list[BlobDetection]:
+        """All markers in an (H, W, 3) uint8 RGB image, in contour order."""
+        if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
+            raise ValueError(
+                f"expected an (H, W, 3) uint8 RGB image, got {image.shape} {image.dtype}"
+            )
+        cfg = self.config
+        blue = cv2.inRange(image, self._lower, self._upper)
+        contours, _ = cv2.findContours(blue, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        centres, dots, areas = [], [], []
+        for contour in contours:
+            x0, y0, w, h = cv2.boundingRect(contour)
+            if w * h < cfg.min_area_px:
+                continue
+            filled = np.zeros((h, w), dtype=np.uint8)
+            cv2.drawContours(filled, [contour], -1, 255, thickness=cv2.FILLED, offset=(-x0, -y0))
+            m = cv2.moments(filled, binaryImage=True)
+            area = m["m00"]
+            if not cfg.min_area_px <= area <= cfg.max_area_px:
+                continue
+            roi = image[y0 : y0 + h, x0 : x0 + w]
+            dark = (roi.max(axis=2) <= cfg.dark_max) & (filled > 0)
+            n_dot = int(dark.sum())
+            if n_dot < cfg.min_dot_px:
+                continue  # no heading without the dot: not a marker we can use
+            rows, cols = np.nonzero(dark)
+            centres.append((x0 + m["m10"] / area, y0 + m["m01"] / area))
+            dots.append((x0 + cols.mean(), y0 + rows.mean()))
+            areas.append(int(area))
+        if not centres:
+            return []
+        centre_xy = self.camera.pixel_to_plane(np.array(centres), self.marker_height)
+        dot_xy = self.camera.pixel_to_plane(np.array(dots), self.marker_height)
+        heading = np.arctan2(dot_xy[:, 1] - centre_xy[:, 1], dot_xy[:, 0] - centre_xy[:, 0])
+        return [
+            BlobDetection(float(p[0]), float(p[1]), float(th), float(c[0]), float(c[1]), a)
+            for p, th, c, a in zip(centre_xy, heading, centres, areas, strict=True)
+        ]

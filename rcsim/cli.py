@@ -1,0 +1,97 @@
+"""Command line: `rcsim run SCENARIO …`, `rcsim list`."""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import sys
+from pathlib import Path
+
+from rcsim.record import Recorder, write_summary
+from rcsim.scenario import ScenarioError, load_scenario, registry, resolve
+
+
+def _run(args: argparse.Namespace) -> int:
+    from rcsim.robot_bed import RobotBed
+
+    try:
+        scenario = load_scenario(args.scenario, {"seed": args.seed, "duration": args.duration})
+    except ScenarioError as e:
+        print(f"rcsim: {e}", file=sys.stderr)
+        return 2
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    out = Path(args.out) if args.out else Path("runs") / f"{scenario.name}-{stamp}"
+    recorder = Recorder(
+        out,
+        f"rcsim_{scenario.name}",
+        spawn=args.spawn,
+        connect=args.connect,
+        record_images=args.record_images,
+    )
+    bed = None
+    code = 0
+    try:
+        bed = RobotBed(scenario, recorder)
+        summary = bed.run(progress=None if not args.quiet else False)
+        if summary["status"] == "interrupted":
+            code = 130
+    except Exception as e:  # the summary and recording are still written below
+        print(f"rcsim: run failed: {type(e).__name__}: {e}", file=sys.stderr)
+        code = 1
+    finally:
+        recorder.close()
+        if bed is not None:
+            path = write_summary(out, bed.summary())
+            print(f"summary:   {path}")
+        print(f"recording: {recorder.rrd_path}")
+    if bed is not None and code == 0:
+        s = bed.summary()
+        t = s["tracking"]
+        print(
+            f"{scenario.name}: {s['sim_time_s']:.0f} s simulated, real-time factor "
+            f"{s['timing']['real_time_factor']}; reference error mean "
+            f"{t['position_error_cm']['mean']} cm / {t['heading_error_deg']['mean']} deg "
+            f"(thesis: 1.7 cm / 5.4 deg); identity swaps {s['identity_swaps']}"
+        )
+    return code
+
+
+def _list(_: argparse.Namespace) -> int:
+    import yaml
+
+    for name in registry():
+        data = yaml.safe_load(resolve(name).read_text()) or {}
+        print(f"{name:28s} {data.get('testbed', '?'):8s} {data.get('description', '')}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="rcsim", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scenario headless and record it")
+    run.add_argument("scenario", help="a name from `rcsim list` or a path to a YAML file")
+    run.add_argument("--seed", type=int, help="override the scenario's seed")
+    run.add_argument("--duration", type=float, help="override the duration (s of sim time)")
+    run.add_argument("--out", help="output folder (default runs/<scenario>-<time>)")
+    live = run.add_mutually_exclusive_group()
+    live.add_argument("--spawn", action="store_true", help="open a Rerun viewer and stream to it")
+    live.add_argument(
+        "--connect",
+        metavar="ADDR",
+        help="stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy",
+    )
+    run.add_argument(
+        "--record-images",
+        action="store_true",
+        help="also write every camera frame as PNG under images/",
+    )
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(func=_run)
+    lst = sub.add_parser("list", help="list the shipped scenarios")
+    lst.set_defaults(func=_list)
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

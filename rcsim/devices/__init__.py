@@ -1,0 +1,1 @@
+"""Plant-side emulation of the hardware the controllers talk to."""

@@ -1,0 +1,99 @@
+"""Rerun logging (a .rrd file, optionally a live viewer), image frames and run summaries.
+
+Everything is logged on the `sim_time` timeline. The file sink is always there, so a
+live session is also saved; `close` flushes it and is called on every exit path.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import cv2
+import numpy as np
+import rerun as rr
+
+TIMELINE = "sim_time"
+
+
+class Recorder:
+    """One run's Rerun stream plus its output folder."""
+
+    def __init__(
+        self,
+        out_dir: Path,
+        app_id: str,
+        spawn: bool = False,
+        connect: str | None = None,
+        record_images: bool = False,
+    ):
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.rrd_path = self.out_dir / "recording.rrd"
+        self.rec = rr.RecordingStream(app_id)
+        sinks: list = [rr.FileSink(str(self.rrd_path))]
+        if spawn:
+            rr.spawn(connect=False, recording=self.rec)
+            sinks.append(rr.GrpcSink())
+        elif connect:
+            sinks.append(rr.GrpcSink(connect))
+        self.rec.set_sinks(*sinks)
+        self.image_dir = self.out_dir / "images" if record_images else None
+        if self.image_dir:
+            self.image_dir.mkdir(exist_ok=True)
+        self._closed = False
+
+    def set_time(self, t: float) -> None:
+        self.rec.set_time(TIMELINE, duration=t)
+
+    def log(self, path: str, entity, static: bool = False) -> None:
+        self.rec.log(path, entity, static=static)
+
+    def scalar(self, path: str, value: float) -> None:
+        self.rec.log(path, rr.Scalars(value))
+
+    def text(self, path: str, message: str, level: str = "INFO") -> None:
+        self.rec.log(path, rr.TextLog(message, level=level))
+
+    def image(self, path: str, rgb: np.ndarray, jpeg_quality: int = 80) -> None:
+        self.rec.log(path, rr.Image(rgb).compress(jpeg_quality=jpeg_quality))
+
+    def save_frame(self, camera: str, index: int, rgb: np.ndarray) -> None:
+        """Write one camera frame as PNG under images/<camera>/, if images are recorded."""
+        if self.image_dir is None:
+            return
+        folder = self.image_dir / camera
+        folder.mkdir(exist_ok=True)
+        cv2.imwrite(
+            str(folder / f"{index:06d}.png"), rgb[:, :, ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 1]
+        )
+
+    def close(self) -> None:
+        if not self._closed:
+            self.rec.flush()
+            self.rec.disconnect()
+            self._closed = True
+
+
+def stats(values: np.ndarray | list[float]) -> dict[str, float | int | None]:
+    """Mean, max, 95th percentile and count of a sample, rounded for the summary."""
+    a = np.asarray(values, dtype=float)
+    if a.size == 0:
+        return {"n": 0, "mean": None, "max": None, "p95": None}
+    return {
+        "n": int(a.size),
+        "mean": _round(a.mean()),
+        "max": _round(a.max()),
+        "p95": _round(np.percentile(a, 95)),
+    }
+
+
+def _round(x: float, digits: int = 4) -> float:
+    return float(round(float(x), digits)) if math.isfinite(x) else float(x)
+
+
+def write_summary(out_dir: Path, summary: dict) -> Path:
+    path = Path(out_dir) / "summary.json"
+    path.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    return path

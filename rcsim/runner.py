@@ -1,0 +1,72 @@
+"""The multi-rate loop: physics at its step, every task at its own period.
+
+Task times are kept on the physics step grid as integers (the n-th firing of a task with
+period p is at step round(n p / dt)), so rates need not divide each other, the average
+rate is exact, and a run is a pure function of its inputs: deterministic given a seed.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from tqdm import tqdm
+
+
+@dataclass
+class Task:
+    """A callback run every `period` seconds of simulated time, first at t = 0."""
+
+    name: str
+    period: float
+    callback: Callable[[float], None]
+    fired: int = 0
+    next_step: int = 0
+
+
+class MultiRateLoop:
+    """Steps physics between task firings; tasks sharing a step run in the order given."""
+
+    def __init__(self, step: Callable[[int], None], dt: float, tasks: list[Task]):
+        for task in tasks:
+            if task.period < dt:
+                raise ValueError(
+                    f"task {task.name!r}: period {task.period} s < physics step {dt} s"
+                )
+        self._step = step
+        self.dt = dt
+        self.tasks = tasks
+        self.steps = 0
+
+    @property
+    def time(self) -> float:
+        return self.steps * self.dt
+
+    def run(self, duration: float, progress: bool | None = None) -> None:
+        """Advance `duration` seconds; a progress bar on stderr when it is a terminal."""
+        end = self.steps + round(duration / self.dt)
+        show = sys.stderr.isatty() if progress is None else progress
+        bar = tqdm(total=round(duration), unit="sim s", disable=not show, leave=False)
+        shown = 0
+        try:
+            while True:
+                nxt = min(t.next_step for t in self.tasks) if self.tasks else end
+                if nxt > end:
+                    self._step(end - self.steps)
+                    self.steps = end
+                    break
+                if nxt > self.steps:
+                    self._step(nxt - self.steps)
+                    self.steps = nxt
+                t = self.time
+                for task in self.tasks:
+                    if task.next_step == self.steps:
+                        task.callback(t)
+                        task.fired += 1
+                        task.next_step = round(task.fired * task.period / self.dt)
+                if int(t) > shown:
+                    bar.update(int(t) - shown)
+                    shown = int(t)
+        finally:
+            bar.close()

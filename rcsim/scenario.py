@@ -1,0 +1,237 @@
+"""Scenario files (YAML) parsed into typed, validated configuration.
+
+Every field has the thesis' value as its default; a file overrides what it names. Unknown
+keys, wrong types and impossible values are refused with a message naming the field.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from rcsim.paths import scenarios_dir
+
+PositiveFloat = Annotated[float, Field(gt=0)]
+NonNegFloat = Annotated[float, Field(ge=0)]
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be run; the message names the offending field."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PhysicsConfig(_Strict):
+    timestep: PositiveFloat | None = None  # s; None keeps the model file's
+
+
+class CalibrationConfig(_Strict):
+    """The global eye as the lab calibrated it (not read from MuJoCo)."""
+
+    fovy_deg: Annotated[float, Field(gt=0, lt=180)] = 43.3
+    position: tuple[float, float, float] = (0.0, 0.0, 2.5)
+    rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+class CameraConfig(_Strict):
+    fps: PositiveFloat = 10.0
+    width: Annotated[int, Field(ge=16, le=4096)] = 960
+    height: Annotated[int, Field(ge=16, le=4096)] = 540
+    calibration: CalibrationConfig = CalibrationConfig()
+
+
+class StepperSection(_Strict):
+    steps_per_rev: Annotated[int, Field(gt=0)] = 1000
+    max_steps_per_s: Annotated[int, Field(gt=0)] = 1000
+    max_accel: PositiveFloat = 10000.0  # steps/s²
+    control_rate: PositiveFloat = 50.0  # Hz, onboard wheel-speed controller
+
+
+class DetectorSection(_Strict):
+    blue_lower: tuple[int, int, int] = (0, 0, 110)
+    blue_upper: tuple[int, int, int] = (90, 120, 255)
+    dark_max: Annotated[int, Field(ge=0, le=255)] = 70
+    min_area_px: Annotated[int, Field(gt=0)] = 40
+    max_area_px: Annotated[int, Field(gt=0)] = 5000
+
+
+class EKFSection(_Strict):
+    process_pos: PositiveFloat = 0.004
+    process_heading: PositiveFloat = 0.03
+    meas_pos: PositiveFloat = 0.003
+    meas_heading: PositiveFloat = 0.06
+    gate_probability: Annotated[float, Field(gt=0, lt=1)] = 0.999
+
+
+class NavigationSection(_Strict):
+    T_nav: PositiveFloat = 3.125  # s, reference period of Fig. 4.12
+    u1_min: PositiveFloat = 0.026  # m/s
+    u2_max: PositiveFloat = 1.7  # rad/s
+    k_heading: NonNegFloat = 2.0
+    k_lateral: NonNegFloat = 20.0
+
+
+class RandomWalkSection(_Strict):
+    step: PositiveFloat = 0.20  # m
+    clearance: NonNegFloat = 0.15  # m
+    time_margin: Annotated[float, Field(gt=0, le=1)] = 0.9
+
+
+class RobotsSection(_Strict):
+    count: Annotated[int, Field(ge=1)] = 6
+    min_separation: PositiveFloat = 0.15  # m, between random start positions
+    start: Literal["random"] | list[tuple[float, float, float]] = "random"
+
+
+class RecordingSection(_Strict):
+    image_period: PositiveFloat = 10.0  # s between camera images logged to Rerun
+    pose_period: PositiveFloat = 0.1  # s between pose logs
+
+
+class RobotScenario(_Strict):
+    """The robot test bed (thesis §4.5): e-pucks, global eye, perception, navigation."""
+
+    testbed: Literal["robot"]
+    name: str
+    description: str = ""
+    seed: int = 0
+    duration: PositiveFloat = 4800.0  # s
+    planner: Literal["random_walk"] = "random_walk"
+    # False: the PC is handed ground-truth poses and nothing is rendered (physics-only runs).
+    perception: bool = True
+    physics: PhysicsConfig = PhysicsConfig()
+    robots: RobotsSection = RobotsSection()
+    camera: CameraConfig = CameraConfig()
+    stepper: StepperSection = StepperSection()
+    detector: DetectorSection = DetectorSection()
+    ekf: EKFSection = EKFSection()
+    navigation: NavigationSection = NavigationSection()
+    random_walk: RandomWalkSection = RandomWalkSection()
+    recording: RecordingSection = RecordingSection()
+
+    @model_validator(mode="after")
+    def _start_count(self) -> RobotScenario:
+        if self.robots.start != "random" and len(self.robots.start) != self.robots.count:
+            raise ValueError(
+                f"robots.start lists {len(self.robots.start)} poses for robots.count = "
+                f"{self.robots.count}"
+            )
+        return self
+
+
+Scenario = RobotScenario
+
+
+def _field_path(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif part in ("robot",):  # discriminator tags add nothing for a reader
+            continue
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "<root>"
+
+
+def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
+    """Validate a scenario mapping; physical checks follow in :func:`check_physical`."""
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{source}: a scenario is a mapping, got {type(data).__name__}")
+    testbed = data.get("testbed")
+    if testbed != "robot":
+        raise ScenarioError(f"{source}: testbed: unknown test bed {testbed!r} (known: 'robot')")
+    try:
+        scenario = RobotScenario.model_validate(data)
+    except ValidationError as e:
+        lines = [f"{_field_path(err['loc'])}: {err['msg']}" for err in e.errors()]
+        raise ScenarioError(f"{source}: " + "; ".join(lines)) from None
+    check_physical(scenario, source)
+    return scenario
+
+
+def check_physical(s: Scenario, source: str) -> None:
+    """Refuse values that parse but cannot run: rates, fits, poses off the platform."""
+    from rcsim.world import epuck_geometry, platform_geometry
+
+    plat, robot = platform_geometry(), epuck_geometry()
+    dt = s.physics.timestep or plat.timestep
+    periods = {
+        "camera.fps": 1.0 / s.camera.fps,
+        "stepper.control_rate": 1.0 / s.stepper.control_rate,
+        "navigation.T_nav": s.navigation.T_nav,
+        "recording.pose_period": s.recording.pose_period,
+    }
+    for name, period in periods.items():
+        if period < dt:
+            raise ScenarioError(
+                f"{source}: {name}: period {period:.4g} s is shorter than the physics step "
+                f"{dt:.4g} s"
+            )
+    if s.navigation.T_nav < 1.0 / s.stepper.control_rate:
+        raise ScenarioError(f"{source}: navigation.T_nav: shorter than one control period")
+    if s.duration < s.navigation.T_nav:
+        raise ScenarioError(f"{source}: duration: {s.duration} s is shorter than one T_nav")
+    for name in ("blue_lower", "blue_upper"):
+        if any(not 0 <= c <= 255 for c in getattr(s.detector, name)):
+            raise ScenarioError(f"{source}: detector.{name}: channels must lie in 0..255")
+
+    hx, hy = plat.half_size
+    r = robot.body_radius
+    if s.robots.start == "random":
+        sx, sy = plat.search_half_size
+        # Hexagonal packing is the densest: no seed can place more discs than this.
+        d = max(s.robots.min_separation, 2 * r)
+        fit = int(0.9069 * (2 * sx + d) * (2 * sy + d) / (math.pi * d * d / 4))
+        if s.robots.count > fit:
+            raise ScenarioError(
+                f"{source}: robots.count: {s.robots.count} robots at {d} m separation do "
+                f"not fit in the {2 * sx} x {2 * sy} m search space (at most {fit})"
+            )
+    else:
+        for i, (x, y, _) in enumerate(s.robots.start):
+            if abs(x) > hx - r or abs(y) > hy - r:
+                raise ScenarioError(
+                    f"{source}: robots.start[{i}]: ({x}, {y}) puts the robot off the "
+                    f"{2 * hx} x {2 * hy} m platform"
+                )
+        starts = s.robots.start
+        for i in range(len(starts)):
+            for j in range(i):
+                if math.dist(starts[i][:2], starts[j][:2]) < 2 * r:
+                    raise ScenarioError(f"{source}: robots.start[{i}]: overlaps robots.start[{j}]")
+
+
+def load_scenario(name_or_path: str | Path, overrides: dict | None = None) -> Scenario:
+    """Load a scenario by registry name (`rcsim list`) or by path, with top-level overrides."""
+    path = resolve(name_or_path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"{path}: not valid YAML: {e}") from None
+    if overrides:
+        data = {**(data or {}), **{k: v for k, v in overrides.items() if v is not None}}
+    return parse_scenario(data, str(path))
+
+
+def resolve(name_or_path: str | Path) -> Path:
+    p = Path(name_or_path)
+    if p.is_file():
+        return p
+    candidate = scenarios_dir() / f"{p.stem}.yaml"
+    if candidate.is_file():
+        return candidate
+    raise ScenarioError(
+        f"no scenario {str(name_or_path)!r}: not a file, and not one of {registry()}"
+    )
+
+
+def registry() -> list[str]:
+    """Names of the shipped scenarios."""
+    return sorted(p.stem for p in scenarios_dir().glob("*.yaml"))
