@@ -97,3 +97,10 @@ def write_summary(out_dir: Path, summary: dict) -> Path:
     path = Path(out_dir) / "summary.json"
     path.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
     return path
+
+
+def recorded_entities(rrd: Path) -> list[str]:
+    """Entity paths stored in a .rrd file (to check a recording after the fact)."""
+    from rerun.chunk import RrdReader
+
+    return list(RrdReader(str(rrd)).store().schema().entity_paths())

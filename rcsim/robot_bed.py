@@ -254,7 +254,9 @@ class RobotBed:
     def _control_task(self, t: float) -> None:
         executed = self.steppers.executed.tolist()
         dt = self._control_dt
-        self.steppers.command([f.step(e, dt) for f, e in zip(self.followers, executed, strict=True)])
+        self.steppers.command(
+            [f.step(e, dt) for f, e in zip(self.followers, executed, strict=True)]
+        )
         self.commands = self.steppers.commanded.copy()
         self.world.set_wheel_speeds(self.steppers.update(dt))
 

@@ -172,7 +172,7 @@ def check_physical(s: Scenario, source: str) -> None:
         if period < dt:
             raise ScenarioError(
                 f"{source}: {name}: period {period:.4g} s is shorter than the physics step "
-                f"{dt:.4g} s"
+                f"(physics.timestep = {dt:.4g} s)"
             )
     if s.navigation.T_nav < 1.0 / s.stepper.control_rate:
         raise ScenarioError(f"{source}: navigation.T_nav: shorter than one control period")

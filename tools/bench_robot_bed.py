@@ -67,8 +67,11 @@ def render_fps(scenario, frames: int = 200) -> tuple[float, float]:
         return frames / dt
 
     ours = fps()
-    saved = (model.light_castshadow.copy(), model.vis.quality.offsamples,
-             model.vis.quality.shadowsize)
+    saved = (
+        model.light_castshadow.copy(),
+        model.vis.quality.offsamples,
+        model.vis.quality.shadowsize,
+    )
     model.light_castshadow[:] = 1
     model.vis.quality.offsamples, model.vis.quality.shadowsize = 4, 4096
     baseline = fps()
@@ -82,20 +85,25 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=120.0, help="s of sim time per run")
     args = parser.parse_args()
     scenario = load_scenario(args.scenario)
-    print(f"scenario {scenario.name}: {scenario.robots.count} robots, camera "
-          f"{scenario.camera.width}x{scenario.camera.height} @ {scenario.camera.fps} Hz, "
-          f"{args.duration:.0f} s simulated per run")
+    print(
+        f"scenario {scenario.name}: {scenario.robots.count} robots, camera "
+        f"{scenario.camera.width}x{scenario.camera.height} @ {scenario.camera.fps} Hz, "
+        f"{args.duration:.0f} s simulated per run"
+    )
     for label, perception, bar in (("physics only", False, 50), ("perception loop", True, 10)):
-        rtf, spent = timed_run(scenario.model_copy(update={"perception": perception}),
-                               args.duration)
+        rtf, spent = timed_run(
+            scenario.model_copy(update={"perception": perception}), args.duration
+        )
         verdict = "meets" if rtf >= bar else "MISSES"
         parts = ", ".join(f"{k} {1e3 * v / args.duration:.1f}" for k, v in spent.items() if v)
         print(f"{label:16s} real-time factor {rtf:7.1f}x  (bar {bar}x: {verdict})")
         print(f"{'':16s} ms of wall time per simulated s: {parts}")
     ours, baseline = render_fps(scenario)
-    print(f"render {scenario.camera.width}x{scenario.camera.height}: {ours:6.1f} frames/s "
-          f"({1e3 / ours:.2f} ms); baseline with shadow + 4x MSAA: {baseline:6.1f} frames/s "
-          f"({1e3 / baseline:.2f} ms): {ours / baseline:.1f}x faster")
+    print(
+        f"render {scenario.camera.width}x{scenario.camera.height}: {ours:6.1f} frames/s "
+        f"({1e3 / ours:.2f} ms); baseline with shadow + 4x MSAA: {baseline:6.1f} frames/s "
+        f"({1e3 / baseline:.2f} ms): {ours / baseline:.1f}x faster"
+    )
     print(f"numpy {np.__version__}")
 
 

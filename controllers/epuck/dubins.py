@@ -18,7 +18,9 @@ _TURN = {"L": 1.0, "S": 0.0, "R": -1.0}
 
 
 def _mod2pi(a: float) -> float:
-    return float(a % TWO_PI)
+    """a mod 2π, with values a rounding error below 2π taken as 0 (no full loops)."""
+    r = float(a % TWO_PI)
+    return 0.0 if r > TWO_PI - 1e-9 else r
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,113 @@
+"""The robot test bed end to end: CLI, recording, summary, determinism, failures."""
+
+import json
+
+import numpy as np
+import pytest
+
+from rcsim.cli import main
+from rcsim.record import Recorder, recorded_entities
+from rcsim.robot_bed import RobotBed, RobotLeftPlatform
+from rcsim.runner import Task
+from rcsim.scenario import load_scenario
+
+DURATION = "20"
+
+
+def run_cli(tmp_path, name: str, *extra: str) -> dict:
+    out = tmp_path / name
+    code = main(
+        ["run", "epuck_random_walk", "--duration", DURATION, "--out", str(out), "--quiet", *extra]
+    )
+    assert code == 0
+    return json.loads((out / "summary.json").read_text())
+
+
+def without_timing(summary: dict) -> dict:
+    return {k: v for k, v in summary.items() if k != "timing"}
+
+
+def test_default_scenario_runs_records_and_reports(tmp_path):
+    s = run_cli(tmp_path, "a", "--record-images")
+    assert s["status"] == "completed" and s["sim_time_s"] == pytest.approx(20.0)
+    assert s["robots"] == 6 and s["perception_in_loop"] is True
+    t = s["tracking"]
+    assert t["position_error_cm"]["n"] == 6 * 6  # references issued at 3.125 s … 18.75 s
+    assert 0.05 < t["position_error_cm"]["mean"] < 3.0
+    assert t["heading_error_deg"]["mean"] < 10.0
+    p = s["perception"]
+    assert p["frames"] == 201 and p["missed_detections"] == 0
+    assert p["estimate_position_error_cm"]["max"] < 1.0
+    assert p["detection_heading_error_deg"]["p95"] < 5.0
+    assert s["identity_swaps"] == 0
+    assert s["timing"]["real_time_factor"] > 0
+    images = sorted((tmp_path / "a" / "images" / "global_eye").glob("*.png"))
+    assert len(images) == p["frames"]
+    entities = recorded_entities(tmp_path / "a" / "recording.rrd")
+    for e in (
+        "/platform/robots/truth",
+        "/platform/robots/estimate",
+        "/platform/references",
+        "/platform/dubins_paths",
+        "/cameras/global_eye",
+        "/platform/search_space",
+    ):
+        assert e in entities
+
+
+def test_same_seed_gives_an_identical_summary_and_another_seed_does_not(tmp_path):
+    a = run_cli(tmp_path, "a")
+    b = run_cli(tmp_path, "b")
+    c = run_cli(tmp_path, "c", "--seed", "1")
+    assert json.dumps(without_timing(a), sort_keys=True) == json.dumps(
+        without_timing(b), sort_keys=True
+    )
+    assert without_timing(a) != without_timing(c)
+
+
+def short_scenario(**update):
+    return load_scenario("epuck_random_walk").model_copy(update={"duration": 10.0, **update})
+
+
+def test_a_robot_leaving_the_platform_stops_the_run_with_the_recording_kept(tmp_path):
+    bed = RobotBed(short_scenario(), Recorder(tmp_path, "rcsim_test"))
+    # A faulty high level that sends every robot 30 cm further east each period.
+    bed.planner.next_reference = lambda cur, others: np.array([cur[0] + 0.3, cur[1], 0.0])
+    try:
+        with pytest.raises(RobotLeftPlatform, match=r"epuck\d left the platform at t = "):
+            bed.run(60.0, progress=False)
+    finally:
+        bed.recorder.close()
+    summary = bed.summary()
+    assert summary["status"] == "failed" and "RobotLeftPlatform" in summary["error"]
+    assert "/platform/robots/truth" in recorded_entities(tmp_path / "recording.rrd")
+
+
+def test_an_interrupted_run_reports_so_and_keeps_what_it_recorded(tmp_path):
+    bed = RobotBed(short_scenario(), Recorder(tmp_path, "rcsim_test"))
+
+    def interrupt(t):
+        if t >= 2.0:
+            raise KeyboardInterrupt
+
+    bed.loop.tasks.append(Task("ctrl-c", 0.5, interrupt))
+    summary = bed.run(progress=False)
+    bed.recorder.close()
+    assert summary["status"] == "interrupted" and summary["sim_time_s"] == pytest.approx(2.0)
+    assert "/platform/robots/truth" in recorded_entities(tmp_path / "recording.rrd")
+
+
+def test_physics_only_mode_renders_nothing_and_still_tracks(tmp_path):
+    bed = RobotBed(short_scenario(perception=False))
+    s = bed.run(progress=False)
+    assert bed.camera is None and s["perception"]["frames"] == 0
+    assert s["tracking"]["position_error_cm"]["mean"] < 3.0
+
+
+def test_cli_reports_a_bad_scenario_and_lists_the_registry(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("testbed: robot\nname: bad\nrobots: {count: 0}\n")
+    assert main(["run", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert "robots.count" in capsys.readouterr().err
+    assert main(["list"]) == 0
+    assert "epuck_random_walk" in capsys.readouterr().out
