@@ -1,4 +1,4 @@
-"""Command line: `rcsim run SCENARIO …`, `rcsim list`."""
+"""Command line: `rcsim run SCENARIO …`, `rcsim list`, `rcsim show SCENARIO`."""
 
 from __future__ import annotations
 
@@ -65,6 +65,18 @@ def _list(_: argparse.Namespace) -> int:
     return 0
 
 
+def _show(args: argparse.Namespace) -> int:
+    import yaml
+
+    try:
+        scenario = load_scenario(args.scenario)
+    except ScenarioError as e:
+        print(f"rcsim: {e}", file=sys.stderr)
+        return 2
+    print(yaml.safe_dump(scenario.model_dump(mode="json"), sort_keys=False), end="")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="rcsim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -89,6 +101,9 @@ def main(argv: list[str] | None = None) -> int:
     run.set_defaults(func=_run)
     lst = sub.add_parser("list", help="list the shipped scenarios")
     lst.set_defaults(func=_list)
+    show = sub.add_parser("show", help="print a scenario with every default filled in")
+    show.add_argument("scenario")
+    show.set_defaults(func=_show)
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -18,13 +18,18 @@ from controllers.epuck.association import MultiRobotTracker, TrackerConfig
 from controllers.epuck.blob_detector import BlobDetector, BlobDetectorConfig
 from controllers.epuck.ekf import EKFConfig, wrap_angle
 from controllers.epuck.navigation import DubinsFollower, NavigationConfig
-from controllers.epuck.random_walk import RandomWalkConfig, RandomWalkPlanner
+from controllers.epuck.random_walk import (
+    RandomWalkConfig,
+    RandomWalkPlanner,
+    positions_over_period,
+    standing,
+)
 from controllers.epuck.wheels import DiffDriveGeometry
 from rcsim.devices.camera import RenderedCamera
 from rcsim.devices.stepper import StepperConfig, StepperWheels
 from rcsim.record import Recorder, stats
 from rcsim.runner import MultiRateLoop, Task
-from rcsim.scenario import RobotScenario
+from rcsim.scenario import RobotScenario, as_config
 from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometry
 
 # Thesis Fig. 4.12 (hardware, 6 robots, 80 min): mean errors between reference and measurement.
@@ -84,8 +89,7 @@ class RobotBed:
         self.world = EpuckWorld(starts, (s.camera.width, s.camera.height), s.physics.timestep)
         self.dt = float(self.world.model.opt.timestep)
         self.steppers = StepperWheels(
-            self.n,
-            StepperConfig(s.stepper.steps_per_rev, s.stepper.max_steps_per_s, s.stepper.max_accel),
+            self.n, as_config(s.stepper, StepperConfig, exclude=("control_rate",))
         )
         self.geometry = DiffDriveGeometry(
             self.robot.wheel_radius,
@@ -93,24 +97,21 @@ class RobotBed:
             s.stepper.steps_per_rev,
             s.stepper.max_steps_per_s,
         )
-        nav = NavigationConfig(
-            s.navigation.u1_min, s.navigation.u2_max, s.navigation.k_heading, s.navigation.k_lateral
-        )
+        nav = as_config(s.navigation, NavigationConfig, exclude=("T_nav",))
         self.followers = [DubinsFollower(self.geometry, nav) for _ in range(self.n)]
         self.planner = RandomWalkPlanner(
             self.rng,
             bounds,
             self.followers[0],
             s.navigation.T_nav,
-            RandomWalkConfig(
-                s.random_walk.step, s.random_walk.clearance, s.random_walk.time_margin
-            ),
+            as_config(s.random_walk, RandomWalkConfig),
         )
-        e = s.ekf
-        ekf = EKFConfig(e.process_pos, e.process_heading, e.meas_pos, e.meas_heading)
         # The operator inserts each robot at a known spot (the lab's GUI), to about 1 cm.
-        guess = starts + self.rng.normal(0.0, [0.01, 0.01, 0.1], size=starts.shape)
-        self.tracker = MultiRobotTracker(guess, TrackerConfig(e.gate_probability, ekf))
+        spread = [s.ekf.initial_pos, s.ekf.initial_pos, s.ekf.initial_heading]
+        guess = starts + self.rng.normal(0.0, spread, size=starts.shape)
+        self.tracker = MultiRobotTracker(
+            guess, as_config(s.tracker, TrackerConfig), as_config(s.ekf, EKFConfig)
+        )
         self.camera: RenderedCamera | None = None
         if s.perception:
             c = s.camera
@@ -122,13 +123,8 @@ class RobotBed:
                 c.calibration.position,
                 c.calibration.rpy_deg,
             )
-            d = s.detector
             self.detector = BlobDetector(
-                cal,
-                self.robot.marker_height,
-                BlobDetectorConfig(
-                    d.blue_lower, d.blue_upper, d.dark_max, d.min_area_px, d.max_area_px
-                ),
+                cal, self.robot.marker_height, as_config(s.detector, BlobDetectorConfig)
             )
         self.references = np.full((self.n, 3), np.nan)
         self.commands = np.zeros((self.n, 2), dtype=np.int64)
@@ -193,12 +189,12 @@ class RobotBed:
             rec.save_frame(GLOBAL_EYE, self.camera.frames, image)
             if t - self._last_image_log >= self.scenario.recording.image_period:
                 rec.set_time(t)
-                rec.image(f"cameras/{GLOBAL_EYE}", image)
+                rec.image(f"world/{GLOBAL_EYE}", image)
                 self._last_image_log = t
             if detections:
                 rec.set_time(t)
                 rec.log(
-                    "platform/detections",
+                    "world/detections",
                     rr.Points3D(
                         [[d.x, d.y, self.robot.marker_height] for d in detections],
                         radii=0.008,
@@ -217,20 +213,23 @@ class RobotBed:
                 m.ref_pos_err_true.append(float(np.hypot(*(true[:2] - ref[:2]))))
                 m.ref_head_err_true.append(float(abs(wrap_angle(true[2] - ref[2]))))
         paths = []
+        # Robots not yet replanned this period stand where they are; those replanned drive
+        # their new paths: each new path must keep clear of both.
+        tracks = [standing(p) for p in measured]
+        period = self.scenario.navigation.T_nav
         for i in range(self.n):
-            others = np.delete(self.references[:, :2], i, axis=0)
-            others = others[~np.isnan(others).any(axis=1)]
-            others = np.vstack([others, np.delete(measured[:, :2], i, axis=0)])
-            ref = self.planner.next_reference(measured[i], others)
+            others = np.array(tracks[:i] + tracks[i + 1 :])
+            ref, path = self.planner.next_reference(measured[i], others)
             self.references[i] = ref
-            path = self.followers[i].set_reference(measured[i], ref, self.scenario.navigation.T_nav)
+            self.followers[i].set_reference(measured[i], ref, period)
+            tracks[i] = positions_over_period(path)
             paths.append(path.sample(0.01)[:, :2])
         if self.recorder is not None:
             rec = self.recorder
             rec.set_time(t)
             h = np.full((self.n, 1), 0.002)
             rec.log(
-                "platform/references",
+                "world/references",
                 rr.Arrows3D(
                     origins=np.hstack([self.references[:, :2], h]),
                     vectors=np.c_[
@@ -243,7 +242,7 @@ class RobotBed:
                 ),
             )
             rec.log(
-                "platform/dubins_paths",
+                "world/dubins_paths",
                 rr.LineStrips3D(
                     [np.c_[p, np.full(len(p), 0.001)] for p in paths],
                     colors=[220, 40, 40],
@@ -284,7 +283,7 @@ class RobotBed:
             ("estimate", est, [40, 80, 230]),
         ):
             rec.log(
-                f"platform/robots/{name}",
+                f"world/robots/{name}",
                 rr.Arrows3D(
                     origins=np.c_[poses[:, :2], np.full(self.n, z)],
                     vectors=np.c_[
@@ -305,12 +304,12 @@ class RobotBed:
         hx, hy = self.plat.half_size
         sx, sy = self.plat.search_half_size
         rec.log(
-            "platform/table",
+            "world/table",
             rr.Boxes3D(half_sizes=[hx, hy, 0.005], centers=[0, 0, -0.005], colors=[200, 200, 190]),
             static=True,
         )
         rec.log(
-            "platform/search_space",
+            "world/search_space",
             rr.LineStrips3D(
                 [
                     [
@@ -329,13 +328,22 @@ class RobotBed:
         if self.camera is not None:
             c = self.scenario.camera
             cal = self.detector.camera
+            # Rerun's pinhole frame is x right, y down, z forward; the calibration's is
+            # x right, y up, z backward.
+            rdf = cal.rotation * np.array([1.0, -1.0, -1.0])
             rec.log(
-                f"cameras/{GLOBAL_EYE}",
+                f"world/{GLOBAL_EYE}",
+                rr.Transform3D(translation=cal.position, mat3x3=rdf),
+                static=True,
+            )
+            rec.log(
+                f"world/{GLOBAL_EYE}",
                 rr.Pinhole(
                     focal_length=[cal.fx, cal.fy],
                     principal_point=[cal.cx + 0.5, cal.cy + 0.5],
                     width=c.width,
                     height=c.height,
+                    image_plane_distance=0.4,
                 ),
                 static=True,
             )

@@ -34,23 +34,23 @@ class PhysicsConfig(_Strict):
 class CalibrationConfig(_Strict):
     """The global eye as the lab calibrated it (not read from MuJoCo)."""
 
-    fovy_deg: Annotated[float, Field(gt=0, lt=180)] = 43.3
-    position: tuple[float, float, float] = (0.0, 0.0, 2.5)
-    rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    fovy_deg: Annotated[float, Field(gt=0, lt=180)] = 43.3  # C920, 16:9 modes
+    position: tuple[float, float, float] = (0.0, 0.0, 2.5)  # §4.5.1: 2.5 m above the centre
+    rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)  # looking straight down
 
 
 class CameraConfig(_Strict):
-    fps: PositiveFloat = 10.0
+    fps: PositiveFloat = 10.0  # the thesis gives no rate (docs/robot_bed.md)
     width: Annotated[int, Field(ge=16, le=4096)] = 960
     height: Annotated[int, Field(ge=16, le=4096)] = 540
     calibration: CalibrationConfig = CalibrationConfig()
 
 
 class StepperSection(_Strict):
-    steps_per_rev: Annotated[int, Field(gt=0)] = 1000
-    max_steps_per_s: Annotated[int, Field(gt=0)] = 1000
-    max_accel: PositiveFloat = 10000.0  # steps/s²
-    control_rate: PositiveFloat = 50.0  # Hz, onboard wheel-speed controller
+    steps_per_rev: Annotated[int, Field(gt=0)] = 1000  # §4.5.1
+    max_steps_per_s: Annotated[int, Field(gt=0)] = 1000  # ≈ 0.13 m/s, §4.5.1
+    max_accel: PositiveFloat = 10000.0  # steps/s²: a guess
+    control_rate: PositiveFloat = 50.0  # Hz, onboard wheel-speed controller: a guess
 
 
 class DetectorSection(_Strict):
@@ -59,32 +59,42 @@ class DetectorSection(_Strict):
     dark_max: Annotated[int, Field(ge=0, le=255)] = 70
     min_area_px: Annotated[int, Field(gt=0)] = 40
     max_area_px: Annotated[int, Field(gt=0)] = 5000
+    min_dot_px: Annotated[int, Field(gt=0)] = 3
+    border_px: Annotated[int, Field(ge=0)] = 2
 
 
 class EKFSection(_Strict):
-    process_pos: PositiveFloat = 0.004
-    process_heading: PositiveFloat = 0.03
-    meas_pos: PositiveFloat = 0.003
-    meas_heading: PositiveFloat = 0.06
+    process_pos: PositiveFloat = 0.004  # m/√s
+    process_heading: PositiveFloat = 0.03  # rad/√s
+    meas_pos: PositiveFloat = 0.003  # m: the detector's error is ~1 mm (summary)
+    meas_heading: PositiveFloat = 0.06  # rad: ~1.2° mean, 5° max
+    initial_pos: PositiveFloat = 0.01  # m: the operator places robots to ~1 cm
+    initial_heading: PositiveFloat = 0.1  # rad
+
+
+class TrackerSection(_Strict):
     gate_probability: Annotated[float, Field(gt=0, lt=1)] = 0.999
+    lost_pos: NonNegFloat = 0.01  # m per missed frame
+    lost_heading: NonNegFloat = 0.05  # rad per missed frame
 
 
 class NavigationSection(_Strict):
-    T_nav: PositiveFloat = 3.125  # s, reference period of Fig. 4.12
-    u1_min: PositiveFloat = 0.026  # m/s
-    u2_max: PositiveFloat = 1.7  # rad/s
-    k_heading: NonNegFloat = 2.0
-    k_lateral: NonNegFloat = 20.0
+    T_nav: PositiveFloat  # s, the reference period
+    u1_min: PositiveFloat = 0.026  # m/s, §4.5.3
+    u2_max: PositiveFloat = 1.7  # rad/s, §4.5.3
+    k_heading: NonNegFloat = 2.0  # 1/s
+    k_lateral: NonNegFloat = 20.0  # 1/(m s)
 
 
 class RandomWalkSection(_Strict):
-    step: PositiveFloat = 0.20  # m
-    clearance: NonNegFloat = 0.15  # m
+    step: PositiveFloat  # m
+    clearance: NonNegFloat = 0.12  # m, least centre distance between robots over a period
     time_margin: Annotated[float, Field(gt=0, le=1)] = 0.9
+    tries: Annotated[int, Field(ge=1)] = 64
 
 
 class RobotsSection(_Strict):
-    count: Annotated[int, Field(ge=1)] = 6
+    count: Annotated[int, Field(ge=1)]
     min_separation: PositiveFloat = 0.15  # m, between random start positions
     start: Literal["random"] | list[tuple[float, float, float]] = "random"
 
@@ -95,24 +105,30 @@ class RecordingSection(_Strict):
 
 
 class RobotScenario(_Strict):
-    """The robot test bed (thesis §4.5): e-pucks, global eye, perception, navigation."""
+    """The robot test bed (thesis §4.5): e-pucks, global eye, perception, navigation.
+
+    The defaults here are the single source of the bed's hardware and pipeline values;
+    what defines an experiment (its duration, robots, period and step) has none and
+    must be in the scenario file.
+    """
 
     testbed: Literal["robot"]
     name: str
     description: str = ""
     seed: int = 0
-    duration: PositiveFloat = 4800.0  # s
+    duration: PositiveFloat  # s
     planner: Literal["random_walk"] = "random_walk"
     # False: the PC is handed ground-truth poses and nothing is rendered (physics-only runs).
     perception: bool = True
     physics: PhysicsConfig = PhysicsConfig()
-    robots: RobotsSection = RobotsSection()
+    robots: RobotsSection
     camera: CameraConfig = CameraConfig()
     stepper: StepperSection = StepperSection()
     detector: DetectorSection = DetectorSection()
     ekf: EKFSection = EKFSection()
-    navigation: NavigationSection = NavigationSection()
-    random_walk: RandomWalkSection = RandomWalkSection()
+    tracker: TrackerSection = TrackerSection()
+    navigation: NavigationSection
+    random_walk: RandomWalkSection
     recording: RecordingSection = RecordingSection()
 
     @model_validator(mode="after")
@@ -123,6 +139,11 @@ class RobotScenario(_Strict):
                 f"{self.robots.count}"
             )
         return self
+
+
+def as_config(section: BaseModel, cls: type, exclude: tuple[str, ...] = ()):
+    """A controller's config dataclass filled from the scenario section of the same names."""
+    return cls(**section.model_dump(exclude=set(exclude)))
 
 
 Scenario = RobotScenario

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import configs
 
 from controllers.epuck.wheels import DiffDriveGeometry
 from rcsim.devices.stepper import StepperConfig, StepperWheels
@@ -10,7 +11,7 @@ from rcsim.world import EpuckWorld, epuck_geometry
 
 def drive(left: int, right: int, seconds: float, start=(0.0, 0.0, 0.0)):
     world = EpuckWorld([start])
-    wheels = StepperWheels(1, StepperConfig())
+    wheels = StepperWheels(1, configs()["stepper"])
     wheels.command([[left, right]])
     dt = 0.02
     steps_done = np.zeros(2)
@@ -51,7 +52,7 @@ def test_turning_in_place_turns_the_expected_angle():
 
 
 def test_stepper_quantises_clips_and_ramps():
-    wheels = StepperWheels(2, StepperConfig(max_steps_per_s=1000, max_accel=10000))
+    wheels = StepperWheels(2, StepperConfig(1000, max_steps_per_s=1000, max_accel=10000))
     wheels.command([[1500, -2000], [333, 0]])
     assert wheels.commanded.tolist() == [[1000, -1000], [333, 0]]
     wheels.update(0.02)  # at most 200 steps/s change in 20 ms

@@ -2,17 +2,17 @@
 
 import numpy as np
 import pytest
+from conftest import configs
 
 from controllers.epuck.dubins import shortest_path
 from controllers.epuck.ekf import wrap_angle
 from controllers.epuck.navigation import (
     DubinsFollower,
-    NavigationConfig,
     min_travel_time,
     path_speed,
 )
 from controllers.epuck.wheels import DiffDriveGeometry, turning_radius
-from rcsim.devices.stepper import StepperConfig, StepperWheels
+from rcsim.devices.stepper import StepperWheels
 from rcsim.world import EpuckWorld, epuck_geometry
 
 
@@ -60,13 +60,13 @@ def test_path_speed_finishes_the_path_in_the_time_left():
 @pytest.mark.parametrize("heading", [0.3, 1.2, -0.6, 1.9])
 def test_follower_drives_the_robot_to_its_reference_within_t_nav(heading):
     g = geometry()
-    follower = DubinsFollower(g, NavigationConfig())
+    follower = DubinsFollower(g, configs()["navigation"])
     start = np.array([0.0, 0.0, 0.3])
     ref = np.array([0.2 * np.cos(heading), 0.2 * np.sin(heading), heading])
     path = follower.set_reference(start, ref, 3.125)
     assert min_travel_time(path, follower.v_straight, follower.v_arc) < 3.125
     world = EpuckWorld([start])
-    wheels = StepperWheels(1, StepperConfig())
+    wheels = StepperWheels(1, configs()["stepper"])
     dt = 0.02
     n = round(dt / world.model.opt.timestep)
     for _ in range(round(3.125 / dt)):

@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
+from conftest import configs
 
 from controllers.camera import PinholeCamera
-from controllers.epuck.blob_detector import BlobDetector, BlobDetectorConfig
+from controllers.epuck.blob_detector import BlobDetector
 from controllers.epuck.ekf import wrap_angle
 from rcsim.devices.camera import RenderedCamera
 from rcsim.robot_bed import random_starts
@@ -15,7 +16,7 @@ from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometr
 def detector_for(width: int, height: int) -> BlobDetector:
     cal = load_scenario("epuck_random_walk").camera.calibration
     cam = PinholeCamera.from_fov(width, height, cal.fovy_deg, cal.position, cal.rpy_deg)
-    return BlobDetector(cam, epuck_geometry().marker_height, BlobDetectorConfig())
+    return BlobDetector(cam, epuck_geometry().marker_height, configs()["detector"])
 
 
 def test_default_calibration_matches_the_model():

@@ -4,7 +4,9 @@ import json
 
 import numpy as np
 import pytest
+import yaml
 
+from controllers.epuck.dubins import shortest_path
 from rcsim.cli import main
 from rcsim.record import Recorder, recorded_entities
 from rcsim.robot_bed import RobotBed, RobotLeftPlatform
@@ -45,12 +47,12 @@ def test_default_scenario_runs_records_and_reports(tmp_path):
     assert len(images) == p["frames"]
     entities = recorded_entities(tmp_path / "a" / "recording.rrd")
     for e in (
-        "/platform/robots/truth",
-        "/platform/robots/estimate",
-        "/platform/references",
-        "/platform/dubins_paths",
-        "/cameras/global_eye",
-        "/platform/search_space",
+        "/world/robots/truth",
+        "/world/robots/estimate",
+        "/world/references",
+        "/world/dubins_paths",
+        "/world/global_eye",
+        "/world/search_space",
     ):
         assert e in entities
 
@@ -71,8 +73,13 @@ def short_scenario(**update):
 
 def test_a_robot_leaving_the_platform_stops_the_run_with_the_recording_kept(tmp_path):
     bed = RobotBed(short_scenario(), Recorder(tmp_path, "rcsim_test"))
+
     # A faulty high level that sends every robot 30 cm further east each period.
-    bed.planner.next_reference = lambda cur, others: np.array([cur[0] + 0.3, cur[1], 0.0])
+    def eastwards(current, others):
+        ref = np.array([current[0] + 0.3, current[1], 0.0])
+        return ref, shortest_path(current, ref, bed.followers[0].radius)
+
+    bed.planner.next_reference = eastwards
     try:
         with pytest.raises(RobotLeftPlatform, match=r"epuck\d left the platform at t = "):
             bed.run(60.0, progress=False)
@@ -80,7 +87,7 @@ def test_a_robot_leaving_the_platform_stops_the_run_with_the_recording_kept(tmp_
         bed.recorder.close()
     summary = bed.summary()
     assert summary["status"] == "failed" and "RobotLeftPlatform" in summary["error"]
-    assert "/platform/robots/truth" in recorded_entities(tmp_path / "recording.rrd")
+    assert "/world/robots/truth" in recorded_entities(tmp_path / "recording.rrd")
 
 
 def test_an_interrupted_run_reports_so_and_keeps_what_it_recorded(tmp_path):
@@ -94,7 +101,7 @@ def test_an_interrupted_run_reports_so_and_keeps_what_it_recorded(tmp_path):
     summary = bed.run(progress=False)
     bed.recorder.close()
     assert summary["status"] == "interrupted" and summary["sim_time_s"] == pytest.approx(2.0)
-    assert "/platform/robots/truth" in recorded_entities(tmp_path / "recording.rrd")
+    assert "/world/robots/truth" in recorded_entities(tmp_path / "recording.rrd")
 
 
 def test_physics_only_mode_renders_nothing_and_still_tracks(tmp_path):
@@ -111,3 +118,12 @@ def test_cli_reports_a_bad_scenario_and_lists_the_registry(tmp_path, capsys):
     assert "robots.count" in capsys.readouterr().err
     assert main(["list"]) == 0
     assert "epuck_random_walk" in capsys.readouterr().out
+    assert main(["show", "epuck_random_walk"]) == 0
+    shown = yaml.safe_load(capsys.readouterr().out)
+    assert shown["navigation"] == {
+        "T_nav": 3.125,
+        "u1_min": 0.026,
+        "u2_max": 1.7,
+        "k_heading": 2.0,
+        "k_lateral": 20.0,
+    }

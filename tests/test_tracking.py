@@ -2,14 +2,15 @@
 
 import numpy as np
 import pytest
+from conftest import configs
 
 from controllers.camera import PinholeCamera
-from controllers.epuck.association import MultiRobotTracker, TrackerConfig, associate
-from controllers.epuck.blob_detector import BlobDetector, BlobDetectorConfig
+from controllers.epuck.association import MultiRobotTracker, associate
+from controllers.epuck.blob_detector import BlobDetector
 from controllers.epuck.ekf import EKFConfig, UnicycleEKF, wrap_angle
 from controllers.epuck.wheels import DiffDriveGeometry
 from rcsim.devices.camera import RenderedCamera
-from rcsim.devices.stepper import StepperConfig, StepperWheels
+from rcsim.devices.stepper import StepperWheels
 from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometry
 
 
@@ -25,7 +26,7 @@ def test_gnn_takes_the_best_joint_assignment_not_the_greedy_one():
 
 def test_ekf_prediction_is_the_linearised_covariance_propagation():
     rng = np.random.default_rng(3)
-    cfg = EKFConfig()
+    cfg = configs()["ekf"]
     ekf = UnicycleEKF(rng.normal(size=(4, 3)), cfg)
     A = rng.normal(size=(4, 3, 3))
     ekf.P = A @ A.transpose(0, 2, 1) + np.eye(3)
@@ -43,7 +44,9 @@ def test_ekf_prediction_is_the_linearised_covariance_propagation():
 
 def test_ekf_filters_measurement_noise_of_a_driven_unicycle():
     rng = np.random.default_rng(0)
-    cfg = EKFConfig(meas_pos=0.01, meas_heading=0.1)
+    cfg = EKFConfig(
+        0.004, 0.03, meas_pos=0.01, meas_heading=0.1, initial_pos=0.01, initial_heading=0.1
+    )
     true = np.array([0.0, 0.0, 0.3])
     ekf = UnicycleEKF(true[None], cfg)
     raw, filtered = [], []
@@ -65,12 +68,12 @@ def test_two_robots_passing_close_keep_their_identities_through_missed_frames():
     world = EpuckWorld(starts, (960, 540))
     g = epuck_geometry()
     geom = DiffDriveGeometry(g.wheel_radius, g.axle_length)
-    wheels = StepperWheels(2, StepperConfig())
+    wheels = StepperWheels(2, configs()["stepper"])
     plat = platform_geometry()
     cam = PinholeCamera.from_fov(960, 540, plat.camera_fovy_deg, plat.camera_position)
-    detector = BlobDetector(cam, g.marker_height, BlobDetectorConfig())
+    detector = BlobDetector(cam, g.marker_height, configs()["detector"])
     camera = RenderedCamera(world.model, GLOBAL_EYE, 960, 540)
-    tracker = MultiRobotTracker(starts, TrackerConfig())
+    tracker = MultiRobotTracker(starts, configs()["tracker"], configs()["ekf"])
     wheels.command([[500, 500], [500, 500]])
     dt, frame_every = 0.02, 5  # control at 50 Hz, camera at 10 Hz
     n = round(dt / world.model.opt.timestep)

@@ -3,13 +3,14 @@
 A detection may update a robot only inside that robot's validation gate (the Mahalanobis
 distance of the innovation below a χ² quantile, Bar-Shalom et al. 2009, §3.3); among the
 gated pairs the assignment minimising the summed distance is chosen (Hungarian method).
-A robot left without a detection coasts on its prediction: its covariance, and so its
-gate, grows until it is seen again.
+A robot left without a detection coasts on its prediction, and its covariance is inflated
+for every frame it is missed: a robot pushed by another, whose detection fell outside its
+gate, is found again once the gate has grown enough.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -42,16 +43,18 @@ def associate(
 
 @dataclass(frozen=True)
 class TrackerConfig:
-    gate_probability: float = 0.999  # of a true detection falling inside its robot's gate
-    ekf: EKFConfig = field(default_factory=EKFConfig)
+    gate_probability: float  # of a true detection falling inside its robot's gate
+    lost_pos: float  # m, added (as a std) to a robot's position for each frame it is missed
+    lost_heading: float  # rad, likewise for its heading
 
 
 class MultiRobotTracker:
     """Poses of a known set of robots from unlabelled detections: EKF + association."""
 
-    def __init__(self, initial: np.ndarray, config: TrackerConfig):
+    def __init__(self, initial: np.ndarray, config: TrackerConfig, ekf: EKFConfig):
         self.config = config
-        self.ekf = UnicycleEKF(initial, config.ekf)
+        self.ekf = UnicycleEKF(initial, ekf)
+        self._lost = np.diag([config.lost_pos**2, config.lost_pos**2, config.lost_heading**2])
         self.gate = float(chi2.ppf(config.gate_probability, df=3))
         self.missed = np.zeros(len(self.ekf.x), dtype=int)
 
@@ -66,6 +69,7 @@ class MultiRobotTracker:
         """Fuse one frame's detections; returns {robot: detection index} of those used."""
         if not detections:
             self.missed += 1
+            self.ekf.P += self._lost
             return {}
         z = np.array([[d.x, d.y, d.theta] for d in detections])
         S = self.ekf.P + self.ekf.R
@@ -77,4 +81,5 @@ class MultiRobotTracker:
                 self.missed[i] = 0
             else:
                 self.missed[i] += 1
+                self.ekf.P[i] += self._lost
         return used

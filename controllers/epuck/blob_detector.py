@@ -20,14 +20,15 @@ from controllers.messages import BlobDetection
 
 @dataclass(frozen=True)
 class BlobDetectorConfig:
-    """Colour thresholds (RGB, 0-255) and size limits of a marker."""
+    """Colour thresholds (RGB, 0-255) and size limits of a marker (values: the scenario)."""
 
-    blue_lower: tuple[int, int, int] = (0, 0, 110)
-    blue_upper: tuple[int, int, int] = (90, 120, 255)
-    dark_max: int = 70  # a dot pixel has every channel at or below this
-    min_area_px: int = 40
-    max_area_px: int = 5000
-    min_dot_px: int = 3
+    blue_lower: tuple[int, int, int]
+    blue_upper: tuple[int, int, int]
+    dark_max: int  # a dot pixel has every channel at or below this
+    min_area_px: int
+    max_area_px: int
+    min_dot_px: int
+    border_px: int  # markers this close to the image edge may be cut off: dropped
 
 
 class BlobDetector:
@@ -54,6 +55,9 @@ class BlobDetector:
             x0, y0, w, h = cv2.boundingRect(contour)
             if w * h < cfg.min_area_px:
                 continue
+            b = cfg.border_px
+            if x0 < b or y0 < b or x0 + w > image.shape[1] - b or y0 + h > image.shape[0] - b:
+                continue  # a marker cut by the image edge has a biased centre
             filled = np.zeros((h, w), dtype=np.uint8)
             cv2.drawContours(filled, [contour], -1, 255, thickness=cv2.FILLED, offset=(-x0, -y0))
             m = cv2.moments(filled, binaryImage=True)

@@ -14,14 +14,14 @@ def wrap_angle(a: np.ndarray | float) -> np.ndarray | float:
 
 @dataclass(frozen=True)
 class EKFConfig:
-    """Noise levels (standard deviations). Process noise is per square-root second."""
+    """Noise levels (standard deviations); process noise per square-root second."""
 
-    process_pos: float = 0.004  # m/sqrt(s): wheel slip, quantisation, unmodelled lag
-    process_heading: float = 0.03  # rad/sqrt(s)
-    meas_pos: float = 0.003  # m, blob detector
-    meas_heading: float = 0.06  # rad, blob detector
-    initial_pos: float = 0.01
-    initial_heading: float = 0.2
+    process_pos: float  # m/sqrt(s): wheel slip, quantisation, unmodelled lag
+    process_heading: float  # rad/sqrt(s)
+    meas_pos: float  # m, blob detector
+    meas_heading: float  # rad, blob detector
+    initial_pos: float  # m, of the first estimate
+    initial_heading: float  # rad
 
 
 class UnicycleEKF:

@@ -22,10 +22,10 @@ from controllers.epuck.wheels import DiffDriveGeometry, turning_radius
 class NavigationConfig:
     """Limits of §4.5.3 and the odometric correction gains."""
 
-    u1_min: float = 0.026  # m/s, minimal translational speed (thesis)
-    u2_max: float = 1.7  # rad/s, maximal turn rate (thesis)
-    k_heading: float = 2.0  # 1/s, odometric heading correction
-    k_lateral: float = 20.0  # 1/(m s), odometric cross-track correction
+    u1_min: float  # m/s, minimal translational speed (§4.5.3: 0.026)
+    u2_max: float  # rad/s, maximal turn rate (§4.5.3: 1.7)
+    k_heading: float  # 1/s, odometric heading correction
+    k_lateral: float  # 1/(m s), odometric cross-track correction
 
 
 def path_speed(

@@ -1,8 +1,9 @@
 """Random-walk high level: the stand-in planner of the thesis' tracking check (Fig. 4.12).
 
 Every T_nav each robot gets a reference one step away in a uniformly random heading.
-Candidates are redrawn until the reference lies in the search space, keeps clear of the
-other robots, and its Dubins path can be driven within the period at the speed limits.
+Candidates are redrawn until the Dubins path to the reference stays in the search space,
+keeps clear of where the other robots will be over the period, and can be driven within
+the period at the speed limits (the collision avoidance of §4.5.2, applied to a walk).
 """
 
 from __future__ import annotations
@@ -11,16 +12,34 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.epuck.dubins import shortest_path
+from controllers.epuck.dubins import DubinsPath, shortest_path
 from controllers.epuck.navigation import DubinsFollower, min_travel_time
+
+# Positions compared along two robots' paths over one period.
+SAMPLES_PER_PERIOD = 16
 
 
 @dataclass(frozen=True)
 class RandomWalkConfig:
-    step: float = 0.20  # m, v̄T of §4.5.3
-    clearance: float = 0.15  # m, least distance of a reference to other robots' references
-    time_margin: float = 0.9  # the path must be drivable in this fraction of T_nav
-    tries: int = 64
+    step: float  # m, v̄T of §4.5.3
+    clearance: float  # m, least centre distance to any other robot during a period
+    time_margin: float  # the path must be drivable in this fraction of T_nav
+    tries: int  # headings drawn before the best of them is taken
+
+
+def positions_over_period(path: DubinsPath) -> np.ndarray:
+    """Where a robot on `path` is at SAMPLES_PER_PERIOD even times of the period, (K, 2).
+
+    The follower drives a path at about one speed so that it ends with the period, so
+    time and arc length run in proportion.
+    """
+    s = np.linspace(0.0, path.length, SAMPLES_PER_PERIOD)
+    return np.array([path.pose_at(v)[:2] for v in s])
+
+
+def standing(position: np.ndarray) -> np.ndarray:
+    """The (K, 2) track of a robot that stays where it is."""
+    return np.repeat(np.asarray(position, float)[None, :2], SAMPLES_PER_PERIOD, axis=0)
 
 
 class RandomWalkPlanner:
@@ -40,11 +59,20 @@ class RandomWalkPlanner:
         self.period = period
         self.config = config
 
-    def _inside(self, p: np.ndarray) -> bool:
-        return self.xmin <= p[0] <= self.xmax and self.ymin <= p[1] <= self.ymax
+    def _inside(self, pts: np.ndarray) -> bool:
+        x, y = pts[:, 0], pts[:, 1]
+        return bool(
+            np.all((x >= self.xmin) & (x <= self.xmax) & (y >= self.ymin) & (y <= self.ymax))
+        )
 
-    def next_reference(self, current: np.ndarray, others: np.ndarray) -> np.ndarray:
-        """Reference pose (x, y, θ) for a robot at `current`, away from `others` (k, 2)."""
+    def next_reference(
+        self, current: np.ndarray, others: np.ndarray
+    ) -> tuple[np.ndarray, DubinsPath]:
+        """Reference pose (x, y, θ) and its path for a robot at `current`.
+
+        `others` (k, K, 2) are the other robots' positions over the coming period
+        (their new paths, or where they stand until they are replanned).
+        """
         cfg, f = self.config, self.follower
         best, best_score = None, -np.inf
         for _ in range(cfg.tries):
@@ -52,19 +80,22 @@ class RandomWalkPlanner:
             ref = np.array(
                 [current[0] + cfg.step * np.cos(th), current[1] + cfg.step * np.sin(th), th]
             )
-            if not self._inside(ref):
+            path = shortest_path(current, ref, f.radius)
+            track = positions_over_period(path)
+            if not self._inside(track):
                 continue
-            gap = np.min(np.hypot(*(others - ref[:2]).T)) if len(others) else np.inf
-            t = min_travel_time(shortest_path(current, ref, f.radius), f.v_straight, f.v_arc)
-            if gap >= cfg.clearance and t <= cfg.time_margin * self.period:
-                return ref
-            score = min(gap, cfg.clearance) - max(0.0, t - cfg.time_margin * self.period)
+            gap = np.min(np.hypot(*(others - track[None]).T)) if len(others) else np.inf
+            late = min_travel_time(path, f.v_straight, f.v_arc) - cfg.time_margin * self.period
+            if gap >= cfg.clearance and late <= 0.0:
+                return ref, path
+            score = min(gap, cfg.clearance) - max(0.0, late)
             if score > best_score:
-                best, best_score = ref, score
+                best, best_score = (ref, path), score
         if best is not None:
             return best
-        # Nothing inside X within one step (the robot is outside it): head for the centre.
+        # No step keeps its path inside X (the robot is outside it): head for the centre.
         centre = np.array([(self.xmin + self.xmax) / 2, (self.ymin + self.ymax) / 2])
         d = centre - current[:2]
         th = float(np.arctan2(d[1], d[0]))
-        return np.array([*(current[:2] + cfg.step * np.array([np.cos(th), np.sin(th)])), th])
+        ref = np.array([*(current[:2] + cfg.step * np.array([np.cos(th), np.sin(th)])), th])
+        return ref, shortest_path(current, ref, f.radius)

@@ -15,9 +15,9 @@ import numpy as np
 
 @dataclass(frozen=True)
 class StepperConfig:
-    steps_per_rev: int = 1000
-    max_steps_per_s: int = 1000
-    max_accel: float = 10000.0  # steps/s²: a guess, the e-puck library ramps its speed
+    steps_per_rev: int
+    max_steps_per_s: int
+    max_accel: float  # steps/s²
 
 
 class StepperWheels:
