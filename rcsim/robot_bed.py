@@ -65,6 +65,7 @@ class Metrics:
     est_head_err: list[float] = field(default_factory=list)
     det_pos_err: list[float] = field(default_factory=list)  # m, raw detection vs ground truth
     det_head_err: list[float] = field(default_factory=list)
+    contacts: int = 0  # robot-robot contacts begun (bodies touching), seen at camera rate
     frames: int = 0
     missed: int = 0  # robot-frames without an associated detection
     swaps: int = 0
@@ -130,6 +131,7 @@ class RobotBed:
         self.commands = np.zeros((self.n, 2), dtype=np.int64)
         self.metrics = Metrics()
         self._swapped = np.zeros(self.n, dtype=bool)
+        self._touching: set[tuple[int, int]] = set()
         self._predicted_to = 0.0
         self._last_image_log = -np.inf
         self._control_dt = 1.0 / s.stepper.control_rate
@@ -184,6 +186,9 @@ class RobotBed:
         swapped = np.argmin(gaps, axis=1) != np.arange(self.n)
         m.swaps += int(np.sum(swapped & ~self._swapped))
         self._swapped = swapped
+        touching = self.world.touching_pairs()
+        m.contacts += len(touching - self._touching)
+        self._touching = touching
         rec = self.recorder
         if rec is not None:
             rec.save_frame(GLOBAL_EYE, self.camera.frames, image)
@@ -399,6 +404,8 @@ class RobotBed:
                 "detection_heading_error_deg": stats(deg(m.det_head_err)),
             },
             "identity_swaps": m.swaps,
+            "robot_contacts": m.contacts,
+            "planner_stops": self.planner.stops,
             "timing": {
                 "about": "wall-clock figures: the only part of a summary that varies between "
                 "runs of the same seed",

@@ -122,6 +122,7 @@ class EpuckWorld:
             [[m.actuator(f"{n}/{a}").id for a in WHEEL_ACTUATOR] for n in self.names]
         )
         self.camera_id = m.camera(GLOBAL_EYE).id
+        self._body_geom = {m.geom(f"{n}/{BODY_GEOM}").id: i for i, n in enumerate(self.names)}
         mujoco.mj_forward(m, self.data)
 
     @property
@@ -143,6 +144,16 @@ class EpuckWorld:
     def set_wheel_speeds(self, rad_per_s: np.ndarray) -> None:
         """Command every wheel's speed (n, 2) in rad/s: the steppers' ctrl."""
         self.data.ctrl[self.wheel_actuators] = rad_per_s
+
+    def touching_pairs(self) -> set[tuple[int, int]]:
+        """Pairs (i, j), i < j, of robots whose bodies are in contact now."""
+        pairs = set()
+        d, body = self.data, self._body_geom
+        for k in range(d.ncon):
+            a, b = body.get(d.contact.geom1[k]), body.get(d.contact.geom2[k])
+            if a is not None and b is not None:
+                pairs.add((min(a, b), max(a, b)))
+        return pairs
 
     def step(self, n: int = 1) -> None:
         mujoco.mj_step(self.model, self.data, nstep=n)

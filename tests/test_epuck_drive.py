@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from conftest import configs
 
+from conftest import configs
 from controllers.epuck.wheels import DiffDriveGeometry
 from rcsim.devices.stepper import StepperConfig, StepperWheels
 from rcsim.world import EpuckWorld, epuck_geometry

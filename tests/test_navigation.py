@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from conftest import configs
 
+from conftest import configs
 from controllers.epuck.dubins import shortest_path
 from controllers.epuck.ekf import wrap_angle
 from controllers.epuck.navigation import (
@@ -57,12 +57,14 @@ def test_path_speed_finishes_the_path_in_the_time_left():
     assert min_travel_time(path, v_s, v_a) < 3.0
 
 
-@pytest.mark.parametrize("heading", [0.3, 1.2, -0.6, 1.9])
-def test_follower_drives_the_robot_to_its_reference_within_t_nav(heading):
+@pytest.mark.parametrize(
+    ("heading", "step"), [(0.3, 0.2), (1.2, 0.2), (-0.6, 0.2), (1.9, 0.2), (2.5, 0.0)]
+)  # the last turns on the spot
+def test_follower_drives_the_robot_to_its_reference_within_t_nav(heading, step):
     g = geometry()
     follower = DubinsFollower(g, configs()["navigation"])
     start = np.array([0.0, 0.0, 0.3])
-    ref = np.array([0.2 * np.cos(heading), 0.2 * np.sin(heading), heading])
+    ref = np.array([step * np.cos(heading), step * np.sin(heading), heading])
     path = follower.set_reference(start, ref, 3.125)
     assert min_travel_time(path, follower.v_straight, follower.v_arc) < 3.125
     world = EpuckWorld([start])

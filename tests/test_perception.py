@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from conftest import configs
 
+from conftest import configs
 from controllers.camera import PinholeCamera
 from controllers.epuck.blob_detector import BlobDetector
 from controllers.epuck.ekf import wrap_angle

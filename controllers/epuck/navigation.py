@@ -67,6 +67,7 @@ class DubinsFollower:
         self.v_arc = self.radius * config.u2_max
         self.v_straight = geometry.max_wheel_speed
         self.path: DubinsPath | None = None
+        self.turn_to: float | None = None  # heading of a turn on the spot
         self.odometry = (0.0, 0.0, 0.0)
         self.progress = 0.0
         self.time_left = 0.0
@@ -74,11 +75,20 @@ class DubinsFollower:
     def set_reference(
         self, current: np.ndarray, reference: np.ndarray, period: float
     ) -> DubinsPath:
-        """Plan from `current` (the PC's estimate, sent with the reference) to `reference`."""
-        self.path = shortest_path(current, reference, self.radius)
+        """Plan from `current` (the PC's estimate, sent with the reference) to `reference`.
+
+        A reference at the current position (within 1 mm) is a turn on the spot to its
+        heading: the e-puck can turn in place (§4.5.1), a Dubins path cannot.
+        """
         self.odometry = (float(current[0]), float(current[1]), float(current[2]))
         self.progress = 0.0
         self.time_left = period
+        if np.hypot(reference[0] - current[0], reference[1] - current[1]) < 1e-3:
+            self.turn_to = float(reference[2])
+            self.path = shortest_path(current, current, self.radius)  # length 0
+        else:
+            self.turn_to = None
+            self.path = shortest_path(current, reference, self.radius)
         return self.path
 
     def step(self, executed: tuple[int, int], dt: float) -> tuple[int, int]:
@@ -88,6 +98,12 @@ class DubinsFollower:
         self.odometry = (x + u1 * math.cos(th) * dt, y + u1 * math.sin(th) * dt, th + u2 * dt)
         self.progress += u1 * dt
         self.time_left -= dt
+        if self.turn_to is not None:
+            err = (self.turn_to - self.odometry[2] + math.pi) % (2.0 * math.pi) - math.pi
+            if abs(err) < 0.01:
+                return 0, 0
+            u2_max = self.config.u2_max
+            return self.geometry.to_steps(0.0, min(max(4.0 * err, -u2_max), u2_max))
         path = self.path
         if path is None or self.progress >= path.length - 1e-4:
             return 0, 0

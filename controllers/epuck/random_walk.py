@@ -4,6 +4,8 @@ Every T_nav each robot gets a reference one step away in a uniformly random head
 Candidates are redrawn until the Dubins path to the reference stays in the search space,
 keeps clear of where the other robots will be over the period, and can be driven within
 the period at the speed limits (the collision avoidance of §4.5.2, applied to a walk).
+When no step is clear the robot stays and turns on the spot, away from its nearest
+neighbour.
 """
 
 from __future__ import annotations
@@ -58,6 +60,7 @@ class RandomWalkPlanner:
         self.follower = follower
         self.period = period
         self.config = config
+        self.stops = 0  # periods a robot was held still for want of a clear step
 
     def _inside(self, pts: np.ndarray) -> bool:
         x, y = pts[:, 0], pts[:, 1]
@@ -74,7 +77,11 @@ class RandomWalkPlanner:
         (their new paths, or where they stand until they are replanned).
         """
         cfg, f = self.config, self.follower
-        best, best_score = None, -np.inf
+        best, best_score, best_gap = None, -np.inf, 0.0
+        # Robots already closer than the clearance may not come closer, but may part:
+        # otherwise a cluster of them would hold each other still for ever.
+        now = np.min(np.hypot(*(others[:, 0] - current[:2]).T)) if len(others) else np.inf
+        clearance = min(cfg.clearance, now - 1e-9)
         for _ in range(cfg.tries):
             th = self.rng.uniform(-np.pi, np.pi)
             ref = np.array(
@@ -86,13 +93,22 @@ class RandomWalkPlanner:
                 continue
             gap = np.min(np.hypot(*(others - track[None]).T)) if len(others) else np.inf
             late = min_travel_time(path, f.v_straight, f.v_arc) - cfg.time_margin * self.period
-            if gap >= cfg.clearance and late <= 0.0:
+            if gap >= clearance and late <= 0.0:
                 return ref, path
-            score = min(gap, cfg.clearance) - max(0.0, late)
+            score = min(gap, clearance) - max(0.0, late)
             if score > best_score:
-                best, best_score = (ref, path), score
+                best, best_score, best_gap = (ref, path), score, gap
+        if best is not None and best_gap >= clearance:
+            return best  # clear of everyone, only slower than the period allows
         if best is not None:
-            return best
+            # Every step would come too close to another robot: stay this period and turn
+            # on the spot away from the nearest one, so the next step can part from it.
+            self.stops += 1
+            near = others[np.argmin(np.hypot(*(others[:, 0] - current[:2]).T)), 0]
+            away = np.arctan2(current[1] - near[1], current[0] - near[0])
+            th = away + self.rng.uniform(-np.pi / 4, np.pi / 4)
+            ref = np.array([current[0], current[1], th])
+            return ref, shortest_path(current, current, f.radius)
         # No step keeps its path inside X (the robot is outside it): head for the centre.
         centre = np.array([(self.xmin + self.xmax) / 2, (self.ymin + self.ymax) / 2])
         d = centre - current[:2]

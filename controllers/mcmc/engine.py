@@ -1,0 +1,165 @@
+"""Vectorised Monte Carlo engine: many runs × vehicles of one sampler, with histograms.
+
+A run is independent of every other (its own streams, streams.py), so runs can be split
+over processes or machines and give the same numbers. A batch of runs advances block by
+block in the compiled kernel (kernel.run_block), runs in parallel over the cores.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.mcmc import kernel as K
+from controllers.mcmc.fields import ExponentialSources, GaussianSources
+from controllers.mcmc.metrics import bin_index, kappa, tvd
+from controllers.mcmc.samplers import Sampler
+from controllers.mcmc.streams import ENV, PLANNER, run_generator, states
+
+TRACE_CHUNK = 4096  # steps per kernel call
+FieldFactory = Callable[[np.random.Generator], GaussianSources | ExponentialSources]
+
+
+@dataclass
+class RunResult:
+    """What one run leaves: its field's maximiser, histograms, κ and TVD over time."""
+
+    run: int
+    maximiser: np.ndarray  # (2,)
+    checkpoints: np.ndarray  # step counts at which the curves are taken
+    histograms: np.ndarray  # (n_checkpoints, bins²) cumulative visit counts
+    kappa: np.ndarray  # (n_checkpoints,)
+    tvd_final: np.ndarray  # (n_checkpoints,) TVD to this run's final histogram
+    steps: int
+    vehicles: int
+
+    @property
+    def final(self) -> np.ndarray:
+        return self.histograms[-1]
+
+
+def _encode_fields(fields: list) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    f0 = fields[0]
+    if all(isinstance(f, GaussianSources) for f in fields):
+        kind, rates = K.GAUSS, np.full(len(f0.weights), float(f0.m))
+    elif all(isinstance(f, ExponentialSources) for f in fields):
+        kind, rates = K.EXPO, np.asarray(f0.rates, dtype=float)
+    else:
+        raise TypeError("the engine runs fields that are sums of sources, of one kind")
+    for f in fields[1:]:
+        same = np.array_equal(f.weights, f0.weights) and (
+            f.m == f0.m if kind == K.GAUSS else np.array_equal(f.rates, f0.rates)
+        )
+        if not same:
+            raise ValueError("the runs of one batch must share weights and rates")
+    src = np.stack([np.asarray(f.positions, dtype=float) for f in fields])
+    return kind, src, np.asarray(f0.weights, dtype=float), rates
+
+
+def simulate(
+    sampler: Sampler,
+    field_of_run: FieldFactory,
+    runs: list[int],
+    vehicles: int,
+    steps: int,
+    seed: int,
+    sigma_sens: float,
+    bins: int = 100,
+    checkpoints: np.ndarray | None = None,
+    trace: Callable[[int, np.ndarray], None] | None = None,
+) -> list[RunResult]:
+    """Run `runs` (indices) of `vehicles` chains each for `steps` steps.
+
+    `field_of_run(rng)` builds a run's field from the run's own stream (random sources, or
+    fixed ones). Measurements are ȳ = clip(C(x) + η, 0, 1), η ~ N(0, σ_sens²) (3.22),
+    (3.23); each step moves a vehicle by its nominal step plus w uniform on the disc of
+    radius r_D (3.12). Histograms count the visited positions x_1 … x_steps on a
+    bins × bins grid over X's bounding box, cumulatively at each checkpoint (a step count).
+    `trace(k0, positions)` receives run `runs[0]`'s positions (B, V, 2) block by block.
+    """
+    dom = sampler.domain
+    if steps < 1 or vehicles < 1 or not runs:
+        raise ValueError("steps, vehicles and runs must be positive")
+    cps = np.asarray([steps] if checkpoints is None else checkpoints, dtype=np.int64)
+    cps = np.unique(np.clip(cps, 1, steps))
+    if cps[-1] != steps:
+        cps = np.append(cps, steps)
+    R, V = len(runs), vehicles
+    fields, maxima, starts = [], [], []
+    for r in runs:
+        rg = run_generator(seed, r)
+        f = field_of_run(rg)
+        fields.append(f)
+        maxima.append(np.asarray(f.maximiser(), dtype=float))
+        starts.append(sampler.initial_state(rg, V, f))
+    fkind, src, w, rates = _encode_fields(fields)
+    X = np.concatenate([s.x for s in starts])
+    TH = np.concatenate([s.theta for s in starts])
+    SP = np.concatenate([s.speed for s in starts])
+    best_x = np.concatenate([s.best_x for s in starts])
+    BX, BY = best_x[:, 0].copy(), best_x[:, 1].copy()
+    BC = np.concatenate([s.best_y for s in starts])
+    pairs = [(r, v) for r in runs for v in range(V)]
+    es, ps = states(seed, pairs, ENV), states(seed, pairs, PLANNER)
+    bounds = np.asarray(dom.bounds, dtype=float)
+    counts = np.zeros((R, bins * bins), dtype=np.int64)
+    hists = np.empty((len(cps), R, bins * bins), dtype=np.int64)
+    status = np.zeros(R * V, dtype=np.int64)
+    done = 0
+    for ci, cp in enumerate(cps):
+        while done < cp:  # in chunks, so a trace stays small
+            n = int(min(cp - done, TRACE_CHUNK))
+            tr = np.zeros((n if trace else 0, V, 2))
+            K.run_block(
+                sampler.P,
+                sampler.kind,
+                sampler.dpar,
+                sampler.verts,
+                fkind,
+                src,
+                w,
+                rates,
+                sigma_sens,
+                X,
+                TH,
+                SP,
+                BX,
+                BY,
+                BC,
+                es,
+                ps,
+                bounds,
+                bins,
+                counts,
+                V,
+                n,
+                status,
+                tr,
+            )
+            if status.any():
+                bad = pairs[int(np.argmax(status))]
+                raise RuntimeError(f"run {bad[0]}, vehicle {bad[1]}: no valid heading found")
+            if trace:
+                trace(done, tr)
+            done += n
+        hists[ci] = counts
+    cell = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) / (bins * bins)
+    results = []
+    for j, r in enumerate(runs):
+        h = hists[:, j]
+        target = np.full(len(h), bin_index(maxima[j], tuple(bounds), bins))
+        results.append(
+            RunResult(
+                r,
+                maxima[j],
+                cps,
+                h,
+                kappa(h, target, cell, dom.area),
+                tvd(h, h[-1][None]),
+                steps,
+                V,
+            )
+        )
+    return results

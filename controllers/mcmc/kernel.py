@@ -1,0 +1,266 @@
+"""Compiled step of the samplers (numba): one vehicle's step, and blocks of steps of many.
+
+Both the vectorised engine and a single robot's planner call `vehicle_step`, so the two
+forms run the same arithmetic on the same per-vehicle streams (streams.py) and give the
+same samples. Invalid proposals are redrawn until valid (thesis §3.4.1).
+Algorithm 3.1 with process and measurement noise, 4.1 (variable velocity), 4.2 (proposal
+bias) and 4.4 (sharing the group's best measurement); docstrings of samplers.py give the
+equations.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from controllers.mcmc.streams import in_disc, normal, uniform
+
+# Indices into the parameter vector P.
+SPEED, PERIOD, RD, G1, G2, DELTA, BD1, BD2 = 0, 1, 2, 3, 4, 5, 6, 7
+VV, VMIN, SIGV, BETAV = 8, 9, 10, 11
+NH, SIGB, HD1, HD2, HEPS, SHARE = 12, 13, 14, 15, 16, 17
+N_PARAMS = 18
+# Domain kinds; field kinds.
+DISC, RECT, POLY = 0, 1, 2
+GAUSS, EXPO = 0, 1
+# Status codes; proposals drawn before a vehicle is declared stuck (Xn cannot be empty
+# under Assumption 3.6, so this only trips on a broken domain).
+OK, NO_VALID_PROPOSAL = 0, 1
+MAX_DRAWS = 100_000
+
+TWO_PI = 2.0 * math.pi
+_jit = nb.njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+
+
+@_jit
+def inside(kind, dpar, verts, px, py, margin):
+    """Is (px, py) in the domain eroded by `margin`?"""
+    if kind == DISC:
+        r = dpar[0] - margin
+        return px * px + py * py <= r * r
+    if kind == RECT:
+        return (dpar[0] + margin <= px <= dpar[1] - margin) and (
+            dpar[2] + margin <= py <= dpar[3] - margin
+        )
+    n = verts.shape[0]
+    crossings = 0
+    dmin = np.inf
+    for a in range(n):
+        b = (a + 1) % n
+        ax, ay, bx, by = verts[a, 0], verts[a, 1], verts[b, 0], verts[b, 1]
+        if (ay > py) != (by > py):
+            if px < (bx - ax) * (py - ay) / (by - ay) + ax:
+                crossings += 1
+        ex, ey = bx - ax, by - ay
+        t = ((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey)
+        t = min(max(t, 0.0), 1.0)
+        dx, dy = px - (ax + t * ex), py - (ay + t * ey)
+        dmin = min(dmin, dx * dx + dy * dy)
+    return crossings % 2 == 1 and dmin >= margin * margin
+
+
+@_jit
+def field_value(fkind, src, w, rates, px, py):
+    c = 0.0
+    for j in range(src.shape[0]):
+        dx, dy = px - src[j, 0], py - src[j, 1]
+        if fkind == GAUSS:
+            c += w[j] * math.exp(-rates[j] * (dx * dx + dy * dy))
+        else:
+            c += w[j] * math.exp(-rates[j] * math.sqrt(dx * dx + dy * dy))
+    return c
+
+
+@_jit
+def _sigmoid(z):
+    return 0.5 * (1.0 + math.tanh(0.5 * z))
+
+
+@_jit
+def border(kind, dpar, x, y, th, step, rd, d1, d2, keep):
+    """λ(s): (3.42)–(3.44) on a disc; 0 wherever keeping θ leaves Xn (`keep` False)."""
+    if not keep:
+        return 0.0
+    if kind != DISC:
+        return 1.0
+    edge = dpar[0] - 2.0 * (step + rd)
+    r2 = x * x + y * y
+    inner = edge - d1
+    if inner > 0.0 and r2 < inner * inner:
+        return 1.0  # f1 = 1: deep inside, every heading is safe
+    f1 = min(max((edge - math.sqrt(r2)) / d1, 0.0), 1.0)
+    psi = (th - math.atan2(y, x)) % TWO_PI
+    if psi < 0.5 * math.pi:
+        f2 = min(max((d2 - 0.5 * math.pi + psi) / d2, 0.0), 1.0)
+    elif psi < 1.5 * math.pi:
+        f2 = 1.0
+    else:
+        f2 = min(max((d2 + 1.5 * math.pi - psi) / d2, 0.0), 1.0)
+    return 1.0 - (1.0 - f1) * (1.0 - f2)
+
+
+@_jit
+def cos_sin(th):
+    """cos θ, sin θ: one implementation for the engine and the robot, so bits agree."""
+    return math.cos(th), math.sin(th)
+
+
+@_jit
+def _valid(kind, dpar, verts, nx, ny, step, c, margin):
+    return inside(kind, dpar, verts, nx + step * math.cos(c), ny + step * math.sin(c), margin)
+
+
+@_jit
+def vehicle_step(
+    P, kind, dpar, verts, x, y, th, ct, st, v, bx, by, bc, meas, ps, i, gx, gy, gc, out
+):
+    """One step of one vehicle. Writes (θ', v', x̄', ȳ', C̄', nominal x, y, cos θ', sin θ')
+    into `out`; (ct, st) are cos θ, sin θ, kept with the state since turns are rare.
+
+    Draws come from planner stream i of the state array `ps`; (gx, gy, gc) is the group's
+    best current measurement, for sharing (Alg. 4.4). Returns a status code.
+    """
+    step_max = P[SPEED] * P[PERIOD]
+    margin = 2.0 * P[RD]
+    nx = x + v * P[PERIOD] * ct
+    ny = y + v * P[PERIOD] * st
+    new_v = v
+    if P[VV] > 0.0:  # Alg. 4.1: speed proposal first, truncated Gaussian, accepted with β
+        mean = P[VMIN] + (P[SPEED] - P[VMIN]) * (1.0 - meas)
+        for _ in range(MAX_DRAWS):
+            c = mean + P[SIGV] * normal(ps, i)
+            if P[VMIN] <= c <= P[SPEED]:
+                break
+        if uniform(ps, i) < P[BETAV]:
+            new_v = c
+    # Turn decision from y(x_k) and λ(s_k) (3.40), before any proposal is drawn.
+    keep = inside(kind, dpar, verts, nx + step_max * ct, ny + step_max * st, margin)
+    lam = border(kind, dpar, x, y, th, step_max, P[RD], P[BD1], P[BD2], keep)
+    alpha = 1.0 - (1.0 - _sigmoid(P[G1] * (meas - P[G2]))) * lam / (1.0 + P[DELTA])
+    new_th, nct, nst = th, ct, st
+    if uniform(ps, i) < alpha:
+        found = False
+        if P[NH] > 0.0:  # Alg. 4.2: N(θ_bias, σ²) truncated to the valid headings
+            bias = math.atan2(by - y, bx - x)  # (4.22): towards x̄_k, from x_k
+            for _ in range(MAX_DRAWS):
+                c = bias + P[SIGB] * normal(ps, i)
+                if _valid(kind, dpar, verts, nx, ny, step_max, c, margin):
+                    found = True
+                    break
+        else:  # Alg. 3.1: uniform on the valid headings (3.14)
+            for _ in range(MAX_DRAWS):
+                c = -math.pi + TWO_PI * uniform(ps, i)
+                if _valid(kind, dpar, verts, nx, ny, step_max, c, margin):
+                    found = True
+                    break
+        if not found:
+            return NO_VALID_PROPOSAL
+        new_th = (c + math.pi) % TWO_PI - math.pi
+        nct, nst = cos_sin(new_th)
+    nbx, nby, nbc = bx, by, bc
+    if P[NH] > 0.0:  # memory h: own (x_k, ȳ_k), or the group's best (Alg. 4.4)
+        if P[SHARE] > 0.0:
+            cx, cy, cc = gx, gy, gc
+        else:
+            cx, cy, cc = x, y, meas
+        beta = (P[HD1] - P[HEPS]) * _sigmoid(P[HD2] * (cc - bc)) + P[HEPS]
+        if uniform(ps, i) < beta:
+            nbx, nby, nbc = cx, cy, cc
+    out[0], out[1], out[2], out[3], out[4], out[5], out[6] = new_th, new_v, nbx, nby, nbc, nx, ny
+    out[7], out[8] = nct, nst
+    return OK
+
+
+@nb.njit(cache=True, parallel=True, fastmath=True, error_model="numpy")
+def run_block(
+    P,
+    kind,
+    dpar,
+    verts,
+    fkind,
+    src,
+    w,
+    rates,
+    sigma,
+    X,
+    TH,
+    SP,
+    BX,
+    BY,
+    BC,
+    es,
+    ps,
+    bounds,
+    bins,
+    counts,
+    vehicles,
+    nsteps,
+    status,
+    trace,
+):
+    """Advance every run `nsteps` steps; count visits into `counts` (R, bins²).
+
+    Vehicles are run-major, `vehicles` per run; es, ps (N, 4) their environment and
+    planner streams. `trace` (nsteps, V, 2) receives run 0's positions when it has rows.
+    """
+    R = counts.shape[0]
+    sx = bins / (bounds[1] - bounds[0])
+    sy = bins / (bounds[3] - bounds[2])
+    for r in nb.prange(R):
+        V = vehicles
+        meas = np.empty(V)
+        out = np.empty(9)
+        src_r = src[r]
+        ct = np.empty(V)
+        st = np.empty(V)
+        for j in range(V):
+            ct[j], st[j] = cos_sin(TH[r * V + j])
+        for k in range(nsteps):
+            gbest = -1.0
+            gi = r * V
+            for j in range(V):
+                i = r * V + j
+                c = field_value(fkind, src_r, w, rates, X[i, 0], X[i, 1]) + sigma * normal(es, i)
+                c = min(max(c, 0.0), 1.0)
+                meas[j] = c
+                if c > gbest:
+                    gbest, gi = c, i
+            gx, gy = X[gi, 0], X[gi, 1]
+            for j in range(V):
+                i = r * V + j
+                code = vehicle_step(
+                    P,
+                    kind,
+                    dpar,
+                    verts,
+                    X[i, 0],
+                    X[i, 1],
+                    TH[i],
+                    ct[j],
+                    st[j],
+                    SP[i],
+                    BX[i],
+                    BY[i],
+                    BC[i],
+                    meas[j],
+                    ps,
+                    i,
+                    gx,
+                    gy,
+                    gbest,
+                    out,
+                )
+                if code != OK:
+                    status[i] = code
+                TH[i], SP[i], BX[i], BY[i], BC[i] = out[0], out[1], out[2], out[3], out[4]
+                ct[j], st[j] = out[7], out[8]
+                wx, wy = in_disc(es, i, P[RD])  # w uniform on the disc of radius r_D (3.12)
+                X[i, 0] = out[5] + wx
+                X[i, 1] = out[6] + wy
+                ix = min(max(int((X[i, 0] - bounds[0]) * sx), 0), bins - 1)
+                iy = min(max(int((X[i, 1] - bounds[2]) * sy), 0), bins - 1)
+                counts[r, ix * bins + iy] += 1
+                if r == 0 and trace.shape[0] > 0:
+                    trace[k, j, 0], trace[k, j, 1] = X[i, 0], X[i, 1]

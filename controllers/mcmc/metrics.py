@@ -1,0 +1,47 @@
+"""Metrics of the numerical studies (thesis §3.4.2): histograms, TVD, κ and ξ(κ)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def bin_index(x: np.ndarray, bounds: tuple[float, float, float, float], bins: int) -> np.ndarray:
+    """Flat index ix * bins + iy of the histogram bin of each point (..., 2)."""
+    xmin, xmax, ymin, ymax = bounds
+    ix = np.clip(((x[..., 0] - xmin) * (bins / (xmax - xmin))).astype(np.int64), 0, bins - 1)
+    iy = np.clip(((x[..., 1] - ymin) * (bins / (ymax - ymin))).astype(np.int64), 0, bins - 1)
+    return ix * bins + iy
+
+
+def normalise(h: np.ndarray) -> np.ndarray:
+    h = np.asarray(h, dtype=float)
+    total = h.sum(axis=-1, keepdims=True)
+    return np.divide(h, total, out=np.zeros_like(h), where=total > 0)
+
+
+def tvd(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Total variation distance ½‖p − q‖₁ of two histograms (normalised here)."""
+    return 0.5 * np.abs(normalise(p) - normalise(q)).sum(axis=-1)
+
+
+def kappa(h: np.ndarray, target_bin: np.ndarray | int, bin_area: float, area: float):
+    """Fraction κ of X's area searched before the maximiser's bin, thesis §3.4.2.
+
+    Bins are taken by observed mass, highest first, until the bin holding the global
+    maximiser is included; ties are taken pessimistically (every bin with at least the
+    target's mass counts). `h` is (..., bins²), `target_bin` broadcasts against h[..., 0].
+    """
+    h = np.asarray(h)
+    target = np.take_along_axis(h, np.asarray(target_bin)[..., None], axis=-1)
+    taken = np.sum(h >= target, axis=-1)
+    return taken * bin_area / area
+
+
+def success_rate(kappas: np.ndarray, level: float) -> float:
+    """ξ(level): the fraction of runs whose κ is at most `level`."""
+    return float(np.mean(np.asarray(kappas) <= level))
+
+
+def kappa_at(kappas: np.ndarray, xi: float) -> float:
+    """The κ that a fraction ξ of the runs reach: the ξ-quantile of κ over runs."""
+    return float(np.quantile(np.asarray(kappas), xi, method="higher"))
