@@ -1,4 +1,4 @@
-"""Command line: `rcsim run SCENARIO …`, `rcsim list`, `rcsim show SCENARIO`."""
+"""Command line: `rcsim run SCENARIO …`, `rcsim sweep STUDY …`, `rcsim list`, `rcsim show`."""
 
 from __future__ import annotations
 
@@ -65,6 +65,32 @@ def _list(_: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from rcsim.study import load_study
+    from rcsim.sweep import run_study
+
+    try:
+        study = load_study(args.study, {"runs": args.runs, "seed": args.seed})
+    except ScenarioError as e:
+        print(f"rcsim: {e}", file=sys.stderr)
+        return 2
+    if args.engine != "local":
+        print("rcsim: --engine ray is not available yet (docs/mcmc.md)", file=sys.stderr)
+        return 2
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    out = Path(args.out) if args.out else Path("runs") / f"{study.name}-{stamp}"
+    log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
+    summary = run_study(study, out, batch=args.batch, log=log)
+    print(f"results:  {out}  (table.md, curves.png, summary.json; per run under <setting>/)")
+    if summary["failures"]:
+        print(
+            f"rcsim: {summary['failures']} runs failed: see {out / 'failures.json'}",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
 def _show(args: argparse.Namespace) -> int:
     import yaml
 
@@ -101,6 +127,15 @@ def main(argv: list[str] | None = None) -> int:
     run.set_defaults(func=_run)
     lst = sub.add_parser("list", help="list the shipped scenarios")
     lst.set_defaults(func=_list)
+    sweep = sub.add_parser("sweep", help="run an MCMC study: settings x runs")
+    sweep.add_argument("study", help="a study name from `rcsim list` or a YAML path")
+    sweep.add_argument("--runs", type=int, help="override the number of runs per setting")
+    sweep.add_argument("--seed", type=int, help="override the study's seed")
+    sweep.add_argument("--out", help="output folder; an existing one is resumed")
+    sweep.add_argument("--engine", choices=("local", "ray"), default="local")
+    sweep.add_argument("--batch", type=int, default=50, help="runs computed together")
+    sweep.add_argument("--quiet", action="store_true")
+    sweep.set_defaults(func=_sweep)
     show = sub.add_parser("show", help="print a scenario with every default filled in")
     show.add_argument("scenario")
     show.set_defaults(func=_show)

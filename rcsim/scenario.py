@@ -166,6 +166,8 @@ def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
     if not isinstance(data, dict):
         raise ScenarioError(f"{source}: a scenario is a mapping, got {type(data).__name__}")
     testbed = data.get("testbed")
+    if testbed == "mcmc":
+        raise ScenarioError(f"{source}: testbed: 'mcmc' is a study: run it with `rcsim sweep`")
     if testbed != "robot":
         raise ScenarioError(f"{source}: testbed: unknown test bed {testbed!r} (known: 'robot')")
     try:

@@ -10,10 +10,14 @@ def base() -> dict:
     return yaml.safe_load(resolve("epuck_random_walk").read_text())
 
 
-def test_every_shipped_scenario_loads():
-    assert "epuck_random_walk" in registry()
+def test_every_shipped_scenario_and_study_loads():
+    from rcsim.study import load_study
+
+    assert "epuck_random_walk" in registry() and "auv_basic" in registry()
     for name in registry():
-        assert load_scenario(name).name == name
+        testbed = yaml.safe_load(resolve(name).read_text())["testbed"]
+        loaded = load_study(name) if testbed == "mcmc" else load_scenario(name)
+        assert loaded.name == name
 
 
 def test_default_scenario_holds_the_thesis_values():

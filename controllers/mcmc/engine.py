@@ -163,3 +163,57 @@ def simulate(
             )
         )
     return results
+
+
+def simulate_per_vehicle(
+    sampler: Sampler,
+    field_of_run: FieldFactory,
+    run: int,
+    vehicles: int,
+    steps: int,
+    seed: int,
+    sigma_sens: float,
+) -> np.ndarray:
+    """One run in plain Python, each vehicle a `RobotPlanner`: positions (steps, V, 2).
+
+    The reference the engine is checked against (same seed, same chains), and the
+    baseline of tools/bench_mcmc.py.
+    """
+    from controllers.mcmc.samplers import ChainState, RobotPlanner
+    from controllers.mcmc.streams import in_disc, normal
+
+    rg = run_generator(seed, run)
+    field = field_of_run(rg)
+    fkind, src, w, rates = _encode_fields([field])
+    start = sampler.initial_state(rg, vehicles, field)
+    planners = [
+        RobotPlanner(
+            sampler,
+            ChainState(
+                start.x[v : v + 1],
+                start.theta[v : v + 1],
+                start.speed[v : v + 1],
+                start.best_x[v : v + 1],
+                start.best_y[v : v + 1],
+            ),
+            seed,
+            run,
+            v,
+        )
+        for v in range(vehicles)
+    ]
+    env = states(seed, [(run, v) for v in range(vehicles)], ENV)
+    x = start.x.copy()
+    out = np.empty((steps, vehicles, 2))
+    y = np.empty(vehicles)
+    for k in range(steps):
+        for v in range(vehicles):
+            c = K.field_value(fkind, src[0], w, rates, x[v, 0], x[v, 1])
+            y[v] = min(max(c + sigma_sens * normal(env, v), 0.0), 1.0)
+        best = int(np.argmax(y))
+        shared = (y[best], x[best].copy())
+        for v, p in enumerate(planners):
+            nominal, _ = p.plan(x[v], y[v], shared=shared)
+            x[v] = nominal + in_disc(env, v, sampler.params.r_d)
+        out[k] = x
+    return out

@@ -31,7 +31,10 @@ OK, NO_VALID_PROPOSAL = 0, 1
 MAX_DRAWS = 100_000
 
 TWO_PI = 2.0 * math.pi
-_jit = nb.njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+# Fast-math without contraction or reassociation: FMA fusion depends on the surrounding
+# code, and the engine and a lone robot must compute the same bits (tests/test_mcmc_forms).
+_FAST = {"afn", "nnan", "ninf", "nsz", "arcp"}
+_jit = nb.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
 
 
 @_jit
@@ -102,6 +105,12 @@ def border(kind, dpar, x, y, th, step, rd, d1, d2, keep):
 
 
 @_jit
+def turn_probability(P, meas, lam):
+    """α = 1 − (1 − 1/(1 + e^{−g1 (ȳ − g2)})) λ / (1 + δ), thesis (3.40); α ≥ 1 − 1/(1+δ)."""
+    return 1.0 - (1.0 - _sigmoid(P[G1] * (meas - P[G2]))) * lam / (1.0 + P[DELTA])
+
+
+@_jit
 def cos_sin(th):
     """cos θ, sin θ: one implementation for the engine and the robot, so bits agree."""
     return math.cos(th), math.sin(th)
@@ -138,7 +147,7 @@ def vehicle_step(
     # Turn decision from y(x_k) and λ(s_k) (3.40), before any proposal is drawn.
     keep = inside(kind, dpar, verts, nx + step_max * ct, ny + step_max * st, margin)
     lam = border(kind, dpar, x, y, th, step_max, P[RD], P[BD1], P[BD2], keep)
-    alpha = 1.0 - (1.0 - _sigmoid(P[G1] * (meas - P[G2]))) * lam / (1.0 + P[DELTA])
+    alpha = turn_probability(P, meas, lam)
     new_th, nct, nst = th, ct, st
     if uniform(ps, i) < alpha:
         found = False
@@ -173,7 +182,7 @@ def vehicle_step(
     return OK
 
 
-@nb.njit(cache=True, parallel=True, fastmath=True, error_model="numpy")
+@nb.njit(cache=True, parallel=True, fastmath=_FAST, error_model="numpy")
 def run_block(
     P,
     kind,

@@ -43,5 +43,8 @@ def success_rate(kappas: np.ndarray, level: float) -> float:
 
 
 def kappa_at(kappas: np.ndarray, xi: float) -> float:
-    """The κ that a fraction ξ of the runs reach: the ξ-quantile of κ over runs."""
-    return float(np.quantile(np.asarray(kappas), xi, method="higher"))
+    """The least κ with ξ(κ) ≥ xi: a fraction xi of the runs have found the maximum by then."""
+    k = np.sort(np.asarray(kappas, dtype=float))
+    if not 0.0 < xi <= 1.0 or k.size == 0:
+        raise ValueError(f"xi must lie in (0, 1] and kappas be non-empty, got {xi}, {k.size}")
+    return float(k[max(int(np.ceil(xi * k.size - 1e-9)) - 1, 0)])

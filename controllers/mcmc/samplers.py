@@ -49,10 +49,11 @@ class MCMCParams:
     def __post_init__(self) -> None:
         if self.speed <= 0 or self.period <= 0:
             raise ValueError("speed and period must be positive")
-        if not 0 <= self.r_d < self.speed * self.period:
+        # Assumption 3.5 asks r_D < v̄T; the thesis itself runs r_D = v̄T (Fig. 3.18).
+        if not 0 <= self.r_d <= self.speed * self.period:
             raise ValueError(
                 f"process noise r_D = {self.r_d} must lie in [0, v̄T = "
-                f"{self.speed * self.period}) (Assumption 3.5)"
+                f"{self.speed * self.period}] (Assumption 3.5)"
             )
         if self.delta <= 0:
             raise ValueError("delta must be positive")

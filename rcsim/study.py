@@ -1,0 +1,184 @@
+"""Study files for the MCMC numerical studies (thesis Ch. 3–4): settings × runs.
+
+A study names a domain, a field, a sensor, a sampler and a mission, and lists settings:
+each setting overrides fields of the base (`sampler.r_d: 0`, `sampler.bias: {...}`) and
+is run `runs` times. Values default to the AUV case study of §3.4.1.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from controllers.mcmc.domains import Disc, Domain, Polygon, Rectangle
+from controllers.mcmc.fields import ExponentialSources, GaussianSources
+from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler, SpeedProposal
+from rcsim.scenario import ScenarioError, _field_path, resolve
+
+Pos = Annotated[float, Field(gt=0)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class DomainSpec(_Strict):
+    kind: Literal["disc", "rectangle", "polygon"] = "disc"
+    radius: Pos = 1000.0  # m, §3.4.1
+    bounds: tuple[float, float, float, float] | None = None  # rectangle
+    vertices: list[tuple[float, float]] | None = None  # polygon
+
+    def build(self) -> Domain:
+        if self.kind == "disc":
+            return Disc(self.radius)
+        if self.kind == "rectangle":
+            if self.bounds is None:
+                raise ValueError("domain.bounds: a rectangle needs (xmin, xmax, ymin, ymax)")
+            return Rectangle(*self.bounds)
+        if not self.vertices:
+            raise ValueError("domain.vertices: a polygon needs its vertices")
+        return Polygon(tuple(self.vertices))
+
+
+class FieldSpec(_Strict):
+    kind: Literal["gaussian", "exponential"] = "gaussian"
+    weights: list[float] = [0.3, 0.7, 0.9]  # (3.38)
+    m: Pos = 0.001  # gaussian rate (3.38)
+    rates: list[float] | None = None  # exponential, per source (4.45)
+    sources: Literal["random"] | list[tuple[float, float]] = "random"  # uniform on X per run
+
+
+class SpeedSpec(_Strict):
+    v_min: Pos = 0.2  # m/s, §4.1
+    sigma: Pos = 0.05
+    accept: Annotated[float, Field(gt=0, le=1)] = 0.9
+
+
+class BiasSpec(_Strict):
+    sigma_deg: Pos = 45.0  # §4.2.2
+    d1: Annotated[float, Field(gt=0, le=1)] = 0.98
+    d2: Pos = 35.0
+    eps: Annotated[float, Field(gt=0, lt=1)] = 2e-16
+
+
+class SamplerSpec(_Strict):
+    speed: Pos = 1.5  # v̄ (v_max with variable velocity), m/s
+    period: Pos = 20.0  # T, s
+    r_d: Annotated[float, Field(ge=0)] = 3.0  # m
+    g1: Annotated[float, Field(ge=0)] = 300.0
+    g2: float = 0.15
+    delta: Pos = 0.0101
+    variable_speed: SpeedSpec | None = None  # Alg. 4.1 (VV)
+    bias: BiasSpec | None = None  # Alg. 4.2 (NH)
+    share_best: bool = False  # Alg. 4.4
+
+
+class SettingSpec(_Strict):
+    name: str
+    sampler: dict = {}
+    field: dict = {}
+    vehicles: Annotated[int, Field(ge=1)] | None = None
+    mission_time_h: Pos | None = None
+
+
+class StudySpec(_Strict):
+    testbed: Literal["mcmc"]
+    name: str
+    description: str = ""
+    seed: int = 0
+    runs: Annotated[int, Field(ge=1)] = 500
+    vehicles: Annotated[int, Field(ge=1)] = 5
+    mission_time_h: Pos = 5000.0
+    checkpoints_h: list[Pos] = [10, 20, 50, 100, 200, 500, 1000, 2000, 5000]
+    bins: Annotated[int, Field(ge=2, le=1000)] = 100
+    xi: Annotated[float, Field(gt=0, le=1)] = 0.9
+    sensor_sigma: Annotated[float, Field(ge=0)] = 0.05  # σ_sens, §3.4.1
+    domain: DomainSpec = DomainSpec()
+    field: FieldSpec = FieldSpec()
+    sampler: SamplerSpec = SamplerSpec()
+    settings: list[SettingSpec] = [SettingSpec(name="base")]
+
+
+class Setting:
+    """One resolved setting: what a worker needs to compute any of its runs."""
+
+    def __init__(self, study: StudySpec, spec: SettingSpec):
+        self.name = spec.name
+        self.study = study
+        try:
+            self.sampler_spec = study.sampler.model_validate(
+                {**study.sampler.model_dump(), **spec.sampler}
+            )
+            self.field_spec = study.field.model_validate({**study.field.model_dump(), **spec.field})
+        except ValidationError as e:
+            err = e.errors()[0]
+            raise ScenarioError(
+                f"settings[{spec.name}]: {_field_path(err['loc'])}: {err['msg']}"
+            ) from None
+        self.vehicles = spec.vehicles or study.vehicles
+        hours = spec.mission_time_h or study.mission_time_h
+        self.steps = round(hours * 3600.0 / self.sampler_spec.period)
+        cps = [
+            round(h * 3600.0 / self.sampler_spec.period) for h in study.checkpoints_h if h <= hours
+        ]
+        self.checkpoints = np.unique(
+            np.clip(np.array(cps + [self.steps], dtype=np.int64), 1, self.steps)
+        )
+        self.domain = study.domain.build()
+        s = self.sampler_spec
+        try:
+            params = MCMCParams(s.speed, s.period, s.r_d, s.g1, s.g2, s.delta)
+            speed = (
+                SpeedProposal(
+                    s.variable_speed.v_min, s.variable_speed.sigma, s.variable_speed.accept
+                )
+                if s.variable_speed
+                else None
+            )
+            bias = (
+                HeadingBias(np.deg2rad(s.bias.sigma_deg), s.bias.d1, s.bias.d2, s.bias.eps)
+                if s.bias
+                else None
+            )
+            self.sampler = Sampler(self.domain, params, speed, bias, s.share_best)
+        except ValueError as e:
+            raise ScenarioError(f"settings[{spec.name}]: sampler: {e}") from None
+
+    def field_of_run(self, rg: np.random.Generator):
+        f = self.field_spec
+        w = np.asarray(f.weights, dtype=float)
+        pos = (
+            self.domain.sample(rg, len(w))
+            if f.sources == "random"
+            else np.asarray(f.sources, dtype=float)
+        )
+        if len(pos) != len(w):
+            raise ValueError(f"field: {len(pos)} sources for {len(w)} weights")
+        if f.kind == "gaussian":
+            return GaussianSources(pos, w, f.m)
+        return ExponentialSources(pos, w, np.asarray(f.rates, dtype=float))
+
+
+def load_study(name_or_path: str | Path, overrides: dict | None = None) -> StudySpec:
+    path = resolve(name_or_path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"{path}: not valid YAML: {e}") from None
+    if overrides:
+        data = {**data, **{k: v for k, v in overrides.items() if v is not None}}
+    try:
+        study = StudySpec.model_validate(data)
+    except ValidationError as e:
+        lines = [f"{_field_path(err['loc'])}: {err['msg']}" for err in e.errors()]
+        raise ScenarioError(f"{path}: " + "; ".join(lines)) from None
+    names = [s.name for s in study.settings]
+    if len(set(names)) != len(names):
+        raise ScenarioError(f"{path}: settings: names must be unique, got {names}")
+    for spec in study.settings:
+        Setting(study, spec)  # refuse impossible settings before any run starts
+    return study

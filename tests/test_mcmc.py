@@ -1,0 +1,247 @@
+"""The MCMC library against known answers (thesis Ch. 3–4, SPEC §1)."""
+
+import numpy as np
+import pytest
+
+from controllers.mcmc import kernel as K
+from controllers.mcmc.domains import Disc, Polygon, Rectangle
+from controllers.mcmc.engine import simulate
+from controllers.mcmc.fields import ExponentialSources, GaussianSources, GriddedField
+from controllers.mcmc.metrics import bin_index, kappa, kappa_at, success_rate, tvd
+from controllers.mcmc.samplers import MCMCParams, Sampler
+
+R = 1000.0
+W = np.array([0.3, 0.7, 0.9])
+FIXED = np.array([[0.0, 250.0], [310.0, 450.0], [470.0, -320.0]])
+AUV = MCMCParams(speed=1.5, period=20.0, r_d=3.0, g1=300.0, g2=0.15, delta=0.0101)
+
+
+def fixed_field(rg):
+    return GaussianSources(FIXED, W, 0.001)
+
+
+# -- border function and acceptance ---------------------------------------------------------
+def test_border_is_continuous_and_zero_where_a_turn_is_forced():
+    s = Sampler(Disc(R), AUV)
+    p = AUV
+    edge = R - 2 * (p.step + p.r_d)
+    rng = np.random.default_rng(0)
+    # Continuity: λ changes by at most its steepest slope times the step, everywhere.
+    slope = max(1.0 / p.d1, 1.0 / p.d2)
+    for _ in range(2000):
+        r = rng.uniform(edge - 0.01, edge + 0.01)
+        phi, th = rng.uniform(-np.pi, np.pi, 2)
+        x = r * np.array([np.cos(phi), np.sin(phi)])
+        lam = K.border(K.DISC, s.dpar, x[0], x[1], th, p.step, p.r_d, p.d1, p.d2, True)
+        eps = 1e-7
+        for dx, dth in ((eps, 0.0), (0.0, eps)):
+            lam2 = K.border(
+                K.DISC, s.dpar, x[0] + dx, x[1], th + dth, p.step, p.r_d, p.d1, p.d2, True
+            )
+            assert abs(lam2 - lam) <= slope * eps * 1.01 + 1e-12
+    # Zero (a forced turn) beyond the band when heading outwards; one deep inside.
+    for psi in np.linspace(0, np.pi / 2 - p.d2, 7).tolist() + [1.5 * np.pi + p.d2 + 0.01]:
+        x = np.array([edge + 1.0, 0.0])
+        assert K.border(K.DISC, s.dpar, x[0], x[1], psi, p.step, p.r_d, p.d1, p.d2, True) == 0.0
+    assert K.border(K.DISC, s.dpar, edge + 1.0, 0.0, np.pi, p.step, p.r_d, p.d1, p.d2, True) == 1
+    assert K.border(K.DISC, s.dpar, 0.0, 0.0, 0.3, p.step, p.r_d, p.d1, p.d2, True) == 1.0
+
+
+def test_alpha_stays_in_its_bounds():
+    s = Sampler(Disc(R), AUV)
+    for y in np.linspace(0, 1, 101):
+        for lam in (0.0, 0.3, 1.0):
+            a = K.turn_probability(s.P, y, lam)
+            assert 1.0 - 1.0 / (1.0 + AUV.delta) - 1e-15 <= a <= 1.0  # ≈ 0.01, (3.41)
+    assert K.turn_probability(s.P, 0.0, 1.0) == pytest.approx(0.01, abs=1e-4)  # (3.41)
+    assert K.turn_probability(s.P, 0.5, 0.0) == 1.0  # λ = 0 forces the turn
+
+
+# -- domains, fields, metrics -------------------------------------------------------------
+def test_domains_erode_and_sample_inside():
+    rng = np.random.default_rng(0)
+    square = Polygon(((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)))
+    rect = Rectangle(-1.0, 1.0, -1.0, 1.0)
+    pts = rng.uniform(-1.2, 1.2, (5000, 2))
+    for margin in (0.0, 0.25):
+        assert np.array_equal(square.contains(pts, margin), rect.contains(pts, margin))
+    for dom in (Disc(2.0), rect, square):
+        assert dom.contains(dom.sample(rng, 1000)).all()
+        assert np.mean(dom.contains(rng.uniform(-2, 2, (20000, 2)))) == pytest.approx(
+            dom.area / 16, abs=0.01
+        )
+
+
+def test_fields():
+    g = GaussianSources(FIXED, W, 0.001)
+    assert g(FIXED[2]) == pytest.approx(0.9, abs=1e-3)
+    assert np.array_equal(g.maximiser(), FIXED[2])
+    e = ExponentialSources(np.array([[40.0, 40.0]]), np.array([1.0]), np.array([0.06]))
+    assert e(np.array([40.0, 50.0])) == pytest.approx(np.exp(-0.6))
+    grid = GriddedField(np.array([[0.0, 1.0], [2.0, 3.0]]), (0.0, 0.0), (1.0, 1.0))
+    assert grid(np.array([0.5, 0.5])) == pytest.approx(1.5)
+    assert grid(np.array([[1.0, 0.0], [9.0, 9.0]])).tolist() == [2.0, 3.0]
+
+
+def test_kappa_and_success_rate_of_a_constructed_histogram():
+    h = np.zeros(16)
+    h[[3, 7, 8, 12]] = [10, 5, 5, 1]  # masses; the maximiser sits in bin 8
+    # Bins by mass: 3 (10), then 7 and 8 (5, tied: both taken) -> 3 bins of 16.
+    assert kappa(h, 8, bin_area=1.0, area=16.0) == pytest.approx(3 / 16)
+    assert kappa(h, 3, 1.0, 16.0) == pytest.approx(1 / 16)
+    assert kappa(h, 0, 1.0, 16.0) == pytest.approx(1.0)  # an empty bin: all of X
+    ks = np.array([0.5, 0.02, 0.05, 0.1, 0.01])
+    assert success_rate(ks, 0.05) == 0.6 and kappa_at(ks, 0.6) == 0.05
+    assert kappa_at(ks, 0.9) == 0.5 and kappa_at(ks, 0.2) == 0.01
+    assert tvd(np.array([1, 0, 0]), np.array([0, 1, 1])) == 1.0
+    assert tvd(np.array([2, 2]), np.array([1, 1])) == 0.0
+    assert bin_index(np.array([[-R, -R], [R - 1e-9, R - 1e-9]]), Disc(R).bounds, 100).tolist() == [
+        0,
+        9999,
+    ]
+
+
+# -- the chains ----------------------------------------------------------------------------
+def test_no_chain_leaves_x_in_a_million_noisy_steps():
+    outside = []
+    s = Sampler(Disc(R), AUV)
+
+    def check(k0, pos):
+        outside.append(int(np.sum(np.hypot(pos[..., 0], pos[..., 1]) > R)))
+
+    simulate(s, fixed_field, [0], 100, 10_000, seed=3, sigma_sens=0.05, trace=check)
+    assert sum(outside) == 0 and len(outside) > 0
+    for dom in (Rectangle(-1000, 1000, -600, 600), Polygon(((-900, -600), (900, -600), (0, 800)))):
+        outside.clear()
+        trace = lambda k0, pos, d=dom: outside.append(int(np.sum(~d.contains(pos))))  # noqa: E731
+        simulate(
+            Sampler(dom, AUV),
+            lambda rg, d=dom: GaussianSources(d.sample(rg, 3), W, 0.001),
+            [0],
+            20,
+            10_000,
+            seed=4,
+            sigma_sens=0.05,
+            trace=trace,
+        )
+        assert sum(outside) == 0
+
+
+def disc_lambda(x, th):
+    """λ of (3.42)–(3.44), written out again from SPEC §1 with numpy."""
+    p = AUV
+    r = np.hypot(x[:, 0], x[:, 1])
+    edge = R - 2 * (p.step + p.r_d)
+    f1 = np.clip((edge - r) / p.d1, 0, 1)
+    psi = np.mod(th - np.arctan2(x[:, 1], x[:, 0]), 2 * np.pi)
+    f2 = np.select(
+        [psi < np.pi / 2 - p.d2, psi < np.pi / 2, psi < 1.5 * np.pi, psi < 1.5 * np.pi + p.d2],
+        [0.0, (p.d2 - np.pi / 2 + psi) / p.d2, 1.0, (p.d2 + 1.5 * np.pi - psi) / p.d2],
+        0.0,
+    )
+    return 1 - (1 - f1) * (1 - f2)
+
+
+def plain_random_walk(rng, n_chains, steps, delta):
+    """g1 = 0 by hand: the sigmoid is 1/2, so α = 1 − λ/(2(1 + δ)); a turn draws a uniform
+    valid heading; a turn is forced where keeping the heading would leave Xn."""
+    p = AUV
+    rn, xr = R - 2 * p.r_d, R - p.r_d
+    r = R * np.sqrt(rng.random(n_chains))
+    phi = rng.uniform(-np.pi, np.pi, n_chains)
+    x = np.stack([r * np.cos(phi), r * np.sin(phi)], axis=1)
+    th = rng.uniform(-np.pi, np.pi, n_chains)
+    for _ in range(1000):
+        bad = np.hypot(*(x + p.step * np.stack([np.cos(th), np.sin(th)], 1)).T) > xr
+        if not bad.any():
+            break
+        th[bad] = rng.uniform(-np.pi, np.pi, bad.sum())
+    hist = np.zeros(100)
+    for _ in range(steps):
+        e = np.stack([np.cos(th), np.sin(th)], 1)
+        nominal = x + p.step * e
+        lam = np.where(np.hypot(*(nominal + p.step * e).T) > rn, 0.0, disc_lambda(x, th))
+        turn = rng.random(n_chains) < 1 - lam / (2 * (1 + delta))
+        new = th.copy()
+        idx = np.flatnonzero(turn)
+        while len(idx):
+            c = rng.uniform(-np.pi, np.pi, len(idx))
+            ok = np.hypot(*(nominal[idx] + p.step * np.stack([np.cos(c), np.sin(c)], 1)).T) <= rn
+            new[idx[ok]] = c[ok]
+            idx = idx[~ok]
+        th = new
+        rad = p.r_d * np.sqrt(rng.random(n_chains))
+        ang = rng.uniform(0, 2 * np.pi, n_chains)
+        x = nominal + np.stack([rad * np.cos(ang), rad * np.sin(ang)], 1)
+        hist += np.bincount(bin_index(x, Disc(R).bounds, 10), minlength=100)
+    return hist
+
+
+def test_with_g1_zero_the_chain_is_the_plain_random_walk():
+    p0 = MCMCParams(speed=1.5, period=20.0, r_d=3.0, g1=0.0, g2=0.15, delta=0.0101)
+    s = Sampler(Disc(R), p0)
+
+    def engine(seed):
+        res = simulate(
+            s, fixed_field, list(range(40)), 500, 300, seed=seed, sigma_sens=0.05, bins=10
+        )
+        return sum(r.final for r in res)
+
+    ours, again = engine(5), engine(6)
+    plain = plain_random_walk(np.random.default_rng(6), 20_000, 300, p0.delta)
+    noise = tvd(ours, again)  # what two seeds of the same chain differ by
+    assert noise < 0.02
+    assert tvd(ours, plain) < 2.0 * noise + 0.005
+    # …and it localises nothing: the mass near the strongest source is its area share.
+    assert tvd(ours, fixed_histogram_uniform(ours)) < 0.05
+
+
+def fixed_histogram_uniform(like):
+    """The same number of samples spread uniformly over the disc, on the same 10x10 grid."""
+    xs = np.linspace(-R, R, 401)[:-1] + 2.5
+    g = np.stack(np.meshgrid(xs, xs, indexing="ij"), -1).reshape(-1, 2)
+    g = g[np.hypot(g[:, 0], g[:, 1]) <= R]
+    return np.bincount(bin_index(g, Disc(R).bounds, 10), minlength=100) * (like.sum() / len(g))
+
+
+@pytest.fixture(scope="module")
+def fixed_source_histogram():
+    """Algorithm 3.1 with the thesis' parameters and fixed sources (Fig. 3.11, reduced)."""
+    s = Sampler(Disc(R), AUV)
+    res = simulate(s, fixed_field, list(range(20)), 50, 20_000, seed=11, sigma_sens=0.05)
+    return sum(r.final for r in res).astype(float)
+
+
+def mass_within(h, centre, radius, bins=100):
+    edges = np.linspace(-R, R, bins + 1)
+    c = (edges[:-1] + edges[1:]) / 2
+    gx, gy = np.meshgrid(c, c, indexing="ij")
+    near = (np.hypot(gx - centre[0], gy - centre[1]) <= radius).ravel()
+    return h[near].sum() / h.sum(), near.sum() * (2 * R / bins) ** 2 / (np.pi * R * R)
+
+
+def test_mass_near_each_source_exceeds_its_area_share_and_grows_with_weight(fixed_source_histogram):
+    """What fails if the turn is decided from y(x_{k+1}) (SPEC §1, "Order matters")."""
+    ratios = []
+    for centre in FIXED:
+        mass, share = mass_within(fixed_source_histogram, centre, 45.0)
+        ratios.append(mass / share)
+    assert ratios[2] > 1.5  # the strongest source: well above its area share
+    assert ratios[0] < ratios[1] < ratios[2]  # weights 0.3 < 0.7 < 0.9
+
+
+def test_highest_region_of_the_histogram_is_at_the_global_maximum(fixed_source_histogram):
+    h = fixed_source_histogram.reshape(100, 100)
+    coarse = h.reshape(20, 5, 20, 5).sum(axis=(1, 3))  # 100 m cells
+    i, j = np.unravel_index(np.argmax(coarse), coarse.shape)
+    centre = -R + 100.0 * np.array([i + 0.5, j + 0.5])
+    assert np.hypot(*(centre - FIXED[2])) < 100.0
+
+
+def test_bad_parameters_are_refused():
+    with pytest.raises(ValueError, match=r"Assumption 3\.5"):
+        MCMCParams(speed=1.5, period=20.0, r_d=40.0, g1=300, g2=0.15, delta=0.0101)
+    with pytest.raises(ValueError, match="needs the bias"):
+        Sampler(Disc(R), AUV, share=True)
+    with pytest.raises(ValueError, match="disc radius"):
+        Disc(-1.0)

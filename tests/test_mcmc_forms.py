@@ -1,0 +1,59 @@
+"""The per-robot planner and the vectorised engine draw the same numbers: same chains."""
+
+import numpy as np
+
+from controllers.mcmc.domains import Disc, Rectangle
+from controllers.mcmc.engine import simulate, simulate_per_vehicle
+from controllers.mcmc.fields import GaussianSources
+from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler, SpeedProposal
+
+W = np.array([0.3, 0.7, 0.9])
+AUV = MCMCParams(speed=1.5, period=20.0, r_d=3.0, g1=300.0, g2=0.15, delta=0.0101)
+
+
+def field_of(domain):
+    return lambda rg: GaussianSources(domain.sample(rg, 3), W, 0.001)
+
+
+def engine_form(sampler, field_of_run, seed, runs, vehicles, steps, sigma):
+    traced = []
+    simulate(
+        sampler,
+        field_of_run,
+        runs,
+        vehicles,
+        steps,
+        seed,
+        sigma,
+        trace=lambda k0, pos: traced.append(pos.copy()),
+    )
+    return np.concatenate(traced)
+
+
+def check_same(sampler, domain, steps=1500):
+    f = field_of(domain)
+    ours = engine_form(sampler, f, seed=7, runs=[3, 4], vehicles=4, steps=steps, sigma=0.05)
+    robots = simulate_per_vehicle(
+        sampler, f, run=3, vehicles=4, steps=steps, seed=7, sigma_sens=0.05
+    )
+    assert np.array_equal(ours, robots)
+
+
+def test_algorithm_3_1_forms_agree():
+    check_same(Sampler(Disc(1000.0), AUV), Disc(1000.0))
+
+
+def test_extensions_forms_agree_on_a_rectangle():
+    dom = Rectangle(-1000.0, 1000.0, -700.0, 700.0)
+    vv = SpeedProposal(v_min=0.2, sigma=0.05, accept=0.9)
+    nh = HeadingBias(sigma=np.deg2rad(45.0))
+    check_same(Sampler(dom, AUV, speed=vv, bias=nh, share=True), dom, steps=800)
+
+
+def test_runs_do_not_depend_on_their_batch():
+    s = Sampler(Disc(1000.0), AUV)
+    f = field_of(Disc(1000.0))
+    alone = simulate(s, f, [5], 3, 500, seed=1, sigma_sens=0.05)[0]
+    batched = simulate(s, f, [2, 5, 9], 3, 500, seed=1, sigma_sens=0.05)[1]
+    assert alone.run == batched.run == 5
+    assert np.array_equal(alone.final, batched.final)

@@ -1,0 +1,92 @@
+"""Sweeps: results per run, resumable, failures isolated, deterministic."""
+
+import json
+
+import numpy as np
+import pytest
+
+from rcsim.cli import main
+from rcsim.scenario import ScenarioError
+from rcsim.study import StudySpec, load_study
+from rcsim.sweep import load_runs, run_study
+
+SMALL = {"runs": 6, "vehicles": 3, "mission_time_h": 20.0, "checkpoints_h": [5, 10, 20]}
+
+
+def small_study(**extra) -> StudySpec:
+    base = load_study("auv_basic").model_dump()
+    base.update(SMALL)
+    base["settings"] = [
+        {"name": "rD_3", "sampler": {"r_d": 3.0}},
+        {"name": "rD_15", "sampler": {"r_d": 15.0}},
+    ]
+    base.update(extra)
+    return StudySpec.model_validate(base)
+
+
+def test_sweep_writes_runs_table_figure_and_resumes(tmp_path):
+    study = small_study()
+    summary = run_study(study, tmp_path, batch=4, log=lambda m: None)
+    assert summary["failures"] == 0
+    runs = load_runs(tmp_path / "rD_3")
+    assert runs["run"].tolist() == list(range(6))
+    row = summary["settings"]["rD_3"]
+    assert row["hours"] == [5.0, 10.0, 20.0] and len(row["kappa_at_xi_0.9"]) == 3
+    assert row["mean_tvd_to_final"][-1] == 0.0  # the final is its own reference
+    assert (tmp_path / "curves.png").stat().st_size > 1000
+    assert "rD_15" in (tmp_path / "table.md").read_text()
+    # Resume: delete two runs; only those are computed again, to the same numbers.
+    before = (tmp_path / "rD_3" / "run_00002.npz").read_bytes()
+    (tmp_path / "rD_3" / "run_00002.npz").unlink()
+    (tmp_path / "rD_3" / "run_00005.npz").unlink()
+    stamps = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "rD_3").glob("run_*.npz")}
+    logs = []
+    run_study(study, tmp_path, batch=4, log=logs.append)
+    assert any("4 runs done before, 2 to go" in m for m in logs)
+    for name, t in stamps.items():
+        assert (tmp_path / "rD_3" / name).stat().st_mtime_ns == t  # untouched
+    after = np.load(tmp_path / "rD_3" / "run_00002.npz")
+    again = np.load(__import__("io").BytesIO(before))
+    assert np.array_equal(after["final"], again["final"])
+
+
+def test_a_failing_run_is_reported_and_the_others_finish(tmp_path, monkeypatch):
+    import rcsim.sweep as sweep
+
+    real = sweep.simulate
+
+    def flaky(sampler, field, runs, *a, **k):
+        if 3 in runs:
+            raise RuntimeError("boom")
+        return real(sampler, field, runs, *a, **k)
+
+    monkeypatch.setattr(sweep, "simulate", flaky)
+    summary = run_study(
+        small_study(settings=[{"name": "base"}]), tmp_path, batch=4, log=lambda m: None
+    )
+    failures = json.loads((tmp_path / "failures.json").read_text())
+    assert summary["failures"] == 1
+    assert failures == [{"setting": "base", "run": 3, "seed": 0, "error": "RuntimeError: boom"}]
+    assert sorted(load_runs(tmp_path / "base")["run"].tolist()) == [0, 1, 2, 4, 5]
+
+
+def test_same_seed_same_results_and_the_cli(tmp_path, capsys):
+    a = run_study(small_study(), tmp_path / "a", batch=6, log=lambda m: None)
+    b = run_study(small_study(), tmp_path / "b", batch=2, log=lambda m: None)  # other batches
+    assert a["settings"] == b["settings"]
+    study = tmp_path / "s.yaml"
+    study.write_text(
+        "testbed: mcmc\nname: s\nruns: 2\nvehicles: 2\nmission_time_h: 5\ncheckpoints_h: [5]\n"
+    )
+    assert main(["sweep", str(study), "--out", str(tmp_path / "c"), "--quiet"]) == 0
+    assert (tmp_path / "c" / "base" / "run_00001.npz").exists()
+
+
+def test_bad_studies_are_refused_naming_the_field(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("testbed: mcmc\nname: bad\nsettings:\n  - {name: x, sampler: {r_d: 40}}\n")
+    with pytest.raises(ScenarioError, match=r"settings\[x\]: sampler: .*Assumption 3\.5"):
+        load_study(bad)
+    bad.write_text("testbed: mcmc\nname: bad\nvehicels: 3\n")
+    with pytest.raises(ScenarioError, match="vehicels: Extra inputs"):
+        load_study(bad)
