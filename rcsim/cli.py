@@ -74,13 +74,21 @@ def _sweep(args: argparse.Namespace) -> int:
     except ScenarioError as e:
         print(f"rcsim: {e}", file=sys.stderr)
         return 2
-    if args.engine != "local":
-        print("rcsim: --engine ray is not available yet (docs/mcmc.md)", file=sys.stderr)
+    from rcsim.sweep import LocalEngine, RayEngine
+
+    try:
+        engine = RayEngine(args.address) if args.engine == "ray" else LocalEngine()
+    except RuntimeError as e:
+        print(f"rcsim: {e}", file=sys.stderr)
         return 2
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     out = Path(args.out) if args.out else Path("runs") / f"{study.name}-{stamp}"
     log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
-    summary = run_study(study, out, batch=args.batch, log=log)
+    summary = run_study(study, out, batch=args.batch, log=log, engine=engine)
+    if args.record:
+        from rcsim.sweep import record_first_run
+
+        print(f"recording: {record_first_run(study, out)}")
     print(f"results:  {out}  (table.md, curves.png, summary.json; per run under <setting>/)")
     if summary["failures"]:
         print(
@@ -133,7 +141,13 @@ def main(argv: list[str] | None = None) -> int:
     sweep.add_argument("--seed", type=int, help="override the study's seed")
     sweep.add_argument("--out", help="output folder; an existing one is resumed")
     sweep.add_argument("--engine", choices=("local", "ray"), default="local")
+    sweep.add_argument("--address", help="Ray cluster address (default: a local Ray instance)")
     sweep.add_argument("--batch", type=int, default=50, help="runs computed together")
+    sweep.add_argument(
+        "--record",
+        action="store_true",
+        help="a Rerun recording of run 0 of each setting (field, chains, histogram)",
+    )
     sweep.add_argument("--quiet", action="store_true")
     sweep.set_defaults(func=_sweep)
     show = sub.add_parser("show", help="print a scenario with every default filled in")

@@ -5,7 +5,8 @@ recomputed); a run that fails is reported with its setting, index and seed in
 `failures.json` and does not sink the rest. Runs are independent and seeded by their
 index (controllers/mcmc/streams.py), so any split over batches, processes or machines
 gives the same numbers. Engines: `local` (this machine: the kernel spreads a batch over
-the cores), `ray` (a Ray cluster; optional extra, not yet wired, see docs/mcmc.md).
+the cores) and `ray` (a Ray cluster, or a local Ray instance; the optional extra
+`rcsim[ray]`): a user who outgrows one machine adds machines, not code.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import numpy as np
 
 from controllers.mcmc.engine import simulate
 from controllers.mcmc.metrics import kappa_at
+from controllers.mcmc.streams import run_generator
 from rcsim.study import Setting, StudySpec
 
 RUN_FILE = "run_{:05d}.npz"
@@ -37,7 +39,17 @@ def _write_run(folder: Path, r) -> None:
     tmp.rename(folder / RUN_FILE.format(r.run))  # atomic: a file is a finished run
 
 
-def _compute(setting: Setting, runs: list[int], seed: int, folder: Path, failures: list) -> None:
+def compute_batch(study_json: dict, setting_name: str, runs: list[int]) -> tuple[list, list]:
+    """Compute runs of one setting: (results, failures). Pure, so any engine can run it.
+
+    A batch that fails is split into single runs, so one bad run is reported alone.
+    """
+    study = StudySpec.model_validate(study_json)
+    spec = next(s for s in study.settings if s.name == setting_name)
+    return _compute(Setting(study, spec), runs, study.seed)
+
+
+def _compute(setting: Setting, runs: list[int], seed: int) -> tuple[list, list]:
     st = setting.study
     try:
         results = simulate(
@@ -51,45 +63,78 @@ def _compute(setting: Setting, runs: list[int], seed: int, folder: Path, failure
             st.bins,
             setting.checkpoints,
         )
+        return results, []
     except Exception as e:
         if len(runs) == 1:
-            failures.append(
+            return [], [
                 {
                     "setting": setting.name,
                     "run": runs[0],
                     "seed": seed,
                     "error": f"{type(e).__name__}: {e}",
                 }
-            )
-            return
-        for r in runs:
-            _compute(setting, [r], seed, folder, failures)
-        return
-    for r in results:
-        _write_run(folder, r)
+            ]
+    results, failures = [], []
+    for r in runs:
+        res, fail = _compute(setting, [r], seed)
+        results += res
+        failures += fail
+    return results, failures
 
 
-def run_study(study: StudySpec, out: Path, batch: int = 50, log=print) -> dict:
+class LocalEngine:
+    """Batches one after another in this process; the kernel spreads each over the cores."""
+
+    def map(self, tasks):
+        for task in tasks:
+            yield task, compute_batch(*task)
+
+
+class RayEngine:
+    """Batches as Ray tasks on a cluster (`address`), or on a local Ray instance."""
+
+    def __init__(self, address: str | None = None):
+        try:
+            import ray
+        except ImportError:
+            raise RuntimeError("the ray engine needs Ray: pip install 'rcsim[ray]'") from None
+        self.ray = ray
+        if not ray.is_initialized():
+            ray.init(address=address, include_dashboard=False, log_to_driver=False)
+        self.remote = ray.remote(compute_batch)
+
+    def map(self, tasks):
+        pending = {self.remote.remote(*t): t for t in tasks}
+        while pending:
+            done, _ = self.ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                yield pending.pop(ref), self.ray.get(ref)
+
+
+def run_study(study: StudySpec, out: Path, batch: int = 50, log=print, engine=None) -> dict:
     """Run every setting's missing runs, then aggregate. Returns the summary."""
+    engine = engine or LocalEngine()
     out.mkdir(parents=True, exist_ok=True)
-    (out / "study.json").write_text(json.dumps(study.model_dump(mode="json"), indent=2))
+    study_json = study.model_dump(mode="json")
+    (out / "study.json").write_text(json.dumps(study_json, indent=2))
     failures: list[dict] = []
     started = time.perf_counter()
+    tasks = []
     for spec in study.settings:
-        setting = Setting(study, spec)
-        folder = out / setting.name
+        folder = out / spec.name
         folder.mkdir(exist_ok=True)
         todo = [r for r in range(study.runs) if not (folder / RUN_FILE.format(r)).exists()]
         if len(todo) < study.runs:
-            log(f"{setting.name}: {study.runs - len(todo)} runs done before, {len(todo)} to go")
-        for i in range(0, len(todo), batch):
-            t0 = time.perf_counter()
-            _compute(setting, todo[i : i + batch], study.seed, folder, failures)
-            done = min(i + batch, len(todo))
-            log(
-                f"{setting.name}: {done}/{len(todo)} runs "
-                f"({time.perf_counter() - t0:.1f} s for {min(batch, len(todo) - i)})"
-            )
+            log(f"{spec.name}: {study.runs - len(todo)} runs done before, {len(todo)} to go")
+        tasks += [(study_json, spec.name, todo[i : i + batch]) for i in range(0, len(todo), batch)]
+    for n, ((_, name, runs), (results, fails)) in enumerate(engine.map(tasks), start=1):
+        for r in results:  # written as each batch finishes: an interruption loses one batch
+            _write_run(out / name, r)
+        failures += fails
+        log(
+            f"{name}: runs {runs[0]}-{runs[-1]} done ({n}/{len(tasks)} batches, "
+            f"{time.perf_counter() - started:.1f} s)"
+        )
     (out / "failures.json").write_text(json.dumps(failures, indent=2) + "\n")
     summary = aggregate(study, out)
     summary["failures"] = len(failures)
@@ -175,3 +220,62 @@ def plot(study: StudySpec, table: dict, out: Path) -> None:
     fig.tight_layout()
     fig.savefig(out / "curves.png", dpi=120)
     plt.close(fig)
+
+
+def record_first_run(study: StudySpec, out: Path, max_steps: int = 20_000, every: int = 10) -> Path:
+    """A Rerun recording of run 0 of each setting: its field, its chains, its histogram.
+
+    Run 0 is simulated again (the same numbers as its file: runs are seeded by index) for
+    at most `max_steps` steps; positions are logged every `every` steps on `sim_time`.
+    """
+    import rerun as rr
+
+    from rcsim.record import Recorder
+
+    rec = Recorder(out, f"rcsim_{study.name}")
+    try:
+        for spec in study.settings:
+            setting = Setting(study, spec)
+            dom, p = setting.domain, setting.sampler_spec
+            xmin, xmax, ymin, ymax = dom.bounds
+            g = np.linspace(0, 1, 200)
+            gx, gy = np.meshgrid(xmin + g * (xmax - xmin), ymin + g * (ymax - ymin), indexing="xy")
+            pts = np.stack([gx, gy], axis=-1)
+            field = setting.field_of_run(run_generator(study.seed, 0))
+            values = np.where(dom.contains(pts), field(pts), 0.0)
+            rec.log(
+                f"{spec.name}/field", rr.Image((255 * values[::-1]).astype(np.uint8)), static=True
+            )
+            trail: list[np.ndarray] = []
+            radius = max(xmax - xmin, ymax - ymin) / 150
+
+            def trace(k0, pos, name=spec.name, trail=trail, period=p.period, radius=radius):
+                for k in range(0, len(pos), every):
+                    rec.set_time((k0 + k + 1) * period)
+                    rec.log(f"{name}/chains", rr.Points2D(pos[k], radii=radius))
+                trail.append(pos[::every])
+
+            steps = min(setting.steps, max_steps)
+            res = simulate(
+                setting.sampler,
+                setting.field_of_run,
+                [0],
+                setting.vehicles,
+                steps,
+                study.seed,
+                study.sensor_sigma,
+                study.bins,
+                trace=trace,
+            )[0]
+            h = res.final.reshape(study.bins, study.bins).T[::-1].astype(float)
+            rec.log(
+                f"{spec.name}/histogram",
+                rr.Image((255 * h / max(h.max(), 1.0)).astype(np.uint8)),
+                static=True,
+            )
+            path = np.concatenate(trail)
+            for v in range(setting.vehicles):
+                rec.log(f"{spec.name}/paths/{v}", rr.LineStrips2D([path[:, v]]), static=True)
+    finally:
+        rec.close()
+    return rec.rrd_path

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rcsim.cli import main
+from rcsim.record import recorded_entities
 from rcsim.scenario import ScenarioError
 from rcsim.study import StudySpec, load_study
 from rcsim.sweep import load_runs, run_study
@@ -43,6 +44,7 @@ def test_sweep_writes_runs_table_figure_and_resumes(tmp_path):
     logs = []
     run_study(study, tmp_path, batch=4, log=logs.append)
     assert any("4 runs done before, 2 to go" in m for m in logs)
+    assert sum("done (" in m for m in logs) == 1  # one batch of the two missing runs
     for name, t in stamps.items():
         assert (tmp_path / "rD_3" / name).stat().st_mtime_ns == t  # untouched
     after = np.load(tmp_path / "rD_3" / "run_00002.npz")
@@ -78,8 +80,11 @@ def test_same_seed_same_results_and_the_cli(tmp_path, capsys):
     study.write_text(
         "testbed: mcmc\nname: s\nruns: 2\nvehicles: 2\nmission_time_h: 5\ncheckpoints_h: [5]\n"
     )
-    assert main(["sweep", str(study), "--out", str(tmp_path / "c"), "--quiet"]) == 0
+    assert main(["sweep", str(study), "--out", str(tmp_path / "c"), "--quiet", "--record"]) == 0
     assert (tmp_path / "c" / "base" / "run_00001.npz").exists()
+    entities = recorded_entities(tmp_path / "c" / "recording.rrd")
+    for e in ("/base/field", "/base/chains", "/base/histogram", "/base/paths/1"):
+        assert e in entities
 
 
 def test_bad_studies_are_refused_naming_the_field(tmp_path):
@@ -90,3 +95,21 @@ def test_bad_studies_are_refused_naming_the_field(tmp_path):
     bad.write_text("testbed: mcmc\nname: bad\nvehicels: 3\n")
     with pytest.raises(ScenarioError, match="vehicels: Extra inputs"):
         load_study(bad)
+
+
+def test_ray_engine_gives_the_local_engine_s_results(tmp_path):
+    pytest.importorskip("ray", reason="the ray extra is not installed")
+    from rcsim.sweep import RayEngine
+
+    study = small_study()
+    local = run_study(study, tmp_path / "local", batch=3, log=lambda m: None)
+    engine = RayEngine()
+    try:
+        remote = run_study(study, tmp_path / "ray", batch=2, log=lambda m: None, engine=engine)
+    finally:
+        engine.ray.shutdown()
+    assert remote["settings"] == local["settings"]
+    for r in range(study.runs):
+        a = np.load(tmp_path / "local" / "rD_3" / f"run_{r:05d}.npz")
+        b = np.load(tmp_path / "ray" / "rD_3" / f"run_{r:05d}.npz")
+        assert np.array_equal(a["final"], b["final"])

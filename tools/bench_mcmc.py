@@ -6,7 +6,7 @@ named baseline of a plain per-vehicle Python loop (each vehicle a RobotPlanner, 
 chains) in the same run. Bar (issue 4): ≥ 10 million vehicle-steps/s on 2 cores, so that a
 500-run × 5-vehicle × 5000 h study (T = 20 s: 900 000 steps) takes under 4 minutes.
 
-    python tools/bench_mcmc.py [--steps 2000]
+    python tools/bench_mcmc.py [--steps 10000]
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=500)
     parser.add_argument("--vehicles", type=int, default=5)
-    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--steps", type=int, default=10000)
     parser.add_argument("--baseline-steps", type=int, default=200)
     args = parser.parse_args()
     dom = Disc(1000.0)
