@@ -11,6 +11,11 @@ from rcsim.record import Recorder, write_summary
 from rcsim.scenario import ScenarioError, load_scenario, registry, resolve
 
 
+def _out_dir(out: str | None, name: str) -> Path:
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    return Path(out) if out else Path("runs") / f"{name}-{stamp}"
+
+
 def _run(args: argparse.Namespace) -> int:
     from rcsim.robot_bed import RobotBed
 
@@ -19,8 +24,7 @@ def _run(args: argparse.Namespace) -> int:
     except ScenarioError as e:
         print(f"rcsim: {e}", file=sys.stderr)
         return 2
-    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    out = Path(args.out) if args.out else Path("runs") / f"{scenario.name}-{stamp}"
+    out = _out_dir(args.out, scenario.name)
     recorder = Recorder(
         out,
         f"rcsim_{scenario.name}",
@@ -81,8 +85,7 @@ def _sweep(args: argparse.Namespace) -> int:
     except RuntimeError as e:
         print(f"rcsim: {e}", file=sys.stderr)
         return 2
-    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    out = Path(args.out) if args.out else Path("runs") / f"{study.name}-{stamp}"
+    out = _out_dir(args.out, study.name)
     log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
     summary = run_study(study, out, batch=args.batch, log=log, engine=engine)
     if args.record:

@@ -231,15 +231,23 @@ def check_physical(s: Scenario, source: str) -> None:
                     raise ScenarioError(f"{source}: robots.start[{i}]: overlaps robots.start[{j}]")
 
 
-def load_scenario(name_or_path: str | Path, overrides: dict | None = None) -> Scenario:
-    """Load a scenario by registry name (`rcsim list`) or by path, with top-level overrides."""
+def read_yaml(name_or_path: str | Path, overrides: dict | None = None) -> tuple[Path, dict]:
+    """A scenario or study file's mapping, with top-level overrides (None values ignored)."""
     path = resolve(name_or_path)
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as e:
         raise ScenarioError(f"{path}: not valid YAML: {e}") from None
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{path}: a scenario is a mapping, got {type(data).__name__}")
     if overrides:
-        data = {**(data or {}), **{k: v for k, v in overrides.items() if v is not None}}
+        data = {**data, **{k: v for k, v in overrides.items() if v is not None}}
+    return path, data
+
+
+def load_scenario(name_or_path: str | Path, overrides: dict | None = None) -> Scenario:
+    """Load a scenario by registry name (`rcsim list`) or by path, with top-level overrides."""
+    path, data = read_yaml(name_or_path, overrides)
     return parse_scenario(data, str(path))
 
 

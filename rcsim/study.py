@@ -11,13 +11,12 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from controllers.mcmc.domains import Disc, Domain, Polygon, Rectangle
 from controllers.mcmc.fields import ExponentialSources, GaussianSources
 from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler, SpeedProposal
-from rcsim.scenario import ScenarioError, _field_path, resolve
+from rcsim.scenario import ScenarioError, _field_path, read_yaml
 
 Pos = Annotated[float, Field(gt=0)]
 
@@ -83,6 +82,7 @@ class SettingSpec(_Strict):
     field: dict = {}
     vehicles: Annotated[int, Field(ge=1)] | None = None
     mission_time_h: Pos | None = None
+    sensor_sigma: Annotated[float, Field(ge=0)] | None = None
 
 
 class StudySpec(_Strict):
@@ -120,6 +120,7 @@ class Setting:
                 f"settings[{spec.name}]: {_field_path(err['loc'])}: {err['msg']}"
             ) from None
         self.vehicles = spec.vehicles or study.vehicles
+        self.sensor_sigma = study.sensor_sigma if spec.sensor_sigma is None else spec.sensor_sigma
         hours = spec.mission_time_h or study.mission_time_h
         self.steps = round(hours * 3600.0 / self.sampler_spec.period)
         cps = [
@@ -164,13 +165,7 @@ class Setting:
 
 
 def load_study(name_or_path: str | Path, overrides: dict | None = None) -> StudySpec:
-    path = resolve(name_or_path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as e:
-        raise ScenarioError(f"{path}: not valid YAML: {e}") from None
-    if overrides:
-        data = {**data, **{k: v for k, v in overrides.items() if v is not None}}
+    path, data = read_yaml(name_or_path, overrides)
     try:
         study = StudySpec.model_validate(data)
     except ValidationError as e:

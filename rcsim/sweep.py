@@ -59,7 +59,7 @@ def _compute(setting: Setting, runs: list[int], seed: int) -> tuple[list, list]:
             setting.vehicles,
             setting.steps,
             seed,
-            st.sensor_sigma,
+            setting.sensor_sigma,
             st.bins,
             setting.checkpoints,
         )
@@ -263,7 +263,7 @@ def record_first_run(study: StudySpec, out: Path, max_steps: int = 20_000, every
                 setting.vehicles,
                 steps,
                 study.seed,
-                study.sensor_sigma,
+                setting.sensor_sigma,
                 study.bins,
                 trace=trace,
             )[0]

@@ -245,3 +245,47 @@ def test_bad_parameters_are_refused():
         Sampler(Disc(R), AUV, share=True)
     with pytest.raises(ValueError, match="disc radius"):
         Disc(-1.0)
+
+
+def test_kappa_counts_only_bins_of_x():
+    h = np.zeros(16)  # a 4 x 4 grid whose corner bins lie outside X
+    in_x = np.ones(16, dtype=bool)
+    in_x[[0, 3, 12, 15]] = False
+    h[5] = 3
+    assert kappa(h, 6, 1.0, 12.0, in_x) == 1.0  # an unvisited maximiser: all of X, not more
+    assert kappa(h, 5, 1.0, 12.0, in_x) == pytest.approx(1 / 12)
+
+
+def test_recursive_regression_equals_the_batch_posterior():
+    from controllers.mcmc.regression import (
+        BayesianRegression,
+        RBFBasis,
+        batch_posterior,
+        grid_centres,
+    )
+
+    dom = Disc(100.0)
+    basis = RBFBasis(grid_centres(dom, 30), 25.0)
+    assert 24 <= len(basis.centres) <= 30 and dom.contains(basis.centres).all()
+    rng = np.random.default_rng(0)
+    x = dom.sample(rng, 200)
+    field = GaussianSources(np.array([[20.0, -10.0]]), np.array([0.9]), 0.001)
+    y = field(x) + rng.normal(0, 0.05, 200)
+    reg = BayesianRegression(basis, 0.5, 0.05)
+    test_pts = dom.sample(rng, 50)
+    e0 = reg.confidence(test_pts)
+    for xi, yi in zip(x, y, strict=True):
+        reg.update(xi, yi)
+    mean, cov = batch_posterior(basis, x, y, 0.5, 0.05)
+    assert np.allclose(reg.mean, mean, atol=1e-9)
+    assert np.allclose(reg.cov, cov, atol=1e-12)
+    # Measured: the confidence falls to near σ_η² and Ĉ approximates C.
+    assert np.all(reg.confidence(test_pts) < e0) and np.all(reg.confidence(test_pts) >= 0.0025)
+    assert np.max(np.abs(reg.predict(test_pts) - field(test_pts))) < 0.1
+
+
+def test_the_thesis_basis_grid_has_2053_functions():
+    from controllers.mcmc.regression import RBFBasis, grid_centres
+
+    basis = RBFBasis(grid_centres(Disc(R), 2052), 25.0)
+    assert abs(basis.size - 2053) <= 10  # a square grid cannot hit every count exactly

@@ -31,6 +31,7 @@ def test_sweep_writes_runs_table_figure_and_resumes(tmp_path):
     assert summary["failures"] == 0
     runs = load_runs(tmp_path / "rD_3")
     assert runs["run"].tolist() == list(range(6))
+    assert np.all((runs["kappa"] > 0) & (runs["kappa"] <= 1.0))  # a fraction of X
     row = summary["settings"]["rD_3"]
     assert row["hours"] == [5.0, 10.0, 20.0] and len(row["kappa_at_xi_0.9"]) == 3
     assert row["mean_tvd_to_final"][-1] == 0.0  # the final is its own reference

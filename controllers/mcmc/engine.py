@@ -146,6 +146,10 @@ def simulate(
             done += n
         hists[ci] = counts
     cell = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) / (bins * bins)
+    centres = (np.arange(bins) + 0.5) / bins
+    cx = bounds[0] + centres * (bounds[1] - bounds[0])
+    cy = bounds[2] + centres * (bounds[3] - bounds[2])
+    in_x = dom.contains(np.stack(np.meshgrid(cx, cy, indexing="ij"), -1).reshape(-1, 2))
     results = []
     for j, r in enumerate(runs):
         h = hists[:, j]
@@ -156,7 +160,7 @@ def simulate(
                 maxima[j],
                 cps,
                 h,
-                kappa(h, target, cell, dom.area),
+                kappa(h, target, cell, dom.area, in_x),
                 tvd(h, h[-1][None]),
                 steps,
                 V,

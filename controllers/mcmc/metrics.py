@@ -24,17 +24,30 @@ def tvd(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return 0.5 * np.abs(normalise(p) - normalise(q)).sum(axis=-1)
 
 
-def kappa(h: np.ndarray, target_bin: np.ndarray | int, bin_area: float, area: float):
+def kappa(
+    h: np.ndarray,
+    target_bin: np.ndarray | int,
+    bin_area: float,
+    area: float,
+    in_x: np.ndarray | None = None,
+):
     """Fraction κ of X's area searched before the maximiser's bin, thesis §3.4.2.
 
     Bins are taken by observed mass, highest first, until the bin holding the global
     maximiser is included; ties are taken pessimistically (every bin with at least the
-    target's mass counts). `h` is (..., bins²), `target_bin` broadcasts against h[..., 0].
+    target's mass counts). With `in_x` (bins whose centres lie in X) κ is the fraction of
+    X's bins taken, so κ ≤ 1 exactly; without it, taken bins × bin_area / area.
+    `h` is (..., bins²), `target_bin` broadcasts against h[..., 0].
     """
     h = np.asarray(h)
-    target = np.take_along_axis(h, np.asarray(target_bin)[..., None], axis=-1)
-    taken = np.sum(h >= target, axis=-1)
-    return taken * bin_area / area
+    target_bin = np.asarray(target_bin)
+    target = np.take_along_axis(h, target_bin[..., None], axis=-1)
+    counted = h >= target
+    if in_x is not None:
+        counted &= in_x
+        counted |= np.arange(h.shape[-1]) == target_bin[..., None]  # the maximiser's own bin
+        return np.minimum(np.sum(counted, axis=-1) / np.sum(in_x), 1.0)
+    return np.sum(counted, axis=-1) * bin_area / area
 
 
 def success_rate(kappas: np.ndarray, level: float) -> float:

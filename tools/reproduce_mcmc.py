@@ -1,0 +1,257 @@
+"""Reproduce the MCMC studies of thesis Chapters 3–4 into docs/reproduction/mcmc.md.
+
+Each figure's study is a file in scenarios/ (mcmc_fig_*.yaml) at the thesis' size; by
+default it runs reduced (fewer runs, shorter missions: minutes on 2 cores), `--full` runs
+the thesis' run counts and mission times. Results go to runs/reproduce/<figure>/ (a
+resumable sweep), plots and the report to docs/reproduction/.
+
+    python tools/reproduce_mcmc.py [--full] [--only 3.14 4.4]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from controllers.mcmc.metrics import kappa_at, success_rate
+from rcsim.study import Setting, StudySpec, load_study
+from rcsim.sweep import load_runs, run_study
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Figure:
+    key: str
+    study: str
+    plots: tuple[str, ...]  # "tvd", "kappa", "map", "xi_time", "xi_vehicles"
+    reduced: dict  # study overrides for the default, reduced run
+    reading: str  # what the thesis reads off the figure
+    groups: tuple[tuple[str, ...], ...] = ()  # settings plotted together (default: all)
+
+
+FIGURES = [
+    Figure(
+        "3.11",
+        "mcmc_fig_3_11",
+        ("map", "tvd"),
+        {"runs": 20, "mission_time_h": 2000, "checkpoints_h": [1, 10, 100, 1000, 2000]},
+        "The mean distribution approximates the field (3.38): all three maxima are "
+        "captured and the strongest source (470, −320) holds the most mass; every run "
+        "converges to the mean at the same rate, linear on the log-log TVD plot.",
+    ),
+    Figure(
+        "3.12",
+        "mcmc_fig_3_12",
+        ("map",),
+        {"runs": 10, "mission_time_h": 500, "checkpoints_h": [500]},
+        "g2 acts as a threshold: for g2 > 0.3 the first source (w = 0.3) is no longer "
+        "located, for g2 > 0.7 the second neither; g1 = 0 is a random walk (uniform).",
+    ),
+    Figure(
+        "3.14",
+        "mcmc_fig_3_14",
+        ("tvd", "kappa"),
+        {"runs": 100, "mission_time_h": 500, "checkpoints_h": [1, 5, 10, 50, 100, 500]},
+        "Figs. 3.14/3.18: r_D = 6 m performs almost as the ideal case; r_D = 30 m does "
+        "not work reliably (a turn cannot be told from a straight move). Measurement "
+        "noise slows the optimisation less than strong process noise.",
+        (("rD_0", "rD_6", "rD_15", "rD_30"), ("rD_0", "sigma_0.1", "sigma_0.25", "sigma_0.5")),
+    ),
+    Figure(
+        "3.16",
+        "mcmc_fig_3_16",
+        ("xi_vehicles", "xi_time"),
+        {"runs": 100, "mission_time_h": 100, "checkpoints_h": [0.1, 1, 5, 10, 100]},
+        "Figs. 3.16/3.17: more vehicles raise ξ(κ) towards the upper-left corner; "
+        "vehicles and mission time are roughly exchangeable (5 vehicles after 200 h ≈ "
+        "200 vehicles after 5 h), given a minimal mission time (mixing).",
+    ),
+    Figure(
+        "4.1",
+        "mcmc_fig_4_1",
+        ("tvd", "kappa"),
+        {"runs": 100, "mission_time_h": 500, "checkpoints_h": [1, 5, 10, 50, 100, 500]},
+        "Figs. 4.1/4.2: variable velocity converges almost as Alg. 3.1 and improves its "
+        "optimisation (κ at ξ = 90 %); a higher acceptance c is better, σ_v matters little.",
+        (
+            ("alg_3.1", "VV"),
+            ("VV", "VV_sigma_0.1", "VV_sigma_0.5", "VV_sigma_1"),
+            ("VV", "VV_c_0.1", "VV_c_0.5", "VV_c_1"),
+        ),
+    ),
+    Figure(
+        "4.4",
+        "mcmc_fig_4_4",
+        ("tvd", "kappa"),
+        {"runs": 100, "mission_time_h": 500, "checkpoints_h": [1, 5, 10, 50, 100, 500]},
+        "Figs. 4.4/4.5: the bias speeds up optimisation, convergence is slower for "
+        "smaller σ_bias; an optimum lies in [15°, 90°]; NH with VV is best.",
+    ),
+    Figure(
+        "4.6",
+        "mcmc_fig_4_6",
+        ("map",),
+        {"runs": 10, "mission_time_h": 500, "checkpoints_h": [500]},
+        "NH concentrates the mass around the global maximum; with VV even more so.",
+    ),
+]
+
+
+def reduced(study: StudySpec, fig: Figure, full: bool) -> StudySpec:
+    return study if full else study.model_validate({**study.model_dump(), **fig.reduced})
+
+
+def _curves(study, settings, runs, key, ax, title):
+    for name in settings:
+        r = runs[name]
+        hours = (
+            r["checkpoints"][0]
+            * Setting(study, next(s for s in study.settings if s.name == name)).sampler_spec.period
+            / 3600
+        )
+        if key == "tvd":
+            y = np.maximum(r["tvd_final"].mean(axis=0), 1e-6)
+        else:
+            y = np.maximum(
+                [kappa_at(r["kappa"][:, j], study.xi) for j in range(r["kappa"].shape[1])], 1e-5
+            )
+        ax.loglog(hours, y, marker="o", ms=3, label=name)
+    ax.set(
+        xlabel="mission time (h)",
+        title=title,
+        ylabel="mean TVD to the run's final" if key == "tvd" else f"κ at ξ = {study.xi:g}",
+    )
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+
+
+def plot_figure(fig: Figure, study: StudySpec, out: Path, img: Path) -> list[str]:
+    runs = {s.name: load_runs(out / s.name) for s in study.settings}
+    names = [s.name for s in study.settings]
+    groups = fig.groups or (tuple(names),)
+    files = []
+    for plot in fig.plots:
+        if plot in ("tvd", "kappa"):
+            f, axes = plt.subplots(1, len(groups), figsize=(5 * len(groups), 4), squeeze=False)
+            for ax, group in zip(axes[0], groups, strict=True):
+                _curves(study, group, runs, plot, ax, f"Fig. {fig.key}")
+        elif plot == "map":
+            f, axes = plt.subplots(1, len(names), figsize=(4 * len(names), 4), squeeze=False)
+            for ax, name in zip(axes[0], names, strict=True):
+                h = runs[name]["final"].astype(float)
+                mean = (h / h.sum(axis=1, keepdims=True)).mean(axis=0)
+                b = study.bins
+                ax.imshow(
+                    np.log10(mean.reshape(b, b).T + 1e-7),
+                    origin="lower",
+                    extent=study.domain.build().bounds,
+                    cmap="viridis",
+                )
+                ax.set(title=name, xlabel="x (m)", ylabel="y (m)")
+        elif plot in ("xi_time", "xi_vehicles"):
+            f, ax = plt.subplots(figsize=(5, 4))
+            grid = np.linspace(0, 1, 201)
+            if plot == "xi_vehicles":  # ξ(κ) after 5 h (or the nearest checkpoint) per V
+                for name in names:
+                    r = runs[name]
+                    hours = r["checkpoints"][0] * study.sampler.period / 3600
+                    j = int(np.argmin(abs(hours - 5.0)))
+                    ax.plot(grid, [success_rate(r["kappa"][:, j], g) for g in grid], label=name)
+                ax.set_title(f"ξ(κ) after {hours[j]:g} h")
+            else:  # ξ(κ) of 5 vehicles at each checkpoint
+                r = runs["V_5"]
+                hours = r["checkpoints"][0] * study.sampler.period / 3600
+                for j, h in enumerate(hours):
+                    ax.plot(
+                        grid, [success_rate(r["kappa"][:, j], g) for g in grid], label=f"{h:g} h"
+                    )
+                ax.set_title("ξ(κ), 5 vehicles")
+            ax.plot([0, 1], [0, 1], "k--", lw=0.8)
+            ax.axhline(0.9, color="k", ls="-.", lw=0.8)
+            ax.set(xlabel="κ", ylabel="ξ(κ)", xscale="log", xlim=(1e-4, 1))
+            ax.legend(fontsize=7)
+        f.tight_layout()
+        path = img / f"fig_{fig.key.replace('.', '_')}_{plot}.png"
+        f.savefig(path, dpi=110)
+        plt.close(f)
+        files.append(path.name)
+    return files
+
+
+def headline(study: StudySpec, out: Path) -> list[str]:
+    rows = [
+        "| setting | runs × vehicles | hours | κ at ξ = 90 % (final) | mean TVD at the first "
+        "checkpoint |",
+        "|---|---|---|---|---|",
+    ]
+    for spec in study.settings:
+        r = load_runs(out / spec.name)
+        if not r:
+            continue
+        s = Setting(study, spec)
+        rows.append(
+            f"| {spec.name} | {len(r['run'])} × {s.vehicles} | "
+            f"{s.steps * s.sampler_spec.period / 3600:g} | "
+            f"{kappa_at(r['kappa'][:, -1], study.xi):.4f} | "
+            f"{r['tvd_final'][:, 0].mean():.3f} |"
+        )
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--full", action="store_true", help="the thesis' run counts and times")
+    parser.add_argument("--only", nargs="*", help="figure keys, e.g. 3.14 4.4")
+    parser.add_argument("--runs-dir", default=str(ROOT / "runs" / "reproduce"))
+    args = parser.parse_args()
+    docs = ROOT / "docs" / "reproduction"
+    img = docs / "img"
+    img.mkdir(parents=True, exist_ok=True)
+    sections = []
+    for fig in FIGURES:
+        if args.only and fig.key not in args.only:
+            continue
+        study = reduced(load_study(fig.study), fig, args.full)
+        out = Path(args.runs_dir) / ("full" if args.full else "reduced") / fig.study
+        t0 = time.perf_counter()
+        run_study(study, out, log=lambda m: None)
+        took = time.perf_counter() - t0
+        files = plot_figure(fig, study, out, img)
+        print(f"Fig. {fig.key}: {took:.0f} s")
+        size = "full size" if args.full else "reduced"
+        sections += [
+            f"## Fig. {fig.key} — `scenarios/{fig.study}.yaml` ({size}, {took:.0f} s here)",
+            "",
+            f"**Thesis:** {fig.reading}",
+            "",
+            *headline(study, out),
+            "",
+            *[f"![Fig. {fig.key}](img/{f})" for f in files],
+            "",
+        ]
+    text = [
+        "# Reproduction of the MCMC studies (thesis Ch. 3–4)",
+        "",
+        "Made by `tools/reproduce_mcmc.py`"
+        + (" --full" if args.full else "")
+        + ". Reduced runs use fewer runs and shorter missions than the thesis (each "
+        "section says which); `--full` runs the thesis' sizes. Figures 4.8–4.10 (VMCMC) "
+        "are not reproduced yet: Algorithm 4.3 is not implemented (docs/mcmc.md).",
+        "",
+        *sections,
+    ]
+    (docs / "mcmc.md").write_text("\n".join(text) + "\n")
+    print(f"wrote {docs / 'mcmc.md'}")
+
+
+if __name__ == "__main__":
+    main()
