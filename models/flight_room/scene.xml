@@ -1,0 +1,5 @@
+<mujoco model="flight_room scene">
+  <include file="flight_room.xml"/>
+
+  <option timestep="0.002" integrator="implicitfast"/>
+</mujoco>

@@ -1,0 +1,68 @@
+<mujoco model="mcx2">
+  <!-- Blade mCX2 coaxial micro-helicopter (thesis §6.2). Sources of each number: README.md. -->
+  <compiler angle="radian" autolimits="true"/>
+
+  <default>
+    <default class="mcx2">
+      <geom density="0"/>
+      <default class="visual">
+        <geom contype="0" conaffinity="0" group="2"/>
+        <default class="rotor">
+          <geom type="cylinder" size="0.095 0.0008" rgba="0.2 0.2 0.2 0.35"/>
+        </default>
+        <default class="marker">
+          <geom type="sphere" size="0.00475" rgba="0.9 0.9 0.9 1"/>
+        </default>
+      </default>
+      <default class="collision">
+        <geom group="3" condim="3" friction="0.8 0.005 0.0001"/>
+      </default>
+    </default>
+  </default>
+
+  <worldbody>
+    <!-- Body frame: origin at the centre of gravity, x forward (nose), y left, z up (ENU). -->
+    <body name="mcx2" childclass="mcx2">
+      <freejoint name="root"/>
+      <!-- 28 g in all; inertia of a 20 cm fuselage with its rotors (a guess until identified). -->
+      <inertial pos="0 0 0" mass="0.028" diaginertia="2.2e-5 4.0e-5 3.2e-5"/>
+      <geom name="fuselage" class="visual" type="capsule" size="0.012" fromto="-0.1 0 -0.01 0.06 0 -0.01"
+            rgba="0.85 0.1 0.1 1"/>
+      <geom name="mast" class="visual" type="cylinder" size="0.002" fromto="0 0 -0.01 0 0 0.06"
+            rgba="0.5 0.5 0.5 1"/>
+      <geom name="lower_rotor" class="rotor" pos="0 0 0.025"/>
+      <geom name="upper_rotor" class="rotor" pos="0 0 0.045"/>
+      <!-- Bell-type stabiliser bar above the upper rotor. -->
+      <geom name="flybar" class="visual" type="capsule" size="0.0015" fromto="0 -0.06 0.058 0 0.06 0.058"
+            rgba="0.1 0.1 0.1 1"/>
+      <!-- The retrofitted marker bar along body y, with four 9.5 mm Vicon markers. -->
+      <geom name="marker_bar" class="visual" type="capsule" size="0.002" fromto="0 -0.1 -0.025 0 0.1 -0.025"
+            rgba="0.3 0.3 0.3 1"/>
+      <geom name="marker_left" class="marker" pos="0 0.1 -0.025"/>
+      <geom name="marker_right" class="marker" pos="0 -0.1 -0.025"/>
+      <geom name="marker_front" class="marker" pos="0.06 0 -0.01"/>
+      <geom name="marker_tail" class="marker" pos="-0.1 0 -0.01"/>
+      <!-- Landing skids: what touches the floor. -->
+      <geom name="skid_left" class="collision" type="capsule" size="0.002" fromto="-0.03 0.03 -0.045 0.03 0.03 -0.045"/>
+      <geom name="skid_right" class="collision" type="capsule" size="0.002" fromto="-0.03 -0.03 -0.045 0.03 -0.03 -0.045"/>
+      <site name="rotor_hub" pos="0 0 0" size="0.003" group="4"/>
+      <site name="imu" pos="0 0 0" size="0.003" group="4"/>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <!-- Forces and moments at the centre of gravity, in the body frame. The helicopter
+         device (plant side) computes them from the stick inputs: rotor speeds with motor
+         lag for thrust and yaw, the flybar-stabilised tilt for the cyclic moments. -->
+    <motor name="thrust" site="rotor_hub" gear="0 0 1 0 0 0" ctrlrange="0 0.6"/>
+    <motor name="roll" site="rotor_hub" gear="0 0 0 1 0 0" ctrlrange="-0.002 0.002"/>
+    <motor name="pitch" site="rotor_hub" gear="0 0 0 0 1 0" ctrlrange="-0.002 0.002"/>
+    <motor name="yaw" site="rotor_hub" gear="0 0 0 0 0 1" ctrlrange="-0.004 0.004"/>
+  </actuator>
+
+  <sensor>
+    <framepos name="position" objtype="site" objname="imu"/>
+    <framequat name="orientation" objtype="site" objname="imu"/>
+    <gyro name="gyro" site="imu"/>
+  </sensor>
+</mujoco>
