@@ -64,6 +64,17 @@ class BiasSpec(_Strict):
     eps: Annotated[float, Field(gt=0, lt=1)] = 2e-16
 
 
+class VirtualSpec(_Strict):
+    """Virtual MCMC (Alg. 4.3), §4.3.4 values."""
+
+    bases: Annotated[int, Field(ge=1)] = 2052  # Gaussian bases on a grid over X (+1 constant)
+    sigma_b: Pos = 25.0  # m
+    sigma_z: Pos = 0.5
+    sigma_eta: Pos = 0.05
+    e_conf: Annotated[float, Field(ge=0)] = 0.004
+    l_max: Annotated[int, Field(ge=1)] = 50
+
+
 class SamplerSpec(_Strict):
     speed: Pos = 1.5  # v̄ (v_max with variable velocity), m/s
     period: Pos = 20.0  # T, s
@@ -74,6 +85,7 @@ class SamplerSpec(_Strict):
     variable_speed: SpeedSpec | None = None  # Alg. 4.1 (VV)
     bias: BiasSpec | None = None  # Alg. 4.2 (NH)
     share_best: bool = False  # Alg. 4.4
+    virtual: VirtualSpec | None = None  # Alg. 4.3 (VMCMC), one regression per group
 
 
 class SettingSpec(_Strict):

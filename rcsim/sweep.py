@@ -34,6 +34,7 @@ def _write_run(folder: Path, r) -> None:
         checkpoints=r.checkpoints,
         kappa=r.kappa,
         tvd_final=r.tvd_final,
+        sample_gain=r.sample_gain,
         final=r.final.astype(np.uint32 if r.final.max() < 2**32 else np.int64),
     )
     tmp.rename(folder / RUN_FILE.format(r.run))  # atomic: a file is a finished run
@@ -52,6 +53,8 @@ def compute_batch(study_json: dict, setting_name: str, runs: list[int]) -> tuple
 def _compute(setting: Setting, runs: list[int], seed: int) -> tuple[list, list]:
     st = setting.study
     try:
+        if setting.sampler_spec.virtual is not None:
+            return [_virtual_run(setting, r, seed) for r in runs], []
         results = simulate(
             setting.sampler,
             setting.field_of_run,
@@ -80,6 +83,41 @@ def _compute(setting: Setting, runs: list[int], seed: int) -> tuple[list, list]:
         results += res
         failures += fail
     return results, failures
+
+
+def _virtual_run(setting: Setting, run: int, seed: int):
+    """One VMCMC run (the exact, slow reference: controllers/mcmc/vmcmc.py)."""
+    from controllers.mcmc.engine import run_result
+    from controllers.mcmc.regression import RBFBasis, grid_centres
+    from controllers.mcmc.vmcmc import VirtualParams, simulate_vmcmc
+
+    v, st = setting.sampler_spec.virtual, setting.study
+    basis = RBFBasis(grid_centres(setting.domain, v.bases), v.sigma_b)
+    res = simulate_vmcmc(
+        setting.sampler,
+        basis,
+        VirtualParams(v.sigma_z, v.sigma_eta, v.e_conf, v.l_max),
+        setting.field_of_run,
+        run,
+        setting.vehicles,
+        setting.steps,
+        seed,
+        setting.sensor_sigma,
+        st.bins,
+        setting.checkpoints,
+    )
+    out = run_result(
+        run,
+        res.maximiser,
+        res.checkpoints,
+        res.histograms,
+        setting.domain,
+        st.bins,
+        setting.steps,
+        setting.vehicles,
+    )
+    out.sample_gain = res.sample_gain
+    return out
 
 
 class LocalEngine:
@@ -150,7 +188,7 @@ def load_runs(folder: Path) -> dict[str, np.ndarray]:
     data = [np.load(f) for f in files]
     return {
         k: np.stack([d[k] for d in data])
-        for k in ("run", "kappa", "tvd_final", "final", "checkpoints")
+        for k in ("run", "kappa", "tvd_final", "final", "checkpoints", "sample_gain")
     }
 
 
@@ -171,6 +209,8 @@ def aggregate(study: StudySpec, out: Path) -> dict:
             f"kappa_at_xi_{study.xi:g}": [
                 round(kappa_at(kap[:, j], study.xi), 6) for j in range(kap.shape[1])
             ],
+            "mean_sample_gain": (None if np.isnan(runs["sample_gain"]).all()
+                                 else round(float(np.nanmean(runs["sample_gain"])), 4)),
             "mean_tvd_to_final": [round(float(v), 6) for v in runs["tvd_final"].mean(axis=0)],
         }
     write_table(study, table, out)

@@ -114,3 +114,14 @@ def test_ray_engine_gives_the_local_engine_s_results(tmp_path):
         a = np.load(tmp_path / "local" / "rD_3" / f"run_{r:05d}.npz")
         b = np.load(tmp_path / "ray" / "rD_3" / f"run_{r:05d}.npz")
         assert np.array_equal(a["final"], b["final"])
+
+
+def test_a_vmcmc_setting_runs_through_the_sweep(tmp_path):
+    study = small_study(
+        runs=1, vehicles=3, mission_time_h=1.0, checkpoints_h=[0.5, 1.0],
+        domain={"kind": "disc", "radius": 300.0},
+        settings=[{"name": "vmcmc", "sampler": {"virtual": {"bases": 180}}}])
+    summary = run_study(study, tmp_path, log=lambda m: None)
+    row = summary["settings"]["vmcmc"]
+    assert summary["failures"] == 0 and row["runs"] == 1
+    assert row["mean_sample_gain"] is not None and row["mean_sample_gain"] > -1.0

@@ -34,10 +34,41 @@ class RunResult:
     tvd_final: np.ndarray  # (n_checkpoints,) TVD to this run's final histogram
     steps: int
     vehicles: int
+    sample_gain: float = float("nan")  # VMCMC: (virtual − transit) / nominal steps
 
     @property
     def final(self) -> np.ndarray:
         return self.histograms[-1]
+
+
+def run_result(
+    run: int,
+    maximiser: np.ndarray,
+    checkpoints: np.ndarray,
+    hists: np.ndarray,
+    dom,
+    bins: int,
+    steps: int,
+    vehicles: int,
+) -> RunResult:
+    """A run's curves from its cumulative histograms (n_checkpoints, bins²)."""
+    bounds = dom.bounds
+    cell = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) / (bins * bins)
+    centres = (np.arange(bins) + 0.5) / bins
+    cx = bounds[0] + centres * (bounds[1] - bounds[0])
+    cy = bounds[2] + centres * (bounds[3] - bounds[2])
+    in_x = dom.contains(np.stack(np.meshgrid(cx, cy, indexing="ij"), -1).reshape(-1, 2))
+    target = np.full(len(hists), bin_index(maximiser, tuple(bounds), bins))
+    return RunResult(
+        run,
+        maximiser,
+        checkpoints,
+        hists,
+        kappa(hists, target, cell, dom.area, in_x),
+        tvd(hists, hists[-1][None]),
+        steps,
+        vehicles,
+    )
 
 
 def _encode_fields(fields: list) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
@@ -145,28 +176,9 @@ def simulate(
                 trace(done, tr)
             done += n
         hists[ci] = counts
-    cell = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) / (bins * bins)
-    centres = (np.arange(bins) + 0.5) / bins
-    cx = bounds[0] + centres * (bounds[1] - bounds[0])
-    cy = bounds[2] + centres * (bounds[3] - bounds[2])
-    in_x = dom.contains(np.stack(np.meshgrid(cx, cy, indexing="ij"), -1).reshape(-1, 2))
-    results = []
-    for j, r in enumerate(runs):
-        h = hists[:, j]
-        target = np.full(len(h), bin_index(maxima[j], tuple(bounds), bins))
-        results.append(
-            RunResult(
-                r,
-                maxima[j],
-                cps,
-                h,
-                kappa(h, target, cell, dom.area, in_x),
-                tvd(h, h[-1][None]),
-                steps,
-                V,
-            )
-        )
-    return results
+    return [
+        run_result(r, maxima[j], cps, hists[:, j], dom, bins, steps, V) for j, r in enumerate(runs)
+    ]
 
 
 def simulate_per_vehicle(

@@ -1,0 +1,15 @@
+# Thesis Figs. 4.8–4.10: virtual MCMC (Alg. 4.3) with one shared regression (§4.3.4):
+# VMCMC-VV, VMCMC-NH, VMCMC-NH-VV, 100 runs x 5 vehicles x 200 h. Runs on the exact,
+# dense reference regression (slow: docs/mcmc.md), so the reproduction runs it small.
+testbed: mcmc
+name: mcmc_fig_4_8
+description: VMCMC-VV, VMCMC-NH, VMCMC-NH-VV (Figs. 4.8-4.10)
+runs: 100
+vehicles: 5
+mission_time_h: 200
+checkpoints_h: [1, 5, 10, 20, 50, 100, 200]
+settings:
+  - {name: VMCMC-VV, sampler: {virtual: {}, variable_speed: {}}}
+  - {name: VMCMC-NH, sampler: {virtual: {}, bias: {sigma_deg: 45}, share_best: true}}
+  - {name: VMCMC-NH-VV, sampler: {virtual: {}, bias: {sigma_deg: 45}, share_best: true,
+                                  variable_speed: {}}}

@@ -1,0 +1,68 @@
+"""Virtual MCMC (Alg. 4.3): the reference implementation against the plain chains."""
+
+import numpy as np
+
+from controllers.mcmc.domains import Disc
+from controllers.mcmc.engine import simulate
+from controllers.mcmc.fields import GaussianSources
+from controllers.mcmc.regression import RBFBasis, grid_centres
+from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler
+from controllers.mcmc.vmcmc import VirtualParams, simulate_vmcmc
+
+DOM = Disc(300.0)
+P = MCMCParams(speed=1.5, period=20.0, r_d=3.0, g1=300.0, g2=0.15, delta=0.0101)
+W = np.array([0.3, 0.9])
+
+
+def field(rg):
+    return GaussianSources(np.array([[-120.0, 60.0], [100.0, -80.0]]), W, 0.001)
+
+
+def basis():
+    return RBFBasis(grid_centres(DOM, 180), 25.0)
+
+
+def test_never_trusting_the_model_is_the_plain_chain():
+    """With e_conf = 0 no virtual chain starts: the same numbers as the engine."""
+    s = Sampler(DOM, P, bias=HeadingBias(np.deg2rad(45.0)), share=True)
+    ours = simulate_vmcmc(
+        s,
+        basis(),
+        VirtualParams(e_conf=0.0),
+        field,
+        run=2,
+        vehicles=3,
+        steps=300,
+        seed=4,
+        sigma_sens=0.05,
+        bins=20,
+    )
+    plain = simulate(s, field, [2], 3, 300, seed=4, sigma_sens=0.05, bins=20)[0]
+    assert ours.virtual_steps == ours.transit_steps == 0
+    assert np.array_equal(ours.histogram, plain.final)
+
+
+def test_virtual_chains_add_samples_that_stay_in_x_and_cost_transits():
+    s = Sampler(DOM, P)
+    res = simulate_vmcmc(
+        s,
+        basis(),
+        VirtualParams(),
+        field,
+        run=0,
+        vehicles=5,
+        steps=400,
+        seed=1,
+        sigma_sens=0.05,
+        bins=20,
+    )
+    assert res.real_steps > 0 and res.virtual_steps > 0 and res.transit_steps > 0
+    # Every transit covers at least one virtual step's distance, at most l_max steps each.
+    assert res.transit_steps <= res.virtual_steps
+    assert res.sample_gain == (res.virtual_steps - res.transit_steps) / res.real_steps
+    assert res.histogram.sum() == res.real_steps + res.virtual_steps
+    edges = np.linspace(-300, 300, 21)
+    c = (edges[:-1] + edges[1:]) / 2
+    gx, gy = np.meshgrid(c, c, indexing="ij")
+    outside = np.hypot(gx, gy).ravel() > 300 + 15  # bins wholly outside the disc
+    assert res.histogram[outside].sum() == 0
