@@ -73,6 +73,11 @@ class VirtualSpec(_Strict):
     sigma_eta: Pos = 0.05
     e_conf: Annotated[float, Field(ge=0)] = 0.004
     l_max: Annotated[int, Field(ge=1)] = 50
+    # The regression: tiles of this side, each holding the bases within `margin` of it
+    # (controllers/mcmc/local_regression.py); `exact` runs the dense reference instead.
+    tile: Pos = 200.0  # m
+    margin: Pos = 100.0  # m, 4 σ_b
+    exact: bool = False
 
 
 class SamplerSpec(_Strict):

@@ -12,6 +12,7 @@ the cores) and `ray` (a Ray cluster, or a local Ray instance; the optional extra
 from __future__ import annotations
 
 import json
+import os
 import time
 from pathlib import Path
 
@@ -54,7 +55,7 @@ def _compute(setting: Setting, runs: list[int], seed: int) -> tuple[list, list]:
     st = setting.study
     try:
         if setting.sampler_spec.virtual is not None:
-            return [_virtual_run(setting, r, seed) for r in runs], []
+            return _virtual_runs(setting, runs, seed), []
         results = simulate(
             setting.sampler,
             setting.field_of_run,
@@ -85,20 +86,19 @@ def _compute(setting: Setting, runs: list[int], seed: int) -> tuple[list, list]:
     return results, failures
 
 
-def _virtual_run(setting: Setting, run: int, seed: int):
-    """One VMCMC run (the exact, slow reference: controllers/mcmc/vmcmc.py)."""
+def _virtual_runs(setting: Setting, runs: list[int], seed: int) -> list:
+    """VMCMC runs, two at a time: the compiled loop releases the GIL."""
+    from concurrent.futures import ThreadPoolExecutor
+
     from controllers.mcmc.engine import run_result
+    from controllers.mcmc.local_regression import tile_layout
     from controllers.mcmc.regression import RBFBasis, grid_centres
-    from controllers.mcmc.vmcmc import VirtualParams, simulate_vmcmc
+    from controllers.mcmc.vmcmc import VirtualParams, simulate_vmcmc, simulate_vmcmc_fast
 
     v, st = setting.sampler_spec.virtual, setting.study
-    basis = RBFBasis(grid_centres(setting.domain, v.bases), v.sigma_b)
-    res = simulate_vmcmc(
-        setting.sampler,
-        basis,
-        VirtualParams(v.sigma_z, v.sigma_eta, v.e_conf, v.l_max),
-        setting.field_of_run,
-        run,
+    vp = VirtualParams(v.sigma_z, v.sigma_eta, v.e_conf, v.l_max)
+    args = (setting.field_of_run,)
+    rest = (
         setting.vehicles,
         setting.steps,
         seed,
@@ -106,17 +106,28 @@ def _virtual_run(setting: Setting, run: int, seed: int):
         st.bins,
         setting.checkpoints,
     )
-    out = run_result(
-        run,
-        res.maximiser,
-        res.checkpoints,
-        res.histograms,
-        setting.domain,
-        st.bins,
-        setting.steps,
-        setting.vehicles,
-    )
-    out.sample_gain = res.sample_gain
+    if v.exact:
+        basis = RBFBasis(grid_centres(setting.domain, v.bases), v.sigma_b)
+        one = lambda r: simulate_vmcmc(setting.sampler, basis, vp, *args, r, *rest)  # noqa: E731
+    else:
+        layout = tile_layout(setting.domain, v.bases, v.sigma_b, v.tile, v.margin)
+        one = lambda r: simulate_vmcmc_fast(setting.sampler, layout, vp, *args, r, *rest)  # noqa: E731
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        done = list(pool.map(one, runs))
+    out = []
+    for r, res in zip(runs, done, strict=True):
+        rr = run_result(
+            r,
+            res.maximiser,
+            res.checkpoints,
+            res.histograms,
+            setting.domain,
+            st.bins,
+            setting.steps,
+            setting.vehicles,
+        )
+        rr.sample_gain = res.sample_gain
+        out.append(rr)
     return out
 
 
@@ -186,10 +197,15 @@ def load_runs(folder: Path) -> dict[str, np.ndarray]:
     if not files:
         return {}
     data = [np.load(f) for f in files]
-    return {
+    out = {
         k: np.stack([d[k] for d in data])
-        for k in ("run", "kappa", "tvd_final", "final", "checkpoints", "sample_gain")
+        for k in ("run", "kappa", "tvd_final", "final", "checkpoints")
     }
+    # Files from before VMCMC have no sample gain.
+    out["sample_gain"] = np.array(
+        [float(d["sample_gain"]) if "sample_gain" in d.files else np.nan for d in data]
+    )
+    return out
 
 
 def aggregate(study: StudySpec, out: Path) -> dict:
@@ -209,8 +225,11 @@ def aggregate(study: StudySpec, out: Path) -> dict:
             f"kappa_at_xi_{study.xi:g}": [
                 round(kappa_at(kap[:, j], study.xi), 6) for j in range(kap.shape[1])
             ],
-            "mean_sample_gain": (None if np.isnan(runs["sample_gain"]).all()
-                                 else round(float(np.nanmean(runs["sample_gain"])), 4)),
+            "mean_sample_gain": (
+                None
+                if np.isnan(runs["sample_gain"]).all()
+                else round(float(np.nanmean(runs["sample_gain"])), 4)
+            ),
             "mean_tvd_to_final": [round(float(v), 6) for v in runs["tvd_final"].mean(axis=0)],
         }
     write_table(study, table, out)

@@ -1,6 +1,6 @@
 # Thesis Figs. 4.8–4.10: virtual MCMC (Alg. 4.3) with one shared regression (§4.3.4):
-# VMCMC-VV, VMCMC-NH, VMCMC-NH-VV, 100 runs x 5 vehicles x 200 h. Runs on the exact,
-# dense reference regression (slow: docs/mcmc.md), so the reproduction runs it small.
+# VMCMC-VV, VMCMC-NH, VMCMC-NH-VV, 100 runs x 5 vehicles x 200 h, on the tiled regression
+# (sampler.virtual.exact: true runs the dense reference, ~250x slower).
 testbed: mcmc
 name: mcmc_fig_4_8
 description: VMCMC-VV, VMCMC-NH, VMCMC-NH-VV (Figs. 4.8-4.10)

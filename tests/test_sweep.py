@@ -118,9 +118,13 @@ def test_ray_engine_gives_the_local_engine_s_results(tmp_path):
 
 def test_a_vmcmc_setting_runs_through_the_sweep(tmp_path):
     study = small_study(
-        runs=1, vehicles=3, mission_time_h=1.0, checkpoints_h=[0.5, 1.0],
+        runs=1,
+        vehicles=3,
+        mission_time_h=1.0,
+        checkpoints_h=[0.5, 1.0],
         domain={"kind": "disc", "radius": 300.0},
-        settings=[{"name": "vmcmc", "sampler": {"virtual": {"bases": 180}}}])
+        settings=[{"name": "vmcmc", "sampler": {"virtual": {"bases": 180}}}],
+    )
     summary = run_study(study, tmp_path, log=lambda m: None)
     row = summary["settings"]["vmcmc"]
     assert summary["failures"] == 0 and row["runs"] == 1

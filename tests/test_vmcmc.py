@@ -66,3 +66,54 @@ def test_virtual_chains_add_samples_that_stay_in_x_and_cost_transits():
     gx, gy = np.meshgrid(c, c, indexing="ij")
     outside = np.hypot(gx, gy).ravel() > 300 + 15  # bins wholly outside the disc
     assert res.histogram[outside].sum() == 0
+
+
+def test_compiled_loop_gives_the_reference_s_chains():
+    """The fast VMCMC is the Python reference compiled: same draws, same histogram."""
+    from controllers.mcmc.local_regression import tile_layout
+    from controllers.mcmc.vmcmc import TiledRegression, simulate_vmcmc_fast
+
+    s = Sampler(DOM, P, bias=HeadingBias(np.deg2rad(45.0)), share=True)
+    layout = tile_layout(DOM, 180, 25.0, tile=200.0)
+    vp = VirtualParams()
+    ref = simulate_vmcmc(s, None, vp, field, 0, 4, 300, 3, 0.05, bins=20,
+                         regression=TiledRegression(layout, vp))
+    fast = simulate_vmcmc_fast(s, layout, vp, field, 0, 4, 300, 3, 0.05, bins=20)
+    assert ref.virtual_steps > 0
+    assert (ref.real_steps, ref.virtual_steps, ref.transit_steps) == (
+        fast.real_steps, fast.virtual_steps, fast.transit_steps)
+    assert np.array_equal(ref.histogram, fast.histogram)
+
+
+def test_tiled_regression_agrees_with_the_dense_posterior():
+    from controllers.mcmc.local_regression import LocalRegression, tile_layout
+    from controllers.mcmc.regression import BayesianRegression
+
+    layout = tile_layout(DOM, 180, 25.0, tile=200.0, margin=100.0)
+    dense = BayesianRegression(RBFBasis(layout.centres, 25.0), 0.5, 0.05)
+    local = LocalRegression(layout, 0.5, 0.05)
+    single = LocalRegression(tile_layout(DOM, 180, 25.0, tile=2000.0, margin=1000.0), 0.5, 0.05)
+    rng = np.random.default_rng(0)
+    f = field(None)
+    x, th = np.zeros(2), 0.3
+    for _ in range(1500):  # measurements along a random walk
+        if rng.random() < 0.1:
+            th = rng.uniform(-np.pi, np.pi)
+        nxt = x + 30.0 * np.array([np.cos(th), np.sin(th)])
+        if not DOM.contains(nxt, 10.0):
+            th += np.pi
+            continue
+        x = nxt
+        y = float(f(x)) + rng.normal(0, 0.05)
+        dense.update(x, y)
+        local.update(x, y)
+        single.update(x, y)
+    pts = DOM.sample(rng, 300)
+    e_dense, c_dense = dense.confidence(pts), dense.predict(pts)
+    tiled = np.array([local.predict(p) for p in pts])
+    one = np.array([single.predict(p) for p in pts])
+    # One tile is the exact posterior but for the bases' 4 σ_b cut-off.
+    assert np.max(np.abs(one[:, 1] - e_dense)) < 2e-5 and np.max(np.abs(one[:, 0] - c_dense)) < 1e-3
+    # Tiles with a 4 σ_b margin: E within a quarter of e_conf − σ_η², Ĉ within 0.03.
+    assert np.max(np.abs(tiled[:, 1] - e_dense)) < 0.25 * (0.004 - 0.0025)
+    assert np.max(np.abs(tiled[:, 0] - c_dense)) < 0.03

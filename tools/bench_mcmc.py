@@ -5,6 +5,8 @@ case study (§3.4.1, random sources), vectorised over 500 runs × 5 vehicles, ag
 named baseline of a plain per-vehicle Python loop (each vehicle a RobotPlanner, the same
 chains) in the same run. Bar (issue 4): ≥ 10 million vehicle-steps/s on 2 cores, so that a
 500-run × 5-vehicle × 5000 h study (T = 20 s: 900 000 steps) takes under 4 minutes.
+Then VMCMC-NH-VV (Alg. 4.3): the tiled compiled loop against the dense exact regression;
+bar: the 100-run × 5-vehicle × 200 h study in under 30 minutes.
 
     python tools/bench_mcmc.py [--steps 10000]
 """
@@ -31,6 +33,8 @@ def main() -> None:
     parser.add_argument("--vehicles", type=int, default=5)
     parser.add_argument("--steps", type=int, default=10000)
     parser.add_argument("--baseline-steps", type=int, default=200)
+    parser.add_argument("--no-vmcmc", dest="vmcmc", action="store_false")
+    parser.add_argument("--vmcmc-hours", type=float, default=200.0)
     args = parser.parse_args()
     dom = Disc(1000.0)
     sampler = Sampler(
@@ -65,6 +69,63 @@ def main() -> None:
         f"{rate / base:.0f}x slower than the engine"
     )
     print(f"a 500 x 5 x 5000 h study (900 000 steps) at this rate: {study / 60:.1f} min")
+    if args.vmcmc:
+        bench_vmcmc(dom, args.vmcmc_hours)
+
+
+def bench_vmcmc(dom, hours: float) -> None:
+    """VMCMC-NH-VV (§4.3.4): the tiled, compiled loop against the dense exact reference."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from controllers.mcmc.local_regression import tile_layout
+    from controllers.mcmc.regression import RBFBasis, grid_centres
+    from controllers.mcmc.samplers import HeadingBias, SpeedProposal
+    from controllers.mcmc.vmcmc import VirtualParams, simulate_vmcmc, simulate_vmcmc_fast
+
+    s = Sampler(
+        dom,
+        MCMCParams(1.5, 20.0, 3.0, 300.0, 0.15, 0.0101),
+        speed=SpeedProposal(0.2, 0.05, 0.9),
+        bias=HeadingBias(np.deg2rad(45.0)),
+        share=True,
+    )
+
+    def field(rg):
+        return GaussianSources(dom.sample(rg, 3), W, 0.001)
+
+    vp = VirtualParams()
+    steps = round(hours * 3600 / 20.0)
+    layout = tile_layout(dom, 2052, 25.0, tile=200.0, margin=100.0)
+    simulate_vmcmc_fast(s, layout, vp, field, 0, 5, 10, 0, 0.05)  # compile
+    workers = os.cpu_count() or 1
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(workers) as pool:
+        res = list(
+            pool.map(
+                lambda r: simulate_vmcmc_fast(s, layout, vp, field, r, 5, steps, 0, 0.05),
+                range(workers),
+            )
+        )
+    fast = (time.perf_counter() - t0) / workers
+    dense_steps = 100
+    basis = RBFBasis(grid_centres(dom, 2052), 25.0)
+    t0 = time.perf_counter()
+    simulate_vmcmc(s, basis, vp, field, 0, 5, dense_steps, 0, 0.05)
+    dense = (time.perf_counter() - t0) / dense_steps * steps
+    gain = np.mean([r.sample_gain for r in res])
+    print(f"VMCMC-NH-VV, 5 vehicles, {hours:g} h ({steps} steps), M = {basis.size} bases:")
+    print(
+        f"  tiled compiled loop   {fast:8.1f} s a run ({workers} runs at once); "
+        f"sample gain {gain:.1f}"
+    )
+    print(
+        f"  dense reference       {dense:8.0f} s a run (baseline, from {dense_steps} steps): "
+        f"{dense / fast:.0f}x slower"
+    )
+    print(
+        f"  the 100-run study: {100 * fast / 60:.1f} min (bar 30 min); dense: "
+        f"{100 * dense / 3600:.1f} h"
+    )
 
 
 if __name__ == "__main__":

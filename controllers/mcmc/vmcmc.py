@@ -9,19 +9,24 @@ top speed, measuring on the way (transit states: they refine Ĉ, they are not sa
 and its real chain resumes there. The combined chain (real and virtual states, transits
 skipped) is what the histogram counts. Mission time counts real and transit steps.
 
-This is the exact reference: the dense recursive regression over all M bases (a rank-N
-update of the 2053² covariance per step). It is correct and slow, ~0.1 s a step; a
-localised regression is the planned fast path (docs/mcmc.md).
+`simulate_vmcmc` is the reference, in Python, by default with the exact dense regression
+over all M bases (a rank-N update of the 2053² covariance per step: ~30 ms a step).
+`simulate_vmcmc_fast` is the same loop compiled, with the tiled regression of
+local_regression.py: the same chains as the reference run on that regression (tests),
+~4 s for a 5-vehicle, 200 h run.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 
 from controllers.mcmc import kernel as K
 from controllers.mcmc.engine import _encode_fields
+from controllers.mcmc.local_regression import active_bases, predict, update
 from controllers.mcmc.metrics import bin_index
 from controllers.mcmc.regression import RBFBasis
 from controllers.mcmc.samplers import Sampler
@@ -79,6 +84,25 @@ class SharedRegression:
         return float(self.noise + phi @ self.cov @ phi)
 
 
+class TiledRegression:
+    """The local (tiled) regression behind the same face as `SharedRegression`."""
+
+    def __init__(self, layout, p: VirtualParams):
+        from controllers.mcmc.local_regression import LocalRegression
+
+        self.local = LocalRegression(layout, p.sigma_z, p.sigma_eta)
+
+    def update(self, x: np.ndarray, y: np.ndarray) -> None:
+        for xi, yi in zip(x, y, strict=True):  # one at a time, as the compiled loop does
+            self.local.update(xi, yi)
+
+    def predict(self, x: np.ndarray) -> float:
+        return self.local.predict(x)[0]
+
+    def confidence(self, x: np.ndarray) -> float:
+        return self.local.predict(x)[1]
+
+
 def simulate_vmcmc(
     sampler: Sampler,
     basis: RBFBasis,
@@ -91,8 +115,12 @@ def simulate_vmcmc(
     sigma_sens: float,
     bins: int = 100,
     checkpoints: np.ndarray | None = None,
+    regression=None,
 ) -> VirtualResult:
-    """One run of Alg. 4.3 for `steps` real-time steps."""
+    """One run of Alg. 4.3 for `steps` real-time steps, in Python (the reference).
+
+    `regression` defaults to the exact dense one over `basis`.
+    """
     dom, p = sampler.domain, sampler.params
     rg = run_generator(seed, run)
     field = field_of_run(rg)
@@ -102,7 +130,7 @@ def simulate_vmcmc(
     bx, by, bc = s0.best_x[:, 0].copy(), s0.best_x[:, 1].copy(), s0.best_y.copy()
     env = states(seed, [(run, v) for v in range(vehicles)], ENV)
     plan = states(seed, [(run, v) for v in range(vehicles)], PLANNER)
-    reg = SharedRegression(basis, vp)
+    reg = regression if regression is not None else SharedRegression(basis, vp)
     cps = np.asarray([steps] if checkpoints is None else checkpoints, dtype=np.int64)
     hist = np.zeros(bins * bins, dtype=np.int64)
     hists = []
@@ -172,13 +200,13 @@ def simulate_vmcmc(
             x[v] = (o[5] + wx, o[6] + wy)
             counts["real"] += 1
             count(x[v])
-            ahead = x[v] + step_max * np.array([np.cos(th[v]), np.sin(th[v])])
+            ahead = x[v] + step_max * np.array(K.cos_sin(float(th[v])))  # the kernel's cos
             if reg.confidence(ahead) >= vp.e_conf:
                 continue
             # Virtual chain from the new state, on Ĉ, without process noise.
             xv, tv, vv = x[v].copy(), th[v], sp[v]
             for _ in range(vp.l_max):
-                ahead = xv + step_max * np.array([np.cos(tv), np.sin(tv)])
+                ahead = xv + step_max * np.array(K.cos_sin(float(tv)))
                 if reg.confidence(ahead) >= vp.e_conf:
                     break
                 o = kernel_step(
@@ -191,7 +219,7 @@ def simulate_vmcmc(
             if np.array_equal(xv, x[v]):
                 continue
             d = xv - x[v]
-            n = max(int(np.ceil(np.hypot(*d) / step_max)), 1)
+            n = max(int(math.ceil(math.sqrt(d[0] * d[0] + d[1] * d[1]) / step_max)), 1)
             transit[v] = [x[v] + d * (i / n) for i in range(1, n + 1)]
             th[v], sp[v] = tv, vv
         if k in cps:
@@ -199,4 +227,420 @@ def simulate_vmcmc(
     target = np.asarray(field.maximiser(), dtype=float)
     return VirtualResult(
         hist, cps, np.array(hists), target, counts["real"], counts["virtual"], counts["transit"]
+    )
+
+
+@nb.njit(cache=True, nogil=True)
+def _vmcmc_loop(
+    P,
+    kind,
+    dpar,
+    verts,
+    fkind,
+    src,
+    w,
+    rates,
+    sigma,
+    X,
+    TH,
+    SP,
+    BX,
+    BY,
+    BC,
+    es,
+    ps,
+    steps,
+    noise,
+    e_conf,
+    l_max,
+    centres,
+    sigma_b,
+    spacing,
+    origin,
+    grid_id,
+    mean,
+    cov,
+    size,
+    local_id,
+    tile_origin,
+    tile,
+    margin,
+    ntx,
+    nty,
+    bounds,
+    bins,
+    cps,
+    hists,
+    counts,
+):
+    """The reference loop of `simulate_vmcmc` compiled, with the tiled regression."""
+    V = X.shape[0]
+    M = centres.shape[0] + 1
+    ids = np.empty(M, np.int64)
+    vals = np.empty(M)
+    lids = np.empty(M, np.int64)
+    lvals = np.empty(M)
+    u = np.empty(cov.shape[1])
+    out = np.empty(9)
+    hist = np.zeros(bins * bins, np.int64)
+    t_start = np.zeros((V, 2))
+    t_delta = np.zeros((V, 2))
+    t_n = np.zeros(V, np.int64)
+    t_i = np.zeros(V, np.int64)
+    here = np.empty((V, 2))
+    y = np.zeros(V)
+    free = np.zeros(V, np.bool_)
+    step_max = P[K.SPEED] * P[K.PERIOD]
+    sx = bins / (bounds[1] - bounds[0])
+    sy = bins / (bounds[3] - bounds[2])
+    ci = 0
+
+    def measure(v, px, py):
+        c = K.field_value(fkind, src, w, rates, px, py) + sigma * normal(es, v)
+        return min(max(c, 0.0), 1.0)
+
+    for k in range(1, steps + 1):
+        for v in range(V):  # transits first: measure along the line, in vehicle order
+            free[v] = t_n[v] == 0
+            if not free[v]:
+                t_i[v] += 1
+                X[v, 0] = t_start[v, 0] + t_delta[v, 0] * (t_i[v] / t_n[v])
+                X[v, 1] = t_start[v, 1] + t_delta[v, 1] * (t_i[v] / t_n[v])
+                yv = measure(v, X[v, 0], X[v, 1])
+                n = active_bases(
+                    centres, sigma_b, spacing, origin, grid_id, X[v, 0], X[v, 1], ids, vals
+                )
+                _pending_update(
+                    mean,
+                    cov,
+                    size,
+                    local_id,
+                    tile_origin,
+                    tile,
+                    margin,
+                    ntx,
+                    nty,
+                    ids,
+                    vals,
+                    n,
+                    X[v, 0],
+                    X[v, 1],
+                    yv,
+                    noise,
+                    lids,
+                    lvals,
+                    u,
+                )
+                counts[2] += 1
+                if t_i[v] == t_n[v]:
+                    t_n[v] = 0
+        best = -1
+        for v in range(V):
+            if free[v]:
+                y[v] = measure(v, X[v, 0], X[v, 1])
+                if best < 0 or y[v] > y[best]:
+                    best = v
+        for v in range(V):
+            if free[v]:
+                n = active_bases(
+                    centres, sigma_b, spacing, origin, grid_id, X[v, 0], X[v, 1], ids, vals
+                )
+                _pending_update(
+                    mean,
+                    cov,
+                    size,
+                    local_id,
+                    tile_origin,
+                    tile,
+                    margin,
+                    ntx,
+                    nty,
+                    ids,
+                    vals,
+                    n,
+                    X[v, 0],
+                    X[v, 1],
+                    y[v],
+                    noise,
+                    lids,
+                    lvals,
+                    u,
+                )
+        here[:] = X
+        for v in range(V):
+            if not free[v]:
+                continue
+            gy, gx0, gx1 = y[best], here[best, 0], here[best, 1]
+            ct, st = K.cos_sin(TH[v])
+            code = K.vehicle_step(
+                P,
+                kind,
+                dpar,
+                verts,
+                X[v, 0],
+                X[v, 1],
+                TH[v],
+                ct,
+                st,
+                SP[v],
+                BX[v],
+                BY[v],
+                BC[v],
+                y[v],
+                ps,
+                v,
+                gx0,
+                gx1,
+                gy,
+                out,
+            )
+            if code != K.OK:
+                return -1
+            TH[v], SP[v], BX[v], BY[v], BC[v] = out[0], out[1], out[2], out[3], out[4]
+            wx, wy = in_disc(es, v, P[K.RD])
+            X[v, 0], X[v, 1] = out[5] + wx, out[6] + wy
+            counts[0] += 1
+            _count(hist, X[v, 0], X[v, 1], bounds, sx, sy, bins)
+            ct, st = K.cos_sin(TH[v])
+            ax, ay = X[v, 0] + step_max * ct, X[v, 1] + step_max * st
+            n = active_bases(centres, sigma_b, spacing, origin, grid_id, ax, ay, ids, vals)
+            _, e = predict(
+                mean,
+                cov,
+                local_id,
+                tile_origin,
+                tile,
+                ntx,
+                nty,
+                ids,
+                vals,
+                n,
+                ax,
+                ay,
+                noise,
+                lids,
+                lvals,
+            )
+            if e >= e_conf:
+                continue
+            xv0, xv1, tv, vv = X[v, 0], X[v, 1], TH[v], SP[v]
+            for _ in range(l_max):
+                ct, st = K.cos_sin(tv)
+                ax, ay = xv0 + step_max * ct, xv1 + step_max * st
+                n = active_bases(centres, sigma_b, spacing, origin, grid_id, ax, ay, ids, vals)
+                _, e = predict(
+                    mean,
+                    cov,
+                    local_id,
+                    tile_origin,
+                    tile,
+                    ntx,
+                    nty,
+                    ids,
+                    vals,
+                    n,
+                    ax,
+                    ay,
+                    noise,
+                    lids,
+                    lvals,
+                )
+                if e >= e_conf:
+                    break
+                n = active_bases(centres, sigma_b, spacing, origin, grid_id, xv0, xv1, ids, vals)
+                chat, _ = predict(
+                    mean,
+                    cov,
+                    local_id,
+                    tile_origin,
+                    tile,
+                    ntx,
+                    nty,
+                    ids,
+                    vals,
+                    n,
+                    xv0,
+                    xv1,
+                    noise,
+                    lids,
+                    lvals,
+                )
+                ct, st = K.cos_sin(tv)
+                code = K.vehicle_step(
+                    P,
+                    kind,
+                    dpar,
+                    verts,
+                    xv0,
+                    xv1,
+                    tv,
+                    ct,
+                    st,
+                    vv,
+                    BX[v],
+                    BY[v],
+                    BC[v],
+                    min(max(chat, 0.0), 1.0),
+                    ps,
+                    v,
+                    xv0,
+                    xv1,
+                    chat,
+                    out,
+                )
+                if code != K.OK:
+                    return -1
+                tv, vv = out[0], out[1]
+                xv0, xv1 = out[5], out[6]
+                counts[1] += 1
+                _count(hist, xv0, xv1, bounds, sx, sy, bins)
+            if xv0 == X[v, 0] and xv1 == X[v, 1]:
+                continue
+            d0, d1 = xv0 - X[v, 0], xv1 - X[v, 1]
+            t_start[v, 0], t_start[v, 1] = X[v, 0], X[v, 1]
+            t_delta[v, 0], t_delta[v, 1] = d0, d1
+            t_n[v] = max(int(math.ceil(math.sqrt(d0 * d0 + d1 * d1) / step_max)), 1)
+            t_i[v] = 0
+            TH[v], SP[v] = tv, vv
+        if ci < cps.shape[0] and k == cps[ci]:
+            hists[ci] = hist
+            ci += 1
+    return 0
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _pending_update(
+    mean,
+    cov,
+    size,
+    local_id,
+    tile_origin,
+    tile,
+    margin,
+    ntx,
+    nty,
+    ids,
+    vals,
+    n,
+    x,
+    y,
+    value,
+    noise,
+    lids,
+    lvals,
+    u,
+):
+    update(
+        mean,
+        cov,
+        size,
+        local_id,
+        tile_origin,
+        tile,
+        margin,
+        ntx,
+        nty,
+        ids,
+        vals,
+        n,
+        x,
+        y,
+        value,
+        noise,
+        lids,
+        lvals,
+        u,
+    )
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _count(hist, x, y, bounds, sx, sy, bins):
+    ix = min(max(int((x - bounds[0]) * sx), 0), bins - 1)
+    iy = min(max(int((y - bounds[2]) * sy), 0), bins - 1)
+    hist[ix * bins + iy] += 1
+
+
+def simulate_vmcmc_fast(
+    sampler: Sampler,
+    layout,
+    vp: VirtualParams,
+    field_of_run,
+    run: int,
+    vehicles: int,
+    steps: int,
+    seed: int,
+    sigma_sens: float,
+    bins: int = 100,
+    checkpoints: np.ndarray | None = None,
+) -> VirtualResult:
+    """`simulate_vmcmc` with the tiled regression, compiled: the same chains as the
+    reference run with `TiledRegression` (tests), at a fraction of its time."""
+    from controllers.mcmc.local_regression import new_posterior
+
+    dom = sampler.domain
+    rg = run_generator(seed, run)
+    field = field_of_run(rg)
+    fkind, src, w, rates = _encode_fields([field])
+    s0 = sampler.initial_state(rg, vehicles, field)
+    X, TH, SP = s0.x.copy(), s0.theta.copy(), s0.speed.copy()
+    BX, BY, BC = s0.best_x[:, 0].copy(), s0.best_x[:, 1].copy(), s0.best_y.copy()
+    pairs = [(run, v) for v in range(vehicles)]
+    es, ps = states(seed, pairs, ENV), states(seed, pairs, PLANNER)
+    mean, cov = new_posterior(layout, vp.sigma_z)
+    cps = np.asarray([steps] if checkpoints is None else checkpoints, dtype=np.int64)
+    hists = np.zeros((len(cps), bins * bins), dtype=np.int64)
+    counts = np.zeros(3, dtype=np.int64)
+    L = layout
+    code = _vmcmc_loop(
+        sampler.P,
+        sampler.kind,
+        sampler.dpar,
+        sampler.verts,
+        fkind,
+        src[0],
+        w,
+        rates,
+        sigma_sens,
+        X,
+        TH,
+        SP,
+        BX,
+        BY,
+        BC,
+        es,
+        ps,
+        steps,
+        vp.sigma_eta**2,
+        vp.e_conf,
+        vp.l_max,
+        L.centres,
+        L.sigma_b,
+        L.spacing,
+        L.origin,
+        L.grid_id,
+        mean,
+        cov,
+        L.size,
+        L.local_id,
+        L.tile_origin,
+        L.tile,
+        L.margin,
+        L.ntiles[0],
+        L.ntiles[1],
+        np.asarray(dom.bounds, float),
+        bins,
+        cps,
+        hists,
+        counts,
+    )
+    if code != 0:
+        raise RuntimeError(f"run {run}: no valid heading found")
+    return VirtualResult(
+        hists[-1].copy(),
+        cps,
+        hists,
+        np.asarray(field.maximiser(), float),
+        int(counts[0]),
+        int(counts[1]),
+        int(counts[2]),
     )
