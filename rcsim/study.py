@@ -113,6 +113,9 @@ class StudySpec(_Strict):
     checkpoints_h: list[Pos] = [10, 20, 50, 100, 200, 500, 1000, 2000, 5000]
     bins: Annotated[int, Field(ge=2, le=1000)] = 100
     xi: Annotated[float, Field(gt=0, le=1)] = 0.9
+    # Keep every run's histogram at every checkpoint, for the TVD to the mean distribution
+    # over time (Fig. 3.11's red lines); otherwise runs keep their final histogram only.
+    tvd_to_mean: bool = False
     sensor_sigma: Annotated[float, Field(ge=0)] = 0.05  # σ_sens, §3.4.1
     domain: DomainSpec = DomainSpec()
     field: FieldSpec = FieldSpec()

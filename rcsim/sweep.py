@@ -19,17 +19,19 @@ from pathlib import Path
 import numpy as np
 
 from controllers.mcmc.engine import simulate
-from controllers.mcmc.metrics import kappa_at
+from controllers.mcmc.metrics import kappa_at, normalise, tvd
 from controllers.mcmc.streams import run_generator
 from rcsim.study import Setting, StudySpec
 
 RUN_FILE = "run_{:05d}.npz"
 
 
-def _write_run(folder: Path, r) -> None:
+def _write_run(folder: Path, r, keep_histograms: bool = False) -> None:
     tmp = folder / f".tmp_{r.run:05d}.npz"
+    extra = {"histograms": r.histograms.astype(np.uint32)} if keep_histograms else {}
     np.savez_compressed(
         tmp,
+        **extra,
         run=r.run,
         maximiser=r.maximiser,
         checkpoints=r.checkpoints,
@@ -178,7 +180,7 @@ def run_study(study: StudySpec, out: Path, batch: int = 50, log=print, engine=No
         tasks += [(study_json, spec.name, todo[i : i + batch]) for i in range(0, len(todo), batch)]
     for n, ((_, name, runs), (results, fails)) in enumerate(engine.map(tasks), start=1):
         for r in results:  # written as each batch finishes: an interruption loses one batch
-            _write_run(out / name, r)
+            _write_run(out / name, r, study.tvd_to_mean)
         failures += fails
         log(
             f"{name}: runs {runs[0]}-{runs[-1]} done ({n}/{len(tasks)} batches, "
@@ -201,6 +203,8 @@ def load_runs(folder: Path) -> dict[str, np.ndarray]:
         k: np.stack([d[k] for d in data])
         for k in ("run", "kappa", "tvd_final", "final", "checkpoints")
     }
+    if all("histograms" in d.files for d in data):
+        out["histograms"] = np.stack([d["histograms"] for d in data])
     # Files from before VMCMC have no sample gain.
     out["sample_gain"] = np.array(
         [float(d["sample_gain"]) if "sample_gain" in d.files else np.nan for d in data]
@@ -232,6 +236,12 @@ def aggregate(study: StudySpec, out: Path) -> dict:
             ),
             "mean_tvd_to_final": [round(float(v), 6) for v in runs["tvd_final"].mean(axis=0)],
         }
+        if "histograms" in runs:  # TVD of each run, at each checkpoint, to the mean final
+            mean = normalise(runs["final"]).mean(axis=0)
+            to_mean = tvd(runs["histograms"], mean[None, None])
+            table[setting.name]["mean_tvd_to_mean"] = [
+                round(float(v), 6) for v in to_mean.mean(axis=0)
+            ]
     write_table(study, table, out)
     plot(study, table, out)
     return {"study": study.name, "seed": study.seed, "settings": table}

@@ -6,4 +6,5 @@ runs: 200
 vehicles: 100
 mission_time_h: 100000
 checkpoints_h: [1, 10, 100, 1000, 10000, 100000]
+tvd_to_mean: true
 field: {sources: [[0, 250], [310, 450], [470, -320]]}

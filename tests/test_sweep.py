@@ -129,3 +129,14 @@ def test_a_vmcmc_setting_runs_through_the_sweep(tmp_path):
     row = summary["settings"]["vmcmc"]
     assert summary["failures"] == 0 and row["runs"] == 1
     assert row["mean_sample_gain"] is not None and row["mean_sample_gain"] > -1.0
+
+
+def test_tvd_to_the_mean_distribution_when_asked(tmp_path):
+    study = small_study(
+        tvd_to_mean=True,
+        settings=[{"name": "fixed", "field": {"sources": [[0, 250], [310, 450], [470, -320]]}}],
+    )
+    row = run_study(study, tmp_path, log=lambda m: None)["settings"]["fixed"]
+    to_mean = row["mean_tvd_to_mean"]
+    assert len(to_mean) == 3 and 0.0 < to_mean[-1] < to_mean[0] <= 1.0  # converging to it
+    assert "histograms" in np.load(tmp_path / "fixed" / "run_00000.npz").files

@@ -76,12 +76,16 @@ def test_compiled_loop_gives_the_reference_s_chains():
     s = Sampler(DOM, P, bias=HeadingBias(np.deg2rad(45.0)), share=True)
     layout = tile_layout(DOM, 180, 25.0, tile=200.0)
     vp = VirtualParams()
-    ref = simulate_vmcmc(s, None, vp, field, 0, 4, 300, 3, 0.05, bins=20,
-                         regression=TiledRegression(layout, vp))
+    ref = simulate_vmcmc(
+        s, None, vp, field, 0, 4, 300, 3, 0.05, bins=20, regression=TiledRegression(layout, vp)
+    )
     fast = simulate_vmcmc_fast(s, layout, vp, field, 0, 4, 300, 3, 0.05, bins=20)
     assert ref.virtual_steps > 0
     assert (ref.real_steps, ref.virtual_steps, ref.transit_steps) == (
-        fast.real_steps, fast.virtual_steps, fast.transit_steps)
+        fast.real_steps,
+        fast.virtual_steps,
+        fast.transit_steps,
+    )
     assert np.array_equal(ref.histogram, fast.histogram)
 
 

@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from controllers.mcmc.metrics import kappa_at, success_rate
+from controllers.mcmc.metrics import kappa_at, normalise, success_rate, tvd
 from rcsim.study import Setting, StudySpec, load_study
 from rcsim.sweep import load_runs, run_study
 
@@ -97,6 +97,15 @@ FIGURES = [
         "smaller σ_bias; an optimum lies in [15°, 90°]; NH with VV is best.",
     ),
     Figure(
+        "4.8",
+        "mcmc_fig_4_8",
+        ("tvd", "kappa"),
+        {"runs": 20},
+        "VMCMC reaches a given κ in less real time than its base algorithms: VMCMC-NH-VV "
+        "needs only 5 h for κ < 1 %; VMCMC-VV has κ < 1 % after 40 h where VV alone has 7 % "
+        "(Figs. 4.8-4.10).",
+    ),
+    Figure(
         "4.6",
         "mcmc_fig_4_6",
         ("map",),
@@ -120,6 +129,17 @@ def _curves(study, settings, runs, key, ax, title):
         )
         if key == "tvd":
             y = np.maximum(r["tvd_final"].mean(axis=0), 1e-6)
+            if "histograms" in r:  # Fig. 3.11's red lines: every run to the mean final
+                mean = normalise(r["final"]).mean(axis=0)
+                to_mean = tvd(r["histograms"], mean[None, None]).mean(axis=0)
+                ax.loglog(
+                    hours,
+                    np.maximum(to_mean, 1e-6),
+                    "--",
+                    marker="s",
+                    ms=3,
+                    label=f"{name}, to the mean",
+                )
         else:
             y = np.maximum(
                 [kappa_at(r["kappa"][:, j], study.xi) for j in range(r["kappa"].shape[1])], 1e-5
@@ -244,8 +264,8 @@ def main() -> None:
         "Made by `tools/reproduce_mcmc.py`"
         + (" --full" if args.full else "")
         + ". Reduced runs use fewer runs and shorter missions than the thesis (each "
-        "section says which); `--full` runs the thesis' sizes. Figures 4.8–4.10 (VMCMC) "
-        "are not reproduced yet: Algorithm 4.3 is not implemented (docs/mcmc.md).",
+        "section says which); `--full` runs the thesis' sizes. VMCMC (Figs. 4.8–4.10) "
+        "runs on the tiled regression (docs/mcmc.md).",
         "",
         *sections,
     ]
