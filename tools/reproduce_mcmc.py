@@ -106,6 +106,18 @@ FIGURES = [
         "(Figs. 4.8-4.10).",
     ),
     Figure(
+        "4.10",
+        "mcmc_fig_4_10",
+        ("tvd", "kappa"),
+        {"runs": 50, "mission_time_h": 200, "checkpoints_h": [1, 5, 10, 50, 100, 200]},
+        "Sharing the best measurement (Alg. 4.4) speeds up convergence markedly, more so "
+        "with more vehicles; its optimisation performance drops somewhat against NH alone.",
+        (
+            ("alg_3.1_V5", "NH_V5", "NH_share_V5"),
+            ("NH_V10", "NH_share_V10", "NH_V100", "NH_share_V100"),
+        ),
+    ),
+    Figure(
         "4.6",
         "mcmc_fig_4_6",
         ("map",),
@@ -144,6 +156,8 @@ def _curves(study, settings, runs, key, ax, title):
             y = np.maximum(
                 [kappa_at(r["kappa"][:, j], study.xi) for j in range(r["kappa"].shape[1])], 1e-5
             )
+        if key == "tvd":  # the last checkpoint is the final itself: TVD 0, off a log axis
+            hours, y = hours[:-1], y[:-1]
         ax.loglog(hours, y, marker="o", ms=3, label=name)
     ax.set(
         xlabel="mission time (h)",
@@ -210,8 +224,8 @@ def plot_figure(fig: Figure, study: StudySpec, out: Path, img: Path) -> list[str
 def headline(study: StudySpec, out: Path) -> list[str]:
     rows = [
         "| setting | runs × vehicles | hours | κ at ξ = 90 % (final) | mean TVD at the first "
-        "checkpoint |",
-        "|---|---|---|---|---|",
+        "checkpoint | sample gain (VMCMC, Fig. 4.9) |",
+        "|---|---|---|---|---|---|",
     ]
     for spec in study.settings:
         r = load_runs(out / spec.name)
@@ -222,7 +236,9 @@ def headline(study: StudySpec, out: Path) -> list[str]:
             f"| {spec.name} | {len(r['run'])} × {s.vehicles} | "
             f"{s.steps * s.sampler_spec.period / 3600:g} | "
             f"{kappa_at(r['kappa'][:, -1], study.xi):.4f} | "
-            f"{r['tvd_final'][:, 0].mean():.3f} |"
+            f"{r['tvd_final'][:, 0].mean():.3f} | "
+            + ("–" if np.isnan(r["sample_gain"]).all() else f"{np.nanmean(r['sample_gain']):.1f}")
+            + " |"
         )
     return rows
 
