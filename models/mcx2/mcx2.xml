@@ -60,6 +60,22 @@
     <motor name="yaw" site="rotor_hub" gear="0 0 0 0 0 1" ctrlrange="-0.004 0.004"/>
   </actuator>
 
+  <custom>
+    <!-- The plant behind the stick inputs (read by rcsim/devices/helicopter.py by name).
+         Gains are the identified model (6.38) in SI; the lags and the flybar response are
+         guesses, chosen so that the response near hover matches (6.38). -->
+    <numeric name="gain_bx" data="17.7"/>         <!-- m/s² per unit ux: forward accel -->
+    <numeric name="gain_by" data="20.9"/>         <!-- m/s² per unit uy: leftward accel -->
+    <numeric name="gain_bz" data="17.8"/>         <!-- m/s² per unit uz: thrust / mass -->
+    <numeric name="gain_bpsi" data="111.0"/>      <!-- rad/s² per unit upsi: yaw accel -->
+    <numeric name="drag_kx" data="-0.5"/>         <!-- 1/s: forward drag -->
+    <numeric name="drag_ky" data="-0.4"/>         <!-- 1/s: lateral drag -->
+    <numeric name="yaw_damping" data="-5.0"/>     <!-- 1/s: heading-hold gyro -->
+    <numeric name="motor_lag" data="0.04"/>       <!-- s: rotor speed time constant (guess) -->
+    <numeric name="flybar_frequency" data="25.0"/> <!-- rad/s: tilt response (guess) -->
+    <numeric name="flybar_damping" data="0.9"/>   <!-- tilt response damping ratio (guess) -->
+  </custom>
+
   <sensor>
     <framepos name="position" objtype="site" objname="imu"/>
     <framequat name="orientation" objtype="site" objname="imu"/>

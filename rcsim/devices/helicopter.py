@@ -1,0 +1,113 @@
+"""Helicopter device: the mCX2's rotors, flybar, drag and heading-hold gyro (plant side).
+
+Stick inputs u = (ux, uy, uz, uψ) ∈ [−1, 1]² × [0, 1] × [−0.4, 0.4] become the body forces
+and moments of the MuJoCo model (models/mcx2), whose rigid-body dynamics then do the rest:
+
+- thrust along body z follows m b_z u_z through the rotors' first-order lag;
+- the cyclic tilts the rotor disc: a flybar-stabilised attitude response (2nd order,
+  ω_fb, ζ_fb) towards the tilt whose thrust gives b_x u_x forward and b_y u_y leftward at
+  hover, so pitch and roll exist here although the MPC's model (6.5) neglects them;
+- drag m (k_x ẋ_B, k_y ẏ_B) on the heading-frame horizontal velocities;
+- the heading-hold gyro makes ψ̈ = b_ψ u_ψ + k_ψ ψ̇ (6.5).
+
+Every number is a `<custom><numeric>` of the model file: one source.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+BODY, ROOT = "mcx2", "root"
+ACTUATORS = ("thrust", "roll", "pitch", "yaw")
+INPUT_LOW = np.array([-1.0, -1.0, 0.0, -0.4])
+INPUT_HIGH = np.array([1.0, 1.0, 1.0, 0.4])
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    bx: float
+    by: float
+    bz: float
+    bpsi: float
+    kx: float
+    ky: float
+    kpsi: float
+    motor_lag: float
+    flybar_frequency: float
+    flybar_damping: float
+
+    @classmethod
+    def from_model(cls, model: mujoco.MjModel, prefix: str = "") -> PlantParams:
+        def num(name: str) -> float:
+            return float(model.numeric(prefix + name).data[0])
+
+        return cls(
+            num("gain_bx"),
+            num("gain_by"),
+            num("gain_bz"),
+            num("gain_bpsi"),
+            num("drag_kx"),
+            num("drag_ky"),
+            num("yaw_damping"),
+            num("motor_lag"),
+            num("flybar_frequency"),
+            num("flybar_damping"),
+        )
+
+    @property
+    def hover_uz(self) -> float:
+        """u_z at which thrust balances gravity: g / b_z (≈ 0.551, §4 of SPEC)."""
+        return 9.81 / self.bz
+
+
+class HelicopterPlant:
+    """One helicopter's plant: call `apply(u, dt)` every physics step (or control tick)."""
+
+    def __init__(self, model: mujoco.MjModel, prefix: str = ""):
+        self.model, self.p = model, PlantParams.from_model(model, prefix)
+        self.body = model.body(prefix + BODY).id
+        self.qpos = model.jnt_qposadr[model.joint(prefix + ROOT).id]
+        self.qvel = model.jnt_dofadr[model.joint(prefix + ROOT).id]
+        self.act = np.array([model.actuator(prefix + a).id for a in ACTUATORS])
+        self.mass = float(model.body_subtreemass[self.body])
+        self.inertia = model.body_inertia[self.body].copy()
+        self.gravity = -float(model.opt.gravity[2])
+        self.thrust = 0.0  # N, after the motor lag
+
+    def reset(self, thrust: float | None = None) -> None:
+        """Rotors at rest, or spinning at `thrust` (N) for a start in the air."""
+        self.thrust = 0.0 if thrust is None else thrust
+
+    def apply(self, data: mujoco.MjData, u: np.ndarray, dt: float) -> None:
+        """Set the body forces and moments for the stick input `u` held over `dt`."""
+        p = self.p
+        u = np.clip(np.asarray(u, dtype=float), INPUT_LOW, INPUT_HIGH)
+        # Rotors: first-order lag towards m b_z u_z (exact discretisation).
+        target = self.mass * p.bz * u[2]
+        self.thrust += (target - self.thrust) * (1.0 - math.exp(-dt / p.motor_lag))
+        w, x, y, z = data.qpos[self.qpos + 3 : self.qpos + 7]
+        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+        pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        omega = data.qvel[self.qvel + 3 : self.qvel + 6]  # body-frame angular velocity
+        # Flybar: the tilt that gives the demanded acceleration at hover thrust.
+        g = self.gravity
+        pitch_ref = math.atan(p.bx * u[0] / g)
+        roll_ref = -math.atan(p.by * u[1] / g)
+        wn, zeta = p.flybar_frequency, p.flybar_damping
+        m_roll = self.inertia[0] * (wn * wn * (roll_ref - roll) - 2 * zeta * wn * omega[0])
+        m_pitch = self.inertia[1] * (wn * wn * (pitch_ref - pitch) - 2 * zeta * wn * omega[1])
+        # Heading-hold gyro: ψ̈ = b_ψ u_ψ + k_ψ ψ̇ (6.5).
+        m_yaw = self.inertia[2] * (p.bpsi * u[3] + p.kpsi * omega[2])
+        data.ctrl[self.act] = (self.thrust, m_roll, m_pitch, m_yaw)
+        # Drag on the heading-frame horizontal velocity, applied in the world frame.
+        v = data.qvel[self.qvel : self.qvel + 3]
+        c, s = math.cos(yaw), math.sin(yaw)
+        vx_b, vy_b = c * v[0] + s * v[1], -s * v[0] + c * v[1]
+        fx_b, fy_b = self.mass * p.kx * vx_b, self.mass * p.ky * vy_b
+        data.xfrc_applied[self.body, :3] = (c * fx_b - s * fy_b, s * fx_b + c * fy_b, 0.0)
+        data.xfrc_applied[self.body, 3:] = 0.0

@@ -1,0 +1,74 @@
+"""The lab's links: the DSM2 transmitter (commands) and the Vicon system (poses)."""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from rcsim.devices.helicopter import INPUT_HIGH, INPUT_LOW
+
+
+@dataclass(frozen=True)
+class Dsm2Config:
+    rate: float = 50.0  # Hz: a frame every 20 ms (thesis §6.2)
+    resolution: int = 1024  # steps per channel over its range (DSM2: 10 bit)
+    drop_probability: float = 0.0  # frames lost; the receiver holds the last one
+
+
+class Dsm2Link:
+    """Stick values as the receiver gets them: quantised, at the frame rate, maybe lost."""
+
+    def __init__(self, config: Dsm2Config, rng: np.random.Generator):
+        if not 0.0 <= config.drop_probability < 1.0:
+            raise ValueError("drop_probability must lie in [0, 1)")
+        self.config, self.rng = config, rng
+        self.received = np.array([0.0, 0.0, 0.0, 0.0])
+        self.dropped = 0
+
+    def quantise(self, u: np.ndarray) -> np.ndarray:
+        span = INPUT_HIGH - INPUT_LOW
+        steps = self.config.resolution - 1
+        u = np.clip(np.asarray(u, dtype=float), INPUT_LOW, INPUT_HIGH)
+        return INPUT_LOW + np.round((u - INPUT_LOW) / span * steps) / steps * span
+
+    def send(self, u: np.ndarray) -> np.ndarray:
+        """Transmit one frame; returns what the receiver now holds."""
+        if self.rng.random() < self.config.drop_probability:
+            self.dropped += 1
+        else:
+            self.received = self.quantise(u)
+        return self.received
+
+
+@dataclass(frozen=True)
+class ViconConfig:
+    rate: float = 50.0  # Hz (the system gives up to 240 Hz; the lab used 50, §6.2)
+    position_noise: float = 0.0005  # m, std
+    yaw_noise: float = 0.002  # rad, std
+    latency: float = 0.01  # s, from exposure to the controller
+
+
+class Vicon:
+    """Poses (x, y, z, ψ) sampled at the frame rate, with noise, delivered after a latency."""
+
+    def __init__(self, config: ViconConfig, rng: np.random.Generator):
+        if config.rate <= 0 or config.rate > 240 or config.latency < 0:
+            raise ValueError("Vicon: rate in (0, 240] Hz and a non-negative latency")
+        self.config, self.rng = config, rng
+        self._queue: deque[tuple[float, np.ndarray]] = deque()
+
+    def capture(self, t: float, pose: np.ndarray) -> None:
+        c = self.config
+        noise = self.rng.normal(0.0, [c.position_noise] * 3 + [c.yaw_noise])
+        self._queue.append((t + c.latency, np.asarray(pose, dtype=float) + noise))
+
+    def receive(self, t: float) -> np.ndarray | None:
+        """The newest pose delivered by time t (None before the first)."""
+        out = None
+        while self._queue and self._queue[0][0] <= t + 1e-12:
+            out = self._queue.popleft()[1]
+        if out is not None:
+            self._last = out
+        return getattr(self, "_last", None)

@@ -1,0 +1,103 @@
+"""The helicopter plant on MuJoCo, its links, and its identification (issue 3)."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from rcsim.devices.helicopter import HelicopterPlant
+from rcsim.devices.links import Dsm2Config, Dsm2Link, Vicon, ViconConfig
+from rcsim.identify import identify
+from rcsim.paths import model_file
+
+
+def hovering(z=1.2):
+    model = mujoco.MjModel.from_xml_path(str(model_file("mcx2/scene.xml")))
+    data = mujoco.MjData(model)
+    plant = HelicopterPlant(model)
+    data.qpos[:7] = (0, 0, z, 1, 0, 0, 0)
+    plant.reset(plant.mass * plant.gravity)
+    mujoco.mj_forward(model, data)
+    return model, data, plant
+
+
+def fly(model, data, plant, u, seconds):
+    dt = model.opt.timestep
+    trace = []
+    for _ in range(round(seconds / dt)):
+        plant.apply(data, u, dt)
+        mujoco.mj_step(model, data)
+        trace.append(data.qpos[:3].copy())
+    return np.array(trace)
+
+
+def test_hover_input_holds_altitude_within_1_cm_for_5_s():
+    model, data, plant = hovering()
+    assert plant.p.hover_uz == pytest.approx(0.551, abs=1e-3)
+    z = fly(model, data, plant, [0.0, 0.0, plant.p.hover_uz, 0.0], 5.0)[:, 2]
+    assert np.max(np.abs(z - 1.2)) < 0.01
+
+
+def test_forward_stick_gives_the_model_s_terminal_speed():
+    """(6.5) at steady state: ẋ_B = −b_x u_x / k_x (1.77 m/s for u_x = 0.05), reached with
+    the drag's time constant −1/k_x = 2 s; tilted, the helicopter sinks slowly."""
+    model, data, plant = hovering(z=2.0)
+    fly(model, data, plant, [0.05, 0.0, plant.p.hover_uz, 0.0], 6.0)
+    expected = -plant.p.bx * 0.05 / plant.p.kx * (1 - math.exp(plant.p.kx * 6.0))
+    assert data.qvel[0] == pytest.approx(expected, rel=0.05)
+    assert data.qpos[2] > 0.5  # still in the air
+    pitch = math.asin(2 * (data.qpos[3] * data.qpos[5] - data.qpos[6] * data.qpos[4]))
+    assert pitch > 0.0  # the plant tilts although the MPC's model has no pitch
+
+
+def test_yaw_stick_gives_the_gyro_s_steady_rate():
+    model, data, plant = hovering()
+    fly(model, data, plant, [0.0, 0.0, plant.p.hover_uz, 0.1], 2.0)
+    assert data.qvel[5] == pytest.approx(-plant.p.bpsi * 0.1 / plant.p.kpsi, rel=0.05)
+
+
+def test_identification_recovers_the_plant_gains_within_10_percent():
+    model, _, plant = hovering()
+    fit = identify(model)
+    p = plant.p
+    truth = {
+        "kx": p.kx,
+        "ky": p.ky,
+        "kpsi": p.kpsi,
+        "bx": p.bx,
+        "by": p.by,
+        "bz": p.bz,
+        "bpsi": p.bpsi,
+    }
+    for k, v in truth.items():
+        assert fit[k] == pytest.approx(v, rel=0.1), k
+
+
+def test_dsm2_quantises_holds_on_drops_and_clips():
+    link = Dsm2Link(Dsm2Config(drop_probability=0.5), np.random.default_rng(0))
+    u = np.array([0.1234567, -2.0, 0.551, 0.39])
+    got = [link.send(u) for _ in range(200)]
+    assert 60 < link.dropped < 140
+    q = link.quantise(u)
+    assert q[1] == -1.0 and abs(q[0] - u[0]) <= 2.0 / 1023 / 2 + 1e-12
+    assert all(np.array_equal(g, q) for g in got[next(i for i, g in enumerate(got) if g.any()) :])
+
+
+def test_vicon_delivers_noisy_poses_after_its_latency():
+    vicon = Vicon(ViconConfig(latency=0.02), np.random.default_rng(1))
+    assert vicon.receive(0.0) is None
+    poses = []
+    for k in range(500):
+        t = k * 0.02
+        vicon.capture(t, np.array([1.0, 2.0, 3.0, 0.5]))
+        got = vicon.receive(t)
+        if k == 0:
+            assert got is None  # not yet delivered
+        elif got is not None:
+            poses.append(got)
+    poses = np.array(poses)
+    assert np.std(poses[:, 0]) == pytest.approx(0.0005, rel=0.15)
+    assert np.mean(poses[:, 3]) == pytest.approx(0.5, abs=1e-3)
+    with pytest.raises(ValueError, match="240"):
+        Vicon(ViconConfig(rate=500.0), np.random.default_rng(0))
