@@ -1,0 +1,1 @@
+"""RCopterX helicopter control (thesis Ch. 6): model, linearisation, MPC, estimation."""

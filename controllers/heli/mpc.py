@@ -1,0 +1,199 @@
+"""LTI model predictive control of the helicopter (thesis §6.5), built once with CasADi.
+
+The hover linearisation (6.13) at the yaw set point, Euler-discretised at T_s (6.15–6.17)
+and scaled so every box is [−1, 1] (6.21, 6.40), is condensed: the predicted states are
+x̃ = S_x x̃_0 + S_u ũ + s(r), leaving a dense QP in the N inputs and the slacks,
+
+  min Σ_k (x̃_k − x̃_ref)ᵀ Q (x̃_k − x̃_ref) + (ũ_k − ũ_eq)ᵀ R (ũ_k − ũ_eq)
+      + (x̃_N − x̃_ref)ᵀ P (x̃_N − x̃_ref) + ρ ‖ε‖² + σ 1ᵀε
+  s.t. −1 ≤ ũ_k ≤ 1,  −1 − ε ≤ x̃_k[constrained] ≤ 1 + ε (k = 1…N),  ε ≥ 0,
+
+P the DARE solution. The state boxes are soft (one slack per constrained state over the
+horizon), so a reference out of reach never makes the problem infeasible. The Hessian
+and the constraint matrix are fixed; a solve changes vectors only and is warm-started
+from the last solution shifted by one step. If the solver fails, the shifted previous
+plan is applied (then the hover input), and the failure is logged and counted.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from scipy.linalg import solve_discrete_are
+
+from controllers.heli.model import (
+    CONSTRAINED,
+    D_U,
+    D_X,
+    NU,
+    NX,
+    S_U,
+    S_X,
+    HeliParams,
+    euler,
+    hover_linearisation,
+    scale_system,
+)
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class MPCConfig:
+    horizon: int = 18  # N (thesis)
+    period: float = 0.02  # T_s, s (50 Hz)
+    Q: tuple[float, ...] = (8, 8, 8, 4, 1, 1, 1, 1, 1, 1, 1)  # LTI weights (SPEC §4)
+    R: tuple[float, ...] = (5, 5, 5, 1)
+    slack_quadratic: float = 1e5  # ρ: a soft box, but a stiff one
+    slack_linear: float = 1e4  # σ
+    solver: str = "qpoases"
+    solver_options: dict = field(default_factory=dict)
+
+
+DEFAULT_OPTIONS = {
+    "qpoases": {"printLevel": "none"},
+    "osqp": {
+        "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "polish": True},
+        "warm_start_primal": True,
+        "warm_start_dual": True,
+    },
+}
+
+
+class LTIMPC:
+    """Hover-linearised MPC: `solve(x, reference)` returns the stick input u (4,)."""
+
+    def __init__(self, params: HeliParams, config: MPCConfig, yaw: float = 0.0):
+        if config.horizon < 1 or config.period <= 0:
+            raise ValueError("the horizon must be ≥ 1 and the period positive")
+        self.p, self.c, self.yaw = params, config, yaw
+        N, nc = config.horizon, len(CONSTRAINED)
+        A, B, c = euler(*hover_linearisation(params, yaw), config.period)
+        At, Bt, self.ct = scale_system(A, B, c)
+        self.At, self.Bt = At, Bt
+        Q, R = np.diag(config.Q), np.diag(config.R)
+        self.P = solve_discrete_are(At, Bt, Q, R)
+        # Prediction x̃_{1..N} = Sx x̃_0 + Su ũ + Sa a, with a the per-step affine term.
+        Sx = np.zeros((N * NX, NX))
+        Su = np.zeros((N * NX, N * NU))
+        Sa = np.zeros((N * NX, NX))
+        Ak = np.eye(NX)
+        powers = [np.eye(NX)]
+        for _ in range(N):
+            Ak = At @ Ak
+            powers.append(Ak)
+        for k in range(N):
+            Sx[k * NX : (k + 1) * NX] = powers[k + 1]
+            Sa[k * NX : (k + 1) * NX] = sum(powers[: k + 1])
+            for j in range(k + 1):
+                Su[k * NX : (k + 1) * NX, j * NU : (j + 1) * NU] = powers[k - j] @ Bt
+        self.Sx, self.Su, self.Sa = Sx, Su, Sa
+        Qbar = np.kron(np.eye(N), Q)
+        Qbar[-NX:, -NX:] = self.P
+        self.Qbar = Qbar
+        Rbar = np.kron(np.eye(N), R)
+        self.Rbar = Rbar
+        nv = N * NU + nc
+        H = np.zeros((nv, nv))
+        H[: N * NU, : N * NU] = 2 * (Su.T @ Qbar @ Su + Rbar)
+        H[N * NU :, N * NU :] = 2 * config.slack_quadratic * np.eye(nc)
+        # Soft boxes on the constrained states of every predicted step.
+        sel = np.kron(np.eye(N), np.eye(NX)[CONSTRAINED])  # (N nc, N NX)
+        self.sel = sel
+        Acon = np.zeros((2 * N * nc, nv))
+        Acon[: N * nc, : N * NU] = sel @ Su  # x̃ − ε ≤ 1
+        Acon[: N * nc, N * NU :] = -np.tile(np.eye(nc), (N, 1))
+        Acon[N * nc :, : N * NU] = sel @ Su  # x̃ + ε ≥ −1
+        Acon[N * nc :, N * NU :] = np.tile(np.eye(nc), (N, 1))
+        self.H, self.A = ca.DM(H), ca.DM(Acon)
+        opts = dict(DEFAULT_OPTIONS.get(config.solver, {}))
+        opts.update(config.solver_options)
+        opts.setdefault("error_on_fail", False)
+        self.solver = ca.conic(
+            "heli_mpc", config.solver, {"h": self.H.sparsity(), "a": self.A.sparsity()}, opts
+        )
+        self.lbx = np.concatenate([np.full(N * NU, -1.0), np.zeros(nc)])
+        self.ubx = np.concatenate([np.full(N * NU, 1.0), np.full(nc, np.inf)])
+        self.nv, self.nc = nv, nc
+        self.u_eq = (np.array([0.0, 0.0, params.hover_uz, 0.0]) - S_U) / D_U
+        self._z = self._lam_a = self._lam_x = None
+        self.plan_u: np.ndarray | None = None  # (N, 4) unscaled, of the last solve
+        self.plan_x: np.ndarray | None = None  # (N, 11) unscaled predicted states
+        self.failures = 0
+        self.last_status = ""
+
+    def _vectors(self, x: np.ndarray, ref: np.ndarray):
+        N, nc = self.c.horizon, self.nc
+        x_ref = np.zeros(NX)
+        x_ref[:4] = ref
+        xt_ref = (x_ref - S_X) / D_X
+        xt_ref[8:] = 0.0  # integrators: no error at the reference
+        xt0 = (x - S_X) / D_X
+        a = self.ct.copy()
+        a[8:] += -self.c.period * self.p.ki * ref[:3] / D_X[8:]  # the integrators' −T k_i r
+        free = self.Sx @ xt0 + self.Sa @ a  # predicted states with ũ = 0
+        g = np.zeros(self.nv)
+        err = free - np.tile(xt_ref, N)
+        g[: N * NU] = 2 * (self.Su.T @ self.Qbar @ err - self.Rbar @ np.tile(self.u_eq, N))
+        g[N * NU :] = self.c.slack_linear
+        s = self.sel @ free
+        lba = np.concatenate([np.full(N * nc, -np.inf), -1.0 - s])
+        uba = np.concatenate([1.0 - s, np.full(N * nc, np.inf)])
+        return g, lba, uba, free
+
+    def solve(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        """Stick input for state x (11,) and reference (x, y, z, ψ). A solver failure does
+        not raise: the fallback input is returned and the failure logged."""
+        x = np.asarray(x, dtype=float)
+        ref = np.asarray(ref, dtype=float)
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(ref))):
+            return self._fallback("non-finite state or reference")
+        g, lba, uba, free = self._vectors(x, ref)
+        args = {
+            "h": self.H,
+            "a": self.A,
+            "g": g,
+            "lba": lba,
+            "uba": uba,
+            "lbx": self.lbx,
+            "ubx": self.ubx,
+        }
+        if self._z is not None:
+            args.update(x0=self._shifted(self._z), lam_a0=self._lam_a, lam_x0=self._lam_x)
+        try:
+            sol = self.solver(**args)
+        except RuntimeError as e:  # some plugins raise instead of reporting
+            return self._fallback(f"{self.c.solver}: {e}")
+        stats = self.solver.stats()
+        self.last_status = str(stats.get("return_status", ""))
+        z = np.array(sol["x"]).ravel()
+        if not stats.get("success", False) or not np.all(np.isfinite(z)):
+            return self._fallback(f"{self.c.solver}: {self.last_status}")
+        self._z = z
+        self._lam_a = np.array(sol["lam_a"]).ravel()
+        self._lam_x = np.array(sol["lam_x"]).ravel()
+        N = self.c.horizon
+        ut = z[: N * NU]
+        self.plan_u = ut.reshape(N, NU) * D_U + S_U
+        self.plan_x = (free + self.Su @ ut).reshape(N, NX) * D_X + S_X
+        return self.plan_u[0].copy()
+
+    def _shifted(self, z: np.ndarray) -> np.ndarray:
+        N = self.c.horizon
+        us = z[: N * NU].reshape(N, NU)
+        return np.concatenate([np.vstack([us[1:], us[-1:]]).ravel(), z[N * NU :]])
+
+    def _fallback(self, why: str) -> np.ndarray:
+        """The previous plan shifted by one step, or the hover input: logged, counted."""
+        self.failures += 1
+        if self.plan_u is not None and len(self.plan_u) > 1:
+            self.plan_u = self.plan_u[1:]
+            u, what = self.plan_u[0], "the previous plan's next input"
+        else:
+            u, what = np.array([0.0, 0.0, self.p.hover_uz, 0.0]), "the hover input"
+        log.warning("MPC solve failed (%s): applying %s", why, what)
+        self._z = None  # a failed solve is no warm start
+        return u.copy()
