@@ -1,0 +1,77 @@
+"""Velocities from Vicon poses: a Kalman filter per axis (thesis §6.3's filtering module).
+
+Each of x, y, z, ψ follows a constant-velocity model driven by white acceleration noise;
+the Vicon pose measures the position. The MPC's state takes the velocities rotated into
+the heading frame, and the integrators of the position error (6.6).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.heli.model import NX
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    period: float = 0.02  # s, the Vicon rate of the lab
+    accel_noise: tuple[float, float, float, float] = (3.0, 3.0, 3.0, 30.0)  # per axis, /s²
+    meas_noise: tuple[float, float, float, float] = (0.0005, 0.0005, 0.0005, 0.002)
+
+
+class PoseVelocityKF:
+    """Position and velocity of x, y, z, ψ from poses; the yaw is unwrapped."""
+
+    def __init__(self, config: EstimatorConfig, pose: np.ndarray):
+        self.c = config
+        T = config.period
+        self.F = np.array([[1.0, T], [0.0, 1.0]])
+        self.G = np.array([0.5 * T * T, T])
+        self.x = np.zeros((4, 2))
+        self.x[:, 0] = pose
+        self.P = np.repeat(np.diag([1e-6, 1e-2])[None], 4, axis=0)
+
+    def update(self, pose: np.ndarray) -> None:
+        """One Vicon frame: predict one period, then fuse the pose."""
+        c = self.c
+        z = np.asarray(pose, dtype=float).copy()
+        z[3] = self.x[3, 0] + (z[3] - self.x[3, 0] + np.pi) % (2 * np.pi) - np.pi  # unwrap
+        for i in range(4):
+            q = c.accel_noise[i] ** 2
+            self.x[i] = self.F @ self.x[i]
+            self.P[i] = self.F @ self.P[i] @ self.F.T + q * np.outer(self.G, self.G)
+            s = self.P[i, 0, 0] + c.meas_noise[i] ** 2
+            k = self.P[i, :, 0] / s
+            self.x[i] += k * (z[i] - self.x[i, 0])
+            self.P[i] -= np.outer(k, self.P[i, 0])
+
+    def state(self, integrators: np.ndarray) -> np.ndarray:
+        """The MPC's state (6.5): positions, yaw, heading-frame velocities, integrators."""
+        out = np.zeros(NX)
+        out[:4] = self.x[:, 0]
+        psi = self.x[3, 0]
+        c, s = np.cos(psi), np.sin(psi)
+        vx, vy = self.x[0, 1], self.x[1, 1]
+        out[4], out[5] = c * vx + s * vy, -s * vx + c * vy
+        out[6], out[7] = self.x[2, 1], self.x[3, 1]
+        out[8:] = integrators
+        return out
+
+
+class HoverController:
+    """What the lab PC runs per Vicon frame: estimate, integrate the error, solve the MPC."""
+
+    def __init__(self, mpc, estimator: EstimatorConfig, pose: np.ndarray):
+        self.mpc = mpc
+        self.kf = PoseVelocityKF(estimator, pose)
+        self.integrators = np.zeros(3)
+
+    def step(self, pose: np.ndarray, reference: np.ndarray) -> np.ndarray:
+        self.kf.update(pose)
+        x = self.kf.state(self.integrators)
+        u = self.mpc.solve(x, reference)
+        # (6.6): ẋ_int = k_i (x_I − x_ref), Euler over one period.
+        self.integrators += self.mpc.c.period * self.mpc.p.ki * (x[:3] - reference[:3])
+        return u
