@@ -208,67 +208,90 @@ class LocalRegression:
     def __init__(self, layout: TileLayout, sigma_z: float, sigma_eta: float):
         self.layout, self.noise = layout, sigma_eta**2
         self.mean, self.cov = new_posterior(layout, sigma_z)
-        k = len(layout.centres) + 1
-        self._ids, self._vals = np.empty(k, np.int64), np.empty(k)
-        self._lids, self._lvals = np.empty(k, np.int64), np.empty(k)
-        self._u = np.empty(layout.nmax)
-
-    def _active(self, x):
-        L = self.layout
-        return active_bases(
-            L.centres,
-            L.sigma_b,
-            L.spacing,
-            L.origin,
-            L.grid_id,
-            float(x[0]),
-            float(x[1]),
-            self._ids,
-            self._vals,
-        )
+        self._lay, self._work = packed(layout), workspace(layout)
 
     def update(self, x: np.ndarray, y: float) -> None:
-        L = self.layout
-        n = self._active(x)
-        update(
+        assimilate(
+            self._lay,
             self.mean,
             self.cov,
-            L.size,
-            L.local_id,
-            L.tile_origin,
-            L.tile,
-            L.margin,
-            L.ntiles[0],
-            L.ntiles[1],
-            self._ids,
-            self._vals,
-            n,
+            self._work,
+            self.noise,
             float(x[0]),
             float(x[1]),
             float(y),
-            self.noise,
-            self._lids,
-            self._lvals,
-            self._u,
         )
 
     def predict(self, x: np.ndarray) -> tuple[float, float]:
-        L = self.layout
-        n = self._active(x)
-        return predict(
-            self.mean,
-            self.cov,
-            L.local_id,
-            L.tile_origin,
-            L.tile,
-            L.ntiles[0],
-            L.ntiles[1],
-            self._ids,
-            self._vals,
-            n,
-            float(x[0]),
-            float(x[1]),
-            self.noise,
-            self._lids,
-            self._lvals,
+        return query(
+            self._lay, self.mean, self.cov, self._work, self.noise, float(x[0]), float(x[1])
         )
+
+
+def packed(layout: TileLayout) -> tuple:
+    """The layout as one tuple for the compiled loops (numba takes tuples of arrays)."""
+    L = layout
+    return (
+        L.centres,
+        float(L.sigma_b),
+        float(L.spacing),
+        L.origin,
+        L.grid_id,
+        L.size,
+        L.local_id,
+        L.tile_origin,
+        float(L.tile),
+        float(L.margin),
+        L.ntiles[0],
+        L.ntiles[1],
+    )
+
+
+def workspace(layout: TileLayout) -> tuple:
+    """Scratch arrays for `assimilate` and `query`."""
+    k = len(layout.centres) + 1
+    return (
+        np.empty(k, np.int64),
+        np.empty(k),
+        np.empty(k, np.int64),
+        np.empty(k),
+        np.empty(layout.nmax),
+    )
+
+
+@_jit
+def assimilate(lay, mean, cov, work, noise, x, y, value):
+    """Condition the tiles on one measurement `value` at (x, y)."""
+    centres, sigma_b, spacing, origin, grid_id, size, local_id, t0, tile, margin, ntx, nty = lay
+    ids, vals, lids, lvals, u = work
+    n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals)
+    update(
+        mean,
+        cov,
+        size,
+        local_id,
+        t0,
+        tile,
+        margin,
+        ntx,
+        nty,
+        ids,
+        vals,
+        n,
+        x,
+        y,
+        value,
+        noise,
+        lids,
+        lvals,
+        u,
+    )
+
+
+@_jit
+def query(lay, mean, cov, work, noise, x, y):
+    """(Ĉ(x, y), E(x, y))."""
+    centres, sigma_b, spacing, origin, grid_id, _, local_id, t0, tile, _, ntx, nty = lay
+    ids, vals, lids, lvals, _ = work
+    n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals)
+    return predict(mean, cov, local_id, t0, tile, ntx, nty, ids, vals, n, x, y, noise, lids, lvals)

@@ -26,7 +26,7 @@ import numpy as np
 
 from controllers.mcmc import kernel as K
 from controllers.mcmc.engine import _encode_fields
-from controllers.mcmc.local_regression import active_bases, predict, update
+from controllers.mcmc.local_regression import assimilate, query
 from controllers.mcmc.metrics import bin_index
 from controllers.mcmc.regression import RBFBasis
 from controllers.mcmc.samplers import Sampler
@@ -253,20 +253,10 @@ def _vmcmc_loop(
     noise,
     e_conf,
     l_max,
-    centres,
-    sigma_b,
-    spacing,
-    origin,
-    grid_id,
+    lay,
     mean,
     cov,
-    size,
-    local_id,
-    tile_origin,
-    tile,
-    margin,
-    ntx,
-    nty,
+    work,
     bounds,
     bins,
     cps,
@@ -275,12 +265,6 @@ def _vmcmc_loop(
 ):
     """The reference loop of `simulate_vmcmc` compiled, with the tiled regression."""
     V = X.shape[0]
-    M = centres.shape[0] + 1
-    ids = np.empty(M, np.int64)
-    vals = np.empty(M)
-    lids = np.empty(M, np.int64)
-    lvals = np.empty(M)
-    u = np.empty(cov.shape[1])
     out = np.empty(9)
     hist = np.zeros(bins * bins, np.int64)
     t_start = np.zeros((V, 2))
@@ -291,14 +275,7 @@ def _vmcmc_loop(
     y = np.zeros(V)
     free = np.zeros(V, np.bool_)
     step_max = P[K.SPEED] * P[K.PERIOD]
-    sx = bins / (bounds[1] - bounds[0])
-    sy = bins / (bounds[3] - bounds[2])
     ci = 0
-
-    def measure(v, px, py):
-        c = K.field_value(fkind, src, w, rates, px, py) + sigma * normal(es, v)
-        return min(max(c, 0.0), 1.0)
-
     for k in range(1, steps + 1):
         for v in range(V):  # transits first: measure along the line, in vehicle order
             free[v] = t_n[v] == 0
@@ -306,71 +283,24 @@ def _vmcmc_loop(
                 t_i[v] += 1
                 X[v, 0] = t_start[v, 0] + t_delta[v, 0] * (t_i[v] / t_n[v])
                 X[v, 1] = t_start[v, 1] + t_delta[v, 1] * (t_i[v] / t_n[v])
-                yv = measure(v, X[v, 0], X[v, 1])
-                n = active_bases(
-                    centres, sigma_b, spacing, origin, grid_id, X[v, 0], X[v, 1], ids, vals
-                )
-                _pending_update(
-                    mean,
-                    cov,
-                    size,
-                    local_id,
-                    tile_origin,
-                    tile,
-                    margin,
-                    ntx,
-                    nty,
-                    ids,
-                    vals,
-                    n,
-                    X[v, 0],
-                    X[v, 1],
-                    yv,
-                    noise,
-                    lids,
-                    lvals,
-                    u,
-                )
+                yv = _measure(fkind, src, w, rates, sigma, es, v, X[v, 0], X[v, 1])
+                assimilate(lay, mean, cov, work, noise, X[v, 0], X[v, 1], yv)
                 counts[2] += 1
                 if t_i[v] == t_n[v]:
                     t_n[v] = 0
         best = -1
         for v in range(V):
             if free[v]:
-                y[v] = measure(v, X[v, 0], X[v, 1])
+                y[v] = _measure(fkind, src, w, rates, sigma, es, v, X[v, 0], X[v, 1])
                 if best < 0 or y[v] > y[best]:
                     best = v
         for v in range(V):
             if free[v]:
-                n = active_bases(
-                    centres, sigma_b, spacing, origin, grid_id, X[v, 0], X[v, 1], ids, vals
-                )
-                _pending_update(
-                    mean,
-                    cov,
-                    size,
-                    local_id,
-                    tile_origin,
-                    tile,
-                    margin,
-                    ntx,
-                    nty,
-                    ids,
-                    vals,
-                    n,
-                    X[v, 0],
-                    X[v, 1],
-                    y[v],
-                    noise,
-                    lids,
-                    lvals,
-                    u,
-                )
+                assimilate(lay, mean, cov, work, noise, X[v, 0], X[v, 1], y[v])
         here[:] = X
         for v in range(V):
             if not free[v]:
                 continue
-            gy, gx0, gx1 = y[best], here[best, 0], here[best, 1]
             ct, st = K.cos_sin(TH[v])
             code = K.vehicle_step(
                 P,
@@ -389,9 +319,9 @@ def _vmcmc_loop(
                 y[v],
                 ps,
                 v,
-                gx0,
-                gx1,
-                gy,
+                here[best, 0],
+                here[best, 1],
+                y[best],
                 out,
             )
             if code != K.OK:
@@ -400,72 +330,20 @@ def _vmcmc_loop(
             wx, wy = in_disc(es, v, P[K.RD])
             X[v, 0], X[v, 1] = out[5] + wx, out[6] + wy
             counts[0] += 1
-            _count(hist, X[v, 0], X[v, 1], bounds, sx, sy, bins)
+            _count(hist, X[v, 0], X[v, 1], bounds, bins)
             ct, st = K.cos_sin(TH[v])
-            ax, ay = X[v, 0] + step_max * ct, X[v, 1] + step_max * st
-            n = active_bases(centres, sigma_b, spacing, origin, grid_id, ax, ay, ids, vals)
-            _, e = predict(
-                mean,
-                cov,
-                local_id,
-                tile_origin,
-                tile,
-                ntx,
-                nty,
-                ids,
-                vals,
-                n,
-                ax,
-                ay,
-                noise,
-                lids,
-                lvals,
+            _, e = query(
+                lay, mean, cov, work, noise, X[v, 0] + step_max * ct, X[v, 1] + step_max * st
             )
             if e >= e_conf:
                 continue
             xv0, xv1, tv, vv = X[v, 0], X[v, 1], TH[v], SP[v]
             for _ in range(l_max):
                 ct, st = K.cos_sin(tv)
-                ax, ay = xv0 + step_max * ct, xv1 + step_max * st
-                n = active_bases(centres, sigma_b, spacing, origin, grid_id, ax, ay, ids, vals)
-                _, e = predict(
-                    mean,
-                    cov,
-                    local_id,
-                    tile_origin,
-                    tile,
-                    ntx,
-                    nty,
-                    ids,
-                    vals,
-                    n,
-                    ax,
-                    ay,
-                    noise,
-                    lids,
-                    lvals,
-                )
+                _, e = query(lay, mean, cov, work, noise, xv0 + step_max * ct, xv1 + step_max * st)
                 if e >= e_conf:
                     break
-                n = active_bases(centres, sigma_b, spacing, origin, grid_id, xv0, xv1, ids, vals)
-                chat, _ = predict(
-                    mean,
-                    cov,
-                    local_id,
-                    tile_origin,
-                    tile,
-                    ntx,
-                    nty,
-                    ids,
-                    vals,
-                    n,
-                    xv0,
-                    xv1,
-                    noise,
-                    lids,
-                    lvals,
-                )
-                ct, st = K.cos_sin(tv)
+                chat, _ = query(lay, mean, cov, work, noise, xv0, xv1)
                 code = K.vehicle_step(
                     P,
                     kind,
@@ -493,7 +371,7 @@ def _vmcmc_loop(
                 tv, vv = out[0], out[1]
                 xv0, xv1 = out[5], out[6]
                 counts[1] += 1
-                _count(hist, xv0, xv1, bounds, sx, sy, bins)
+                _count(hist, xv0, xv1, bounds, bins)
             if xv0 == X[v, 0] and xv1 == X[v, 1]:
                 continue
             d0, d1 = xv0 - X[v, 0], xv1 - X[v, 1]
@@ -509,54 +387,15 @@ def _vmcmc_loop(
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def _pending_update(
-    mean,
-    cov,
-    size,
-    local_id,
-    tile_origin,
-    tile,
-    margin,
-    ntx,
-    nty,
-    ids,
-    vals,
-    n,
-    x,
-    y,
-    value,
-    noise,
-    lids,
-    lvals,
-    u,
-):
-    update(
-        mean,
-        cov,
-        size,
-        local_id,
-        tile_origin,
-        tile,
-        margin,
-        ntx,
-        nty,
-        ids,
-        vals,
-        n,
-        x,
-        y,
-        value,
-        noise,
-        lids,
-        lvals,
-        u,
-    )
+def _measure(fkind, src, w, rates, sigma, es, v, x, y):
+    c = K.field_value(fkind, src, w, rates, x, y) + sigma * normal(es, v)
+    return min(max(c, 0.0), 1.0)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def _count(hist, x, y, bounds, sx, sy, bins):
-    ix = min(max(int((x - bounds[0]) * sx), 0), bins - 1)
-    iy = min(max(int((y - bounds[2]) * sy), 0), bins - 1)
+def _count(hist, x, y, bounds, bins):
+    ix = min(max(int((x - bounds[0]) * (bins / (bounds[1] - bounds[0]))), 0), bins - 1)
+    iy = min(max(int((y - bounds[2]) * (bins / (bounds[3] - bounds[2]))), 0), bins - 1)
     hist[ix * bins + iy] += 1
 
 
@@ -575,7 +414,7 @@ def simulate_vmcmc_fast(
 ) -> VirtualResult:
     """`simulate_vmcmc` with the tiled regression, compiled: the same chains as the
     reference run with `TiledRegression` (tests), at a fraction of its time."""
-    from controllers.mcmc.local_regression import new_posterior
+    from controllers.mcmc.local_regression import new_posterior, packed, workspace
 
     dom = sampler.domain
     rg = run_generator(seed, run)
@@ -590,7 +429,6 @@ def simulate_vmcmc_fast(
     cps = np.asarray([steps] if checkpoints is None else checkpoints, dtype=np.int64)
     hists = np.zeros((len(cps), bins * bins), dtype=np.int64)
     counts = np.zeros(3, dtype=np.int64)
-    L = layout
     code = _vmcmc_loop(
         sampler.P,
         sampler.kind,
@@ -613,20 +451,10 @@ def simulate_vmcmc_fast(
         vp.sigma_eta**2,
         vp.e_conf,
         vp.l_max,
-        L.centres,
-        L.sigma_b,
-        L.spacing,
-        L.origin,
-        L.grid_id,
+        packed(layout),
         mean,
         cov,
-        L.size,
-        L.local_id,
-        L.tile_origin,
-        L.tile,
-        L.margin,
-        L.ntiles[0],
-        L.ntiles[1],
+        workspace(layout),
         np.asarray(dom.bounds, float),
         bins,
         cps,
