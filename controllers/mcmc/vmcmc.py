@@ -59,6 +59,28 @@ class VirtualResult:
         return (self.virtual_steps - self.transit_steps) / max(self.real_steps, 1)
 
 
+def start_run(sampler: Sampler, field_of_run, seed: int, run: int, vehicles: int):
+    """A run's field (and its kernel encoding), initial chain arrays and streams."""
+    rg = run_generator(seed, run)
+    field = field_of_run(rg)
+    s0 = sampler.initial_state(rg, vehicles, field)
+    chains = (
+        s0.x.copy(),
+        s0.theta.copy(),
+        s0.speed.copy(),
+        s0.best_x[:, 0].copy(),
+        s0.best_x[:, 1].copy(),
+        s0.best_y.copy(),
+    )
+    pairs = [(run, v) for v in range(vehicles)]
+    return (
+        field,
+        _encode_fields([field]),
+        chains,
+        (states(seed, pairs, ENV), states(seed, pairs, PLANNER)),
+    )
+
+
 class SharedRegression:
     """The dense recursive regression over Φ, updated with a block of measurements."""
 
@@ -122,14 +144,9 @@ def simulate_vmcmc(
     `regression` defaults to the exact dense one over `basis`.
     """
     dom, p = sampler.domain, sampler.params
-    rg = run_generator(seed, run)
-    field = field_of_run(rg)
-    fkind, src, w, rates = _encode_fields([field])
-    s0 = sampler.initial_state(rg, vehicles, field)
-    x, th, sp = s0.x.copy(), s0.theta.copy(), s0.speed.copy()
-    bx, by, bc = s0.best_x[:, 0].copy(), s0.best_x[:, 1].copy(), s0.best_y.copy()
-    env = states(seed, [(run, v) for v in range(vehicles)], ENV)
-    plan = states(seed, [(run, v) for v in range(vehicles)], PLANNER)
+    field, (fkind, src, w, rates), (x, th, sp, bx, by, bc), (env, plan) = start_run(
+        sampler, field_of_run, seed, run, vehicles
+    )
     reg = regression if regression is not None else SharedRegression(basis, vp)
     cps = np.asarray([steps] if checkpoints is None else checkpoints, dtype=np.int64)
     hist = np.zeros(bins * bins, dtype=np.int64)
@@ -417,14 +434,9 @@ def simulate_vmcmc_fast(
     from controllers.mcmc.local_regression import new_posterior, packed, workspace
 
     dom = sampler.domain
-    rg = run_generator(seed, run)
-    field = field_of_run(rg)
-    fkind, src, w, rates = _encode_fields([field])
-    s0 = sampler.initial_state(rg, vehicles, field)
-    X, TH, SP = s0.x.copy(), s0.theta.copy(), s0.speed.copy()
-    BX, BY, BC = s0.best_x[:, 0].copy(), s0.best_x[:, 1].copy(), s0.best_y.copy()
-    pairs = [(run, v) for v in range(vehicles)]
-    es, ps = states(seed, pairs, ENV), states(seed, pairs, PLANNER)
+    field, (fkind, src, w, rates), (X, TH, SP, BX, BY, BC), (es, ps) = start_run(
+        sampler, field_of_run, seed, run, vehicles
+    )
     mean, cov = new_posterior(layout, vp.sigma_z)
     cps = np.asarray([steps] if checkpoints is None else checkpoints, dtype=np.int64)
     hists = np.zeros((len(cps), bins * bins), dtype=np.int64)
