@@ -289,3 +289,17 @@ def test_the_thesis_basis_grid_has_2053_functions():
 
     basis = RBFBasis(grid_centres(Disc(R), 2052), 25.0)
     assert abs(basis.size - 2053) <= 10  # a square grid cannot hit every count exactly
+
+
+def test_a_narrow_bias_pointing_out_of_x_still_finds_a_valid_heading():
+    """σ_bias = 15° with the best measurement behind the border: the valid headings lie
+    far in the normal's tail, and the proposal falls back to the grid draw."""
+    from controllers.mcmc.samplers import ChainState, HeadingBias, RobotPlanner
+
+    s = Sampler(Disc(R), AUV, bias=HeadingBias(np.deg2rad(15.0)))
+    x = np.array([950.0, 0.0])
+    state = ChainState(x[None].copy(), np.array([0.0]), np.array([1.5]),
+                       np.array([[2000.0, 0.0]]), np.array([0.9]))
+    planner = RobotPlanner(s, state, seed=0)
+    nominal, theta = planner.plan(x, 0.95)  # high y: a turn; the bias points outwards
+    assert s.inside(nominal + 30.0 * np.array([np.cos(theta), np.sin(theta)]), 2 * AUV.r_d)

@@ -29,6 +29,10 @@ GAUSS, EXPO = 0, 1
 # under Assumption 3.6, so this only trips on a broken domain).
 OK, NO_VALID_PROPOSAL = 0, 1
 MAX_DRAWS = 100_000
+# Biased proposals rejected before the truncated normal is drawn on a heading grid: when
+# the bias points out of Xn with a narrow σ, the valid headings lie many σ away.
+BIAS_DRAWS = 64
+GRID = 720  # headings of that grid (0.5°)
 
 TWO_PI = 2.0 * math.pi
 # Fast-math without contraction or reassociation: FMA fusion depends on the surrounding
@@ -111,6 +115,31 @@ def turn_probability(P, meas, lam):
 
 
 @_jit
+def _truncated_on_grid(kind, dpar, verts, nx, ny, step, margin, bias, sigma, u):
+    """Inverse-CDF draw of N(bias, σ²), wrapped, restricted to the valid headings of a
+    0.5° grid (log-weights, so tails 30 σ out still count). NaN if none is valid."""
+    logw = np.full(GRID, -np.inf)
+    top = -np.inf
+    for j in range(GRID):
+        c = -math.pi + TWO_PI * (j + 0.5) / GRID
+        if _valid(kind, dpar, verts, nx, ny, step, c, margin):
+            d = (c - bias + math.pi) % TWO_PI - math.pi
+            logw[j] = -0.5 * (d / sigma) ** 2
+            top = max(top, logw[j])
+    if top == -np.inf:
+        return math.nan
+    total = 0.0
+    for j in range(GRID):
+        total += math.exp(logw[j] - top)
+    target, acc = u * total, 0.0
+    for j in range(GRID):
+        acc += math.exp(logw[j] - top)
+        if acc >= target and logw[j] > -np.inf:
+            return -math.pi + TWO_PI * (j + 0.5) / GRID
+    return -math.pi + TWO_PI * (np.argmax(logw) + 0.5) / GRID
+
+
+@_jit
 def cos_sin(th):
     """cos θ, sin θ: one implementation for the engine and the robot, so bits agree."""
     return math.cos(th), math.sin(th)
@@ -153,11 +182,16 @@ def vehicle_step(
         found = False
         if P[NH] > 0.0:  # Alg. 4.2: N(θ_bias, σ²) truncated to the valid headings
             bias = math.atan2(by - y, bx - x)  # (4.22): towards x̄_k, from x_k
-            for _ in range(MAX_DRAWS):
+            for _ in range(BIAS_DRAWS):
                 c = bias + P[SIGB] * normal(ps, i)
                 if _valid(kind, dpar, verts, nx, ny, step_max, c, margin):
                     found = True
                     break
+            if not found:  # the valid headings lie far in the normal's tail: draw on a grid
+                c = _truncated_on_grid(
+                    kind, dpar, verts, nx, ny, step_max, margin, bias, P[SIGB], uniform(ps, i)
+                )
+                found = not math.isnan(c)
         else:  # Alg. 3.1: uniform on the valid headings (3.14)
             for _ in range(MAX_DRAWS):
                 c = -math.pi + TWO_PI * uniform(ps, i)
