@@ -60,16 +60,7 @@ def test_yaw_stick_gives_the_gyro_s_steady_rate():
 def test_identification_recovers_the_plant_gains_within_10_percent():
     model, _, plant = hovering()
     fit = identify(model)
-    p = plant.p
-    truth = {
-        "kx": p.kx,
-        "ky": p.ky,
-        "kpsi": p.kpsi,
-        "bx": p.bx,
-        "by": p.by,
-        "bz": p.bz,
-        "bpsi": p.bpsi,
-    }
+    truth = plant.p.gains()
     for k, v in truth.items():
         assert fit[k] == pytest.approx(v, rel=0.1), k
 

@@ -298,8 +298,9 @@ def test_a_narrow_bias_pointing_out_of_x_still_finds_a_valid_heading():
 
     s = Sampler(Disc(R), AUV, bias=HeadingBias(np.deg2rad(15.0)))
     x = np.array([950.0, 0.0])
-    state = ChainState(x[None].copy(), np.array([0.0]), np.array([1.5]),
-                       np.array([[2000.0, 0.0]]), np.array([0.9]))
+    state = ChainState(
+        x[None].copy(), np.array([0.0]), np.array([1.5]), np.array([[2000.0, 0.0]]), np.array([0.9])
+    )
     planner = RobotPlanner(s, state, seed=0)
     nominal, theta = planner.plan(x, 0.95)  # high y: a turn; the bias points outwards
     assert s.inside(nominal + 30.0 * np.array([np.cos(theta), np.sin(theta)]), 2 * AUV.r_d)

@@ -31,16 +31,7 @@ THESIS_6_38 = {
 
 def main() -> None:
     model = mujoco.MjModel.from_xml_path(str(model_file("mcx2/scene.xml")))
-    p = PlantParams.from_model(model)
-    plant = {
-        "kx": p.kx,
-        "ky": p.ky,
-        "kpsi": p.kpsi,
-        "bx": p.bx,
-        "by": p.by,
-        "bz": p.bz,
-        "bpsi": p.bpsi,
-    }
+    plant = PlantParams.from_model(model).gains()
     fit = identify(model)
     print(f"{'':6s} {'fit':>9s} {'plant':>9s} {'(6.38)':>9s} {'error':>7s}")
     for k, v in fit.items():

@@ -218,36 +218,16 @@ def vehicle_step(
 
 @nb.njit(cache=True, parallel=True, fastmath=_FAST, error_model="numpy")
 def run_block(
-    P,
-    kind,
-    dpar,
-    verts,
-    fkind,
-    src,
-    w,
-    rates,
-    sigma,
-    X,
-    TH,
-    SP,
-    BX,
-    BY,
-    BC,
-    es,
-    ps,
-    bounds,
-    bins,
-    counts,
-    vehicles,
-    nsteps,
-    status,
-    trace,
+    P, dom, fld, sigma, chains, es, ps, bounds, bins, counts, vehicles, nsteps, status, trace
 ):
     """Advance every run `nsteps` steps; count visits into `counts` (R, bins²).
 
     Vehicles are run-major, `vehicles` per run; es, ps (N, 4) their environment and
     planner streams. `trace` (nsteps, V, 2) receives run 0's positions when it has rows.
     """
+    kind, dpar, verts = dom  # domain kind, parameters, polygon vertices
+    fkind, src, w, rates = fld  # field kind, per-run sources, weights, rates
+    X, TH, SP, BX, BY, BC = chains  # positions, headings, speeds, best (x, y, value)
     R = counts.shape[0]
     sx = bins / (bounds[1] - bounds[0])
     sy = bins / (bounds[3] - bounds[2])

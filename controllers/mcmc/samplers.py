@@ -145,6 +145,7 @@ class Sampler:
         self.domain, self.params = domain, params
         self.speed, self.bias, self.share = speed, bias, share
         self.kind, self.dpar, self.verts = encode_domain(domain)
+        self.encoded = (self.kind, self.dpar, self.verts)  # as the compiled loops take it
         P = np.zeros(K.N_PARAMS)
         P[[K.SPEED, K.PERIOD, K.RD, K.G1, K.G2, K.DELTA, K.BD1, K.BD2]] = (
             params.speed,

@@ -250,20 +250,10 @@ def simulate_vmcmc(
 @nb.njit(cache=True, nogil=True)
 def _vmcmc_loop(
     P,
-    kind,
-    dpar,
-    verts,
-    fkind,
-    src,
-    w,
-    rates,
+    dom,
+    fld,
     sigma,
-    X,
-    TH,
-    SP,
-    BX,
-    BY,
-    BC,
+    chains,
     es,
     ps,
     steps,
@@ -281,6 +271,9 @@ def _vmcmc_loop(
     counts,
 ):
     """The reference loop of `simulate_vmcmc` compiled, with the tiled regression."""
+    kind, dpar, verts = dom
+    fkind, src, w, rates = fld
+    X, TH, SP, BX, BY, BC = chains
     V = X.shape[0]
     out = np.empty(9)
     hist = np.zeros(bins * bins, np.int64)
@@ -443,20 +436,10 @@ def simulate_vmcmc_fast(
     counts = np.zeros(3, dtype=np.int64)
     code = _vmcmc_loop(
         sampler.P,
-        sampler.kind,
-        sampler.dpar,
-        sampler.verts,
-        fkind,
-        src[0],
-        w,
-        rates,
+        sampler.encoded,
+        (fkind, src[0], w, rates),
         sigma_sens,
-        X,
-        TH,
-        SP,
-        BX,
-        BY,
-        BC,
+        (X, TH, SP, BX, BY, BC),
         es,
         ps,
         steps,

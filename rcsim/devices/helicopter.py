@@ -58,6 +58,18 @@ class PlantParams:
             num("flybar_damping"),
         )
 
+    def gains(self) -> dict[str, float]:
+        """The plant's values of the gains of (6.5), named as the identification names them."""
+        return {
+            "kx": self.kx,
+            "ky": self.ky,
+            "kpsi": self.kpsi,
+            "bx": self.bx,
+            "by": self.by,
+            "bz": self.bz,
+            "bpsi": self.bpsi,
+        }
+
     @property
     def hover_uz(self) -> float:
         """u_z at which thrust balances gravity: g / b_z (≈ 0.551, §4 of SPEC)."""
