@@ -124,25 +124,42 @@ class LTIMPC:
         self.plan_x: np.ndarray | None = None  # (N, 11) unscaled predicted states
         self.failures = 0
         self.last_status = ""
+        self._affine_maps()
+
+    def _affine_maps(self) -> None:
+        """The QP's vectors are affine in (x, ref): precompute the maps once.
+
+        free = Sx x̃_0 + Sa a(ref) are the predicted states with ũ = 0, x̃_0 = (x − s_x)/D_x,
+        a(ref) the per-step affine term (with the integrators' −T k_i r); the gradient and
+        the soft-box bounds follow linearly.
+        """
+        N = self.c.horizon
+        Dxi = np.diag(1.0 / D_X)
+        E = np.zeros((NX, 4))  # ref -> integrator part of a
+        E[8:, :3] = np.diag(-self.c.period * self.p.ki / D_X[8:])
+        T = np.zeros((NX, 4))  # ref -> scaled state reference (integrators: 0)
+        T[:4, :4] = np.diag(1.0 / D_X[:4])
+        t0 = -S_X / D_X
+        t0[8:] = 0.0
+        self.Fx = self.Sx @ Dxi
+        self.Fr = self.Sa @ E
+        self.f0 = -self.Sx @ (S_X / D_X) + self.Sa @ self.ct
+        K = 2 * self.Su.T @ self.Qbar
+        tiledT = np.tile(T, (N, 1))
+        self.Gx = K @ self.Fx
+        self.Gr = K @ (self.Fr - tiledT)
+        self.g0 = K @ (self.f0 - np.tile(t0, N)) - 2 * self.Rbar @ np.tile(self.u_eq, N)
+        self.Bx, self.Br, self.b0 = self.sel @ self.Fx, self.sel @ self.Fr, self.sel @ self.f0
 
     def _vectors(self, x: np.ndarray, ref: np.ndarray):
         N, nc = self.c.horizon, self.nc
-        x_ref = np.zeros(NX)
-        x_ref[:4] = ref
-        xt_ref = (x_ref - S_X) / D_X
-        xt_ref[8:] = 0.0  # integrators: no error at the reference
-        xt0 = (x - S_X) / D_X
-        a = self.ct.copy()
-        a[8:] += -self.c.period * self.p.ki * ref[:3] / D_X[8:]  # the integrators' −T k_i r
-        free = self.Sx @ xt0 + self.Sa @ a  # predicted states with ũ = 0
-        g = np.zeros(self.nv)
-        err = free - np.tile(xt_ref, N)
-        g[: N * NU] = 2 * (self.Su.T @ self.Qbar @ err - self.Rbar @ np.tile(self.u_eq, N))
+        g = np.empty(self.nv)
+        g[: N * NU] = self.Gx @ x + self.Gr @ ref + self.g0
         g[N * NU :] = self.c.slack_linear
-        s = self.sel @ free
+        s = self.Bx @ x + self.Br @ ref + self.b0
         lba = np.concatenate([np.full(N * nc, -np.inf), -1.0 - s])
         uba = np.concatenate([1.0 - s, np.full(N * nc, np.inf)])
-        return g, lba, uba, free
+        return g, lba, uba
 
     def solve(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """Stick input for state x (11,) and reference (x, y, z, ψ). A solver failure does
@@ -151,7 +168,7 @@ class LTIMPC:
         ref = np.asarray(ref, dtype=float)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(ref))):
             return self._fallback("non-finite state or reference")
-        g, lba, uba, free = self._vectors(x, ref)
+        g, lba, uba = self._vectors(x, ref)
         args = {
             "h": self.H,
             "a": self.A,
@@ -178,6 +195,7 @@ class LTIMPC:
         N = self.c.horizon
         ut = z[: N * NU]
         self.plan_u = ut.reshape(N, NU) * D_U + S_U
+        free = self.Fx @ x + self.Fr @ ref + self.f0
         self.plan_x = (free + self.Su @ ut).reshape(N, NX) * D_X + S_X
         return self.plan_u[0].copy()
 
