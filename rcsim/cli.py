@@ -17,6 +17,7 @@ def _out_dir(out: str | None, name: str) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from rcsim.heli_bed import HeliBed
     from rcsim.robot_bed import RobotBed
 
     try:
@@ -35,7 +36,7 @@ def _run(args: argparse.Namespace) -> int:
     bed = None
     code = 0
     try:
-        bed = RobotBed(scenario, recorder)
+        bed = (HeliBed if scenario.testbed == "heli" else RobotBed)(scenario, recorder)
         summary = bed.run(progress=None if not args.quiet else False)
         if summary["status"] == "interrupted":
             code = 130
@@ -49,14 +50,7 @@ def _run(args: argparse.Namespace) -> int:
             print(f"summary:   {path}")
         print(f"recording: {recorder.rrd_path}")
     if bed is not None and code == 0:
-        s = bed.summary()
-        t = s["tracking"]
-        print(
-            f"{scenario.name}: {s['sim_time_s']:.0f} s simulated, real-time factor "
-            f"{s['timing']['real_time_factor']}; reference error mean "
-            f"{t['position_error_cm']['mean']} cm / {t['heading_error_deg']['mean']} deg "
-            f"(thesis: 1.7 cm / 5.4 deg); identity swaps {s['identity_swaps']}"
-        )
+        print(bed.headline())
     return code
 
 

@@ -373,6 +373,16 @@ class RobotBed:
                 self.camera.close()
         return self.summary()
 
+    def headline(self) -> str:
+        s = self.summary()
+        t = s["tracking"]
+        return (
+            f"{s['scenario']}: {s['sim_time_s']:.0f} s simulated, real-time factor "
+            f"{s['timing']['real_time_factor']}; reference error mean "
+            f"{t['position_error_cm']['mean']} cm / {t['heading_error_deg']['mean']} deg "
+            f"(thesis: 1.7 cm / 5.4 deg); identity swaps {s['identity_swaps']}"
+        )
+
     def summary(self) -> dict:
         m, s = self.metrics, self.scenario
         cm = lambda v: [100.0 * x for x in v]  # noqa: E731

@@ -6,6 +6,7 @@ keys, wrong types and impossible values are refused with a message naming the fi
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from typing import Annotated, Literal
@@ -146,7 +147,53 @@ def as_config(section: BaseModel, cls: type, exclude: tuple[str, ...] = ()):
     return cls(**section.model_dump(exclude=set(exclude)))
 
 
-Scenario = RobotScenario
+class LinkSection(_Strict):
+    rate: Annotated[float, Field(gt=0, le=240)] = 50.0  # Hz
+    resolution: Annotated[int, Field(ge=2)] = 1024  # DSM2 steps a channel
+    drop_probability: Annotated[float, Field(ge=0, lt=1)] = 0.0
+
+
+class ViconSection(_Strict):
+    rate: Annotated[float, Field(gt=0, le=240)] = 50.0  # Hz (§6.2)
+    position_noise: NonNegFloat = 0.0005  # m
+    yaw_noise: NonNegFloat = 0.002  # rad
+    latency: NonNegFloat = 0.01  # s
+
+
+class HeliControllerSection(_Strict):
+    kind: Literal["lti"] = "lti"
+    horizon: Annotated[int, Field(ge=1, le=200)] = 18  # N (thesis)
+    solver: Literal["qpoases", "daqp", "proxqp", "osqp"] = "qpoases"
+    model: str = "mcx2_identified.json"  # gains of (6.5), written by tools/identify_heli.py
+
+
+class HeliScenario(_Strict):
+    """RCopterX (thesis Ch. 6): one mCX2 in the flight room under MPC at 50 Hz."""
+
+    testbed: Literal["heli"]
+    name: str
+    description: str = ""
+    seed: int = 0
+    duration: PositiveFloat  # s
+    start: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 0.0)  # x, y, z, ψ in the air
+    # Set points (t, x, y, z, ψ), each held from its time on; t ascending, the first at 0.
+    references: list[tuple[float, float, float, float, float]] = [(0.0, 0.0, 0.0, 1.0, 0.0)]
+    settle: NonNegFloat = 5.0  # s left out of the RMS figures (the approach)
+    physics: PhysicsConfig = PhysicsConfig()
+    controller: HeliControllerSection = HeliControllerSection()
+    dsm2: LinkSection = LinkSection()
+    vicon: ViconSection = ViconSection()
+    recording: RecordingSection = RecordingSection(pose_period=0.02)
+
+    @model_validator(mode="after")
+    def _references(self) -> HeliScenario:
+        t = [r[0] for r in self.references]
+        if not t or t[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(t)):
+            raise ValueError("references: times must start at 0 and increase")
+        return self
+
+
+Scenario = RobotScenario | HeliScenario
 
 
 def _field_path(loc: tuple) -> str:
@@ -168,14 +215,18 @@ def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
     testbed = data.get("testbed")
     if testbed == "mcmc":
         raise ScenarioError(f"{source}: testbed: 'mcmc' is a study: run it with `rcsim sweep`")
-    if testbed != "robot":
-        raise ScenarioError(f"{source}: testbed: unknown test bed {testbed!r} (known: 'robot')")
+    kinds = {"robot": RobotScenario, "heli": HeliScenario}
+    if testbed not in kinds:
+        raise ScenarioError(
+            f"{source}: testbed: unknown test bed {testbed!r} (known: {', '.join(kinds)}, mcmc)"
+        )
     try:
-        scenario = RobotScenario.model_validate(data)
+        scenario = kinds[testbed].model_validate(data)
     except ValidationError as e:
         lines = [f"{_field_path(err['loc'])}: {err['msg']}" for err in e.errors()]
         raise ScenarioError(f"{source}: " + "; ".join(lines)) from None
-    check_physical(scenario, source)
+    if testbed == "robot":
+        check_physical(scenario, source)
     return scenario
 
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-BODY, ROOT = "mcx2", "root"
+BODY = "mcx2"
 ACTUATORS = ("thrust", "roll", "pitch", "yaw")
 INPUT_LOW = np.array([-1.0, -1.0, 0.0, -0.4])
 INPUT_HIGH = np.array([1.0, 1.0, 1.0, 0.4])
@@ -82,8 +82,10 @@ class HelicopterPlant:
     def __init__(self, model: mujoco.MjModel, prefix: str = ""):
         self.model, self.p = model, PlantParams.from_model(model, prefix)
         self.body = model.body(prefix + BODY).id
-        self.qpos = model.jnt_qposadr[model.joint(prefix + ROOT).id]
-        self.qvel = model.jnt_dofadr[model.joint(prefix + ROOT).id]
+        # The free joint sits on the body alone, or on its attachment frame in a scene.
+        free = model.body_jntadr[model.body_rootid[self.body]]
+        self.qpos = model.jnt_qposadr[free]
+        self.qvel = model.jnt_dofadr[free]
         self.act = np.array([model.actuator(prefix + a).id for a in ACTUATORS])
         self.mass = float(model.body_subtreemass[self.body])
         self.inertia = model.body_inertia[self.body].copy()
