@@ -131,77 +131,6 @@ def core_tile(tile_origin, tile, ntx, nty, x, y):
     return tx * nty + ty
 
 
-@_jit
-def update(
-    mean,
-    cov,
-    size,
-    local_id,
-    tile_origin,
-    tile,
-    margin,
-    ntx,
-    nty,
-    ids,
-    vals,
-    n,
-    x,
-    y,
-    value,
-    noise,
-    lids,
-    lvals,
-    u,
-):
-    """Condition every tile whose margin holds (x, y) on the measurement `value` there."""
-    tx0 = max(int(math.floor((x - margin - tile_origin[0]) / tile)), 0)
-    tx1 = min(int(math.floor((x + margin - tile_origin[0]) / tile)), ntx - 1)
-    ty0 = max(int(math.floor((y - margin - tile_origin[1]) / tile)), 0)
-    ty1 = min(int(math.floor((y + margin - tile_origin[1]) / tile)), nty - 1)
-    for tx in range(tx0, tx1 + 1):
-        for ty in range(ty0, ty1 + 1):
-            t = tx * nty + ty
-            m = _local(local_id, t, ids, vals, n, lids, lvals)
-            nt = size[t]
-            c = cov[t]
-            pred = 0.0
-            for a in range(m):
-                pred += mean[t, lids[a]] * lvals[a]
-            for r in range(nt):  # u = Σ φ
-                acc = 0.0
-                for a in range(m):
-                    acc += c[r, lids[a]] * lvals[a]
-                u[r] = acc
-            s = noise
-            for a in range(m):
-                s += lvals[a] * u[lids[a]]
-            k = (value - pred) / s
-            for r in range(nt):
-                mean[t, r] += u[r] * k
-                ur = u[r] / s
-                for q in range(nt):
-                    c[r, q] -= ur * u[q]
-
-
-@_jit
-def predict(
-    mean, cov, local_id, tile_origin, tile, ntx, nty, ids, vals, n, x, y, noise, lids, lvals
-):
-    """(Ĉ(x), E(x)) from the tile whose core holds x (4.39), (4.41)."""
-    t = core_tile(tile_origin, tile, ntx, nty, x, y)
-    m = _local(local_id, t, ids, vals, n, lids, lvals)
-    c = cov[t]
-    chat = 0.0
-    e = noise
-    for a in range(m):
-        chat += mean[t, lids[a]] * lvals[a]
-        acc = 0.0
-        for b in range(m):
-            acc += c[lids[a], lids[b]] * lvals[b]
-        e += lvals[a] * acc
-    return chat, e
-
-
 class LocalRegression:
     """Python face of the tiled posterior (for tests and single robots)."""
 
@@ -261,37 +190,54 @@ def workspace(layout: TileLayout) -> tuple:
 
 @_jit
 def assimilate(lay, mean, cov, work, noise, x, y, value):
-    """Condition the tiles on one measurement `value` at (x, y)."""
+    """Condition every tile whose margin holds (x, y) on the measurement `value` there."""
     centres, sigma_b, spacing, origin, grid_id, size, local_id, t0, tile, margin, ntx, nty = lay
     ids, vals, lids, lvals, u = work
     n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals)
-    update(
-        mean,
-        cov,
-        size,
-        local_id,
-        t0,
-        tile,
-        margin,
-        ntx,
-        nty,
-        ids,
-        vals,
-        n,
-        x,
-        y,
-        value,
-        noise,
-        lids,
-        lvals,
-        u,
-    )
+    tx0 = max(int(math.floor((x - margin - t0[0]) / tile)), 0)
+    tx1 = min(int(math.floor((x + margin - t0[0]) / tile)), ntx - 1)
+    ty0 = max(int(math.floor((y - margin - t0[1]) / tile)), 0)
+    ty1 = min(int(math.floor((y + margin - t0[1]) / tile)), nty - 1)
+    for tx in range(tx0, tx1 + 1):
+        for ty in range(ty0, ty1 + 1):
+            t = tx * nty + ty
+            m = _local(local_id, t, ids, vals, n, lids, lvals)
+            nt = size[t]
+            c = cov[t]
+            pred = 0.0
+            for a in range(m):
+                pred += mean[t, lids[a]] * lvals[a]
+            for r in range(nt):  # u = Σ φ
+                acc = 0.0
+                for a in range(m):
+                    acc += c[r, lids[a]] * lvals[a]
+                u[r] = acc
+            s = noise
+            for a in range(m):
+                s += lvals[a] * u[lids[a]]
+            k = (value - pred) / s
+            for r in range(nt):
+                mean[t, r] += u[r] * k
+                ur = u[r] / s
+                for q in range(nt):
+                    c[r, q] -= ur * u[q]
 
 
 @_jit
 def query(lay, mean, cov, work, noise, x, y):
-    """(Ĉ(x, y), E(x, y))."""
+    """(Ĉ(x, y), E(x, y)) from the tile whose core holds (x, y), (4.39), (4.41)."""
     centres, sigma_b, spacing, origin, grid_id, _, local_id, t0, tile, _, ntx, nty = lay
     ids, vals, lids, lvals, _ = work
     n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals)
-    return predict(mean, cov, local_id, t0, tile, ntx, nty, ids, vals, n, x, y, noise, lids, lvals)
+    t = core_tile(t0, tile, ntx, nty, x, y)
+    m = _local(local_id, t, ids, vals, n, lids, lvals)
+    c = cov[t]
+    chat = 0.0
+    e = noise
+    for a in range(m):
+        chat += mean[t, lids[a]] * lvals[a]
+        acc = 0.0
+        for b in range(m):
+            acc += c[lids[a], lids[b]] * lvals[b]
+        e += lvals[a] * acc
+    return chat, e
