@@ -53,9 +53,6 @@ class Recorder:
     def scalar(self, path: str, value: float) -> None:
         self.rec.log(path, rr.Scalars(value))
 
-    def text(self, path: str, message: str, level: str = "INFO") -> None:
-        self.rec.log(path, rr.TextLog(message, level=level))
-
     def image(self, path: str, rgb: np.ndarray, jpeg_quality: int = 80) -> None:
         self.rec.log(path, rr.Image(rgb).compress(jpeg_quality=jpeg_quality))
 

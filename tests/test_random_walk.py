@@ -76,7 +76,7 @@ def test_a_robot_facing_another_turns_on_the_spot():
     other = np.array([[0.08, 0.0]])  # right in front of it, 1 cm between the bodies
     ref, path = p.next_reference(cur, np.array([standing(other[0])]))
     assert path.length == 0.0 and np.allclose(ref[:2], cur[:2]) and p.stops == 1
-    assert abs(np.cos(ref[2])) < np.cos(np.pi / 4) + 1e-9 or np.cos(ref[2]) < 0  # turned away
+    assert np.cos(ref[2]) <= -np.cos(np.pi / 4) + 1e-9  # within 45° of straight away (−x)
     f = p.follower
     f.set_reference(cur, ref, 3.125)
     left, right = f.step((0, 0), 0.02)
