@@ -17,7 +17,7 @@ def _out_dir(out: str | None, name: str) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from rcsim.heli_bed import HeliBed
+    from rcsim.heli_bed import build_bed
     from rcsim.robot_bed import RobotBed
 
     try:
@@ -36,7 +36,7 @@ def _run(args: argparse.Namespace) -> int:
     bed = None
     code = 0
     try:
-        bed = (HeliBed if scenario.testbed == "heli" else RobotBed)(scenario, recorder)
+        bed = (build_bed if scenario.testbed == "heli" else RobotBed)(scenario, recorder)
         summary = bed.run(progress=None if not args.quiet else False)
         if summary["status"] == "interrupted":
             code = 130

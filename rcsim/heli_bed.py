@@ -1,9 +1,9 @@
-"""The RCopterX test bed in closed loop: one mCX2 under LTI MPC (thesis Ch. 6).
+"""The RCopterX test bed in closed loop: one mCX2 under LTI/LTV MPC (thesis Ch. 6).
 
 MuJoCo state → Vicon (rate, noise, latency) → Kalman filter + integrators + MPC on the
 lab PC (at the Vicon rate) → DSM2 frames (50 Hz, quantised, maybe lost) → helicopter
-plant (rotors, flybar, drag, gyro) → MuJoCo. Ground truth reaches only the summary and
-the recording.
+plant (rotors, flybar, drag, gyro, gusts) → MuJoCo. Ground truth reaches only the summary
+and the recording. `HeliHorizonSweep` runs a scenario once per horizon (Fig. 6.7).
 """
 
 from __future__ import annotations
@@ -16,15 +16,18 @@ import mujoco
 import numpy as np
 import rerun as rr
 
-from controllers.heli.estimator import EstimatorConfig, HoverController
+from controllers.heli.estimator import EstimatorConfig
+from controllers.heli.flight import FlightController
+from controllers.heli.ltv import LTVMPC, SparseLTIMPC, ltv_config
 from controllers.heli.model import X_HIGH, X_LOW, HeliParams
 from controllers.heli.mpc import LTIMPC, MPCConfig
-from rcsim.devices.helicopter import HelicopterPlant
+from controllers.heli.trajectory import FlatTrajectory, held_setpoints, periodic, ruckig_moves
+from rcsim.devices.helicopter import Gusts, HelicopterPlant
 from rcsim.devices.links import Dsm2Config, Dsm2Link, Vicon, ViconConfig
 from rcsim.paths import model_file, scenarios_dir
 from rcsim.record import Recorder, stats
 from rcsim.runner import MultiRateLoop, Task
-from rcsim.scenario import HeliScenario
+from rcsim.scenario import HeliScenario, ReferenceSection
 
 ROOM_XML = "flight_room/flight_room.xml"
 HELI_XML = "mcx2/mcx2.xml"
@@ -42,19 +45,52 @@ def compose_room() -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(room.to_xml_string(), room.get_assets())
 
 
+def reference_trajectory(r: ReferenceSection, duration: float, period: float) -> FlatTrajectory:
+    """The scenario's reference as flat outputs sampled at the controller's period."""
+    if r.kind == "setpoints":
+        return held_setpoints(r.points, duration, period)
+    if r.kind == "moves":
+        lim = r.limits
+        return ruckig_moves(r.points, duration, period, lim.velocity, lim.acceleration, lim.jerk)
+    return periodic(
+        r.kind,
+        r.centre,
+        r.radius,
+        r.lap_time,
+        r.laps,
+        r.ramp,
+        period,
+        yaw=r.yaw,
+        yaw_turns_per_lap=r.yaw_turns_per_lap,
+        start_time=r.start_time,
+        duration=duration,
+    )
+
+
 class HeliBed:
     """Builds the room, the plant, the links and the controller of a scenario; runs it."""
 
-    def __init__(self, scenario: HeliScenario, recorder: Recorder | None = None):
+    def __init__(
+        self,
+        scenario: HeliScenario,
+        recorder: Recorder | None = None,
+        prefix: str = "",
+    ):
         s = self.scenario = scenario
-        self.recorder = recorder
+        self.recorder, self.prefix = recorder, prefix
         self.model = compose_room()
         if s.physics.timestep is not None:
             self.model.opt.timestep = s.physics.timestep
         self.data = mujoco.MjData(self.model)
-        prefix = "mcx2/"
-        self.plant = HelicopterPlant(self.model, prefix)
-        free = self.model.body(prefix).jntadr[0]
+        rng = np.random.default_rng(s.seed)
+        d = s.disturbance
+        gusts = (
+            Gusts(d.force_std, d.torque_std, d.correlation_time, np.random.default_rng([s.seed, 1]))
+            if d.enabled
+            else None
+        )
+        self.plant = HelicopterPlant(self.model, "mcx2/", gusts)
+        free = self.model.body("mcx2/").jntadr[0]
         self.qpos = self.model.jnt_qposadr[free]
         self.qvel = self.model.jnt_dofadr[free]
         x, y, z, yaw = s.start
@@ -69,7 +105,6 @@ class HeliBed:
         )
         self.plant.reset(self.plant.mass * self.plant.gravity)
         mujoco.mj_forward(self.model, self.data)
-        rng = np.random.default_rng(s.seed)
         self.link = Dsm2Link(
             Dsm2Config(s.dsm2.rate, s.dsm2.resolution, s.dsm2.drop_probability), rng
         )
@@ -80,24 +115,44 @@ class HeliBed:
         )
         c = s.controller
         period = 1.0 / v.rate
-        mpc = LTIMPC(
+        self.trajectory = reference_trajectory(s.reference, s.duration, period)
+        base = MPCConfig(horizon=c.horizon, period=period)
+
+        def make_lti(yaw: float):
+            solver = c.solver_for("lti")
+            cls = SparseLTIMPC if solver == "hpipm" else LTIMPC
+            return cls(params, MPCConfig(**{**base.__dict__, "solver": solver}), yaw=yaw)
+
+        def make_ltv():
+            return LTVMPC(
+                params, ltv_config(horizon=c.horizon, period=period, solver=c.solver_for("ltv"))
+            )
+
+        self.controller = FlightController(
             params,
-            MPCConfig(horizon=c.horizon, period=period, solver=c.solver),
-            yaw=s.references[0][4],
+            self.trajectory,
+            make_lti,
+            make_ltv,
+            EstimatorConfig(period=period),
+            np.array(s.start),
+            [(0.0, c.kind), *c.switches],
+            c.blend,
+            delay=s.dsm2.phase if c.predict_delay else 0.0,
         )
-        self.controller = HoverController(mpc, EstimatorConfig(period=period), np.array(s.start))
         self.u = np.array([0.0, 0.0, params.hover_uz, 0.0])
         self.received = self.u.copy()
         self.dt = float(self.model.opt.timestep)
         self.errors: list[np.ndarray] = []
         self.solve_ms: list[float] = []
+        self.commands: list[np.ndarray] = []
         self.violations = 0
         self.loop = MultiRateLoop(
             self._physics,
             self.dt,
             [
                 Task("vicon", 1.0 / v.rate, self._vicon_task),
-                Task("dsm2", 1.0 / s.dsm2.rate, self._dsm2_task),
+                Task("lab_pc", 1.0 / v.rate, self._lab_pc_task, offset=v.latency),
+                Task("dsm2", 1.0 / s.dsm2.rate, self._dsm2_task, offset=s.dsm2.phase),
                 Task("record", s.recording.pose_period, self._record_task),
             ],
         )
@@ -105,11 +160,7 @@ class HeliBed:
         self.status, self.error = "not run", None
 
     def reference(self, t: float) -> np.ndarray:
-        ref = self.scenario.references[0]
-        for r in self.scenario.references:
-            if r[0] <= t + 1e-12:
-                ref = r
-        return np.array(ref[1:])
+        return self.trajectory.setpoint(t)
 
     def pose(self) -> np.ndarray:
         q = self.data.qpos[self.qpos : self.qpos + 7]
@@ -125,12 +176,15 @@ class HeliBed:
 
     def _vicon_task(self, t: float) -> None:
         self.vicon.capture(t, self.pose())
+
+    def _lab_pc_task(self, t: float) -> None:
         pose = self.vicon.receive(t)
         if pose is None:
             return
         t0 = time.perf_counter()
-        self.u = self.controller.step(pose, self.reference(t))
+        self.u = self.controller.step(pose, t)
         self.solve_ms.append(1e3 * (time.perf_counter() - t0))
+        self.commands.append(self.u)
 
     def _dsm2_task(self, t: float) -> None:
         self.received = self.link.send(self.u)
@@ -141,7 +195,9 @@ class HeliBed:
             raise RuntimeError(f"the helicopter's state is not finite at t = {t:.2f} s")
         ref = self.reference(t)
         if t >= self.scenario.settle:
-            self.errors.append(truth[:3] - ref[:3])
+            err = truth - ref
+            err[3] = (err[3] + math.pi) % (2 * math.pi) - math.pi
+            self.errors.append(err)
         v = self.data.qvel[self.qvel : self.qvel + 3]
         c, s = math.cos(truth[3]), math.sin(truth[3])
         state = np.array(
@@ -152,9 +208,10 @@ class HeliBed:
         rec = self.recorder
         if rec is None:
             return
+        p = self.prefix
         rec.set_time(t)
         rec.log(
-            "room/mcx2",
+            f"{p}room/mcx2",
             rr.Transform3D(
                 translation=self.data.qpos[self.qpos : self.qpos + 3],
                 quaternion=rr.Quaternion(
@@ -162,25 +219,35 @@ class HeliBed:
                 ),
             ),
         )
-        rec.log("room/reference", rr.Points3D([ref[:3]], radii=0.02, colors=[220, 40, 40]))
+        rec.log(f"{p}room/reference", rr.Points3D([ref[:3]], radii=0.02, colors=[220, 40, 40]))
         plan = self.controller.mpc.plan_x
         if plan is not None:
-            rec.log("room/plan", rr.LineStrips3D([plan[:, :3]], colors=[40, 80, 230], radii=0.004))
-        rec.log("inputs", rr.Scalars(self.received))
+            rec.log(
+                f"{p}room/plan", rr.LineStrips3D([plan[:, :3]], colors=[40, 80, 230], radii=0.004)
+            )
+        rec.log(f"{p}inputs", rr.Scalars(self.received))
+        rec.log(f"{p}error_m", rr.Scalars(truth[:3] - ref[:3]))
+        rec.log(f"{p}controller", rr.TextLog(self.controller.kind))
         if self.solve_ms:
-            rec.log("solver_ms", rr.Scalars(self.solve_ms[-1]))
+            rec.log(f"{p}solver_ms", rr.Scalars(self.solve_ms[-1]))
 
     def log_static(self) -> None:
         if self.recorder is None:
             return
+        p = self.prefix
         self.recorder.log(
-            "room/flyable_volume",
+            f"{p}room/flyable_volume",
             rr.Boxes3D(half_sizes=[1.0, 1.0, 1.25], centers=[0, 0, 1.25], colors=[40, 160, 40]),
             static=True,
         )
         self.recorder.log(
-            "room/mcx2/body",
+            f"{p}room/mcx2/body",
             rr.Boxes3D(half_sizes=[0.1, 0.012, 0.02], colors=[200, 30, 30]),
+            static=True,
+        )
+        self.recorder.log(
+            f"{p}room/trajectory",
+            rr.LineStrips3D([self.trajectory.w[::5, :3]], colors=[220, 120, 40], radii=0.002),
             static=True,
         )
 
@@ -200,25 +267,43 @@ class HeliBed:
             self.wall_time = time.perf_counter() - start
         return self.summary()
 
+    def mpcs(self) -> list:
+        fc = self.controller
+        return [*fc.lti.values(), *([fc.ltv] if fc.ltv is not None else [])]
+
+    def results(self) -> dict:
+        """The figures of a run that do not depend on the wall clock."""
+        err = np.array(self.errors) if self.errors else np.zeros((0, 4))
+        rms = np.sqrt(np.mean(err**2, axis=0)) if len(err) else [None] * 4
+        mx = np.abs(err).max(axis=0) if len(err) else [None] * 4
+        cm = lambda v: None if v is None else round(100 * float(v), 4)  # noqa: E731
+        u = np.array(self.commands) if self.commands else np.zeros((0, 4))
+        jump = np.abs(np.diff(u, axis=0)).max(axis=0) if len(u) > 1 else np.zeros(4)
+        return {
+            "rms_cm": {a: cm(v) for a, v in zip("xyz", rms[:3], strict=True)},
+            "rms_yaw_rad": None if rms[3] is None else round(float(rms[3]), 5),
+            "max_error_cm": {a: cm(v) for a, v in zip("xyz", mx[:3], strict=True)},
+            "constraint_violations": self.violations,
+            "solver_fallbacks": sum(m.failures for m in self.mpcs()),
+            "controller_switches": self.controller.switches,
+            "max_input_step": [round(float(j), 5) for j in jump],
+            "dsm2_dropped_frames": self.link.dropped,
+        }
+
     def summary(self) -> dict:
         s, sim = self.scenario, self.loop.time
-        err = np.array(self.errors) if self.errors else np.zeros((0, 3))
-        rms = np.sqrt(np.mean(err**2, axis=0)) if len(err) else [None] * 3
-        mpc = self.controller.mpc
+        c = s.controller
+        kinds = [c.kind, *(k for _, k in c.switches)]
         return {
             "scenario": s.name,
             "seed": s.seed,
             "status": self.status,
             "error": self.error,
             "sim_time_s": round(sim, 6),
-            "controller": f"{s.controller.kind} N={s.controller.horizon} {s.controller.solver}",
-            "rms_cm": {
-                axis: (None if v is None else round(100 * float(v), 4))
-                for axis, v in zip("xyz", rms, strict=True)
-            },
-            "constraint_violations": self.violations,
-            "solver_fallbacks": mpc.failures,
-            "dsm2_dropped_frames": self.link.dropped,
+            "reference": s.reference.kind,
+            "controller": " -> ".join(f"{k} N={c.horizon} {c.solver_for(k)}" for k in kinds),
+            "disturbance": s.disturbance.enabled,
+            **self.results(),
             "timing": {
                 "about": "wall-clock figures: they vary between runs of the same seed",
                 "wall_time_s": round(self.wall_time, 3),
@@ -236,3 +321,78 @@ class HeliBed:
             f" MPC {s['timing']['solver_ms']['mean']} ms mean, "
             f"{s['timing']['solver_ms']['max']} ms max"
         )
+
+
+class HeliHorizonSweep:
+    """The scenario flown once per horizon N of `sweep.horizons` (thesis Fig. 6.7): RMS per
+    axis and solver time per N in one summary, each run recorded under `N<n>/`."""
+
+    def __init__(self, scenario: HeliScenario, recorder: Recorder | None = None):
+        if scenario.sweep is None:
+            raise ValueError("a horizon sweep needs the scenario's `sweep` section")
+        self.scenario, self.recorder = scenario, recorder
+        self.runs: dict[int, HeliBed] = {}
+        self.status, self.error, self.wall_time = "not run", None, 0.0
+
+    def run(self, duration: float | None = None, progress: bool | None = None) -> dict:
+        s = self.scenario
+        start = time.perf_counter()
+        self.status = "completed"
+        try:
+            for n in s.sweep.horizons:
+                ctrl = s.controller.model_copy(update={"horizon": n})
+                bed = HeliBed(s.model_copy(update={"controller": ctrl}), self.recorder, f"N{n}/")
+                self.runs[n] = bed
+                bed.run(duration, progress)
+        except KeyboardInterrupt:
+            self.status = "interrupted"
+        except Exception as e:
+            self.status, self.error = "failed", f"{type(e).__name__}: {e}"
+            raise
+        finally:
+            self.wall_time = time.perf_counter() - start
+        return self.summary()
+
+    def summary(self) -> dict:
+        s = self.scenario
+        per_n = {}
+        for n, bed in self.runs.items():
+            r = bed.results()
+            t = stats(bed.solve_ms)
+            per_n[str(n)] = {
+                "controller": bed.summary()["controller"],
+                "rms_cm": r["rms_cm"],
+                "solver_fallbacks": r["solver_fallbacks"],
+                "constraint_violations": r["constraint_violations"],
+                "solver_ms": {"mean": t["mean"], "max": t["max"], "p95": t["p95"]},
+            }
+        return {
+            "scenario": s.name,
+            "seed": s.seed,
+            "status": self.status,
+            "error": self.error,
+            "reference": s.reference.kind,
+            "horizons": {
+                n: {k: v for k, v in d.items() if k != "solver_ms"} for n, d in per_n.items()
+            },
+            "timing": {
+                "about": "wall-clock figures: they vary between runs of the same seed",
+                "wall_time_s": round(self.wall_time, 3),
+                "solver_ms": {n: d["solver_ms"] for n, d in per_n.items()},
+            },
+        }
+
+    def headline(self) -> str:
+        s = self.summary()
+        parts = [
+            f"N={n}: RMS x {d['rms_cm']['x']} y {d['rms_cm']['y']} z {d['rms_cm']['z']} cm, "
+            f"{s['timing']['solver_ms'][n]['mean']} ms mean / "
+            f"{s['timing']['solver_ms'][n]['max']} max"
+            for n, d in s["horizons"].items()
+        ]
+        return f"{s['scenario']}: " + "; ".join(parts)
+
+
+def build_bed(scenario: HeliScenario, recorder: Recorder | None = None):
+    """The bed a heli scenario asks for: one flight, or a horizon sweep."""
+    return HeliHorizonSweep(scenario, recorder) if scenario.sweep else HeliBed(scenario, recorder)

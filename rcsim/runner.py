@@ -16,13 +16,14 @@ from tqdm import tqdm
 
 @dataclass
 class Task:
-    """A callback run every `period` seconds of simulated time, first at t = 0."""
+    """A callback run every `period` seconds of simulated time, first at t = `offset`."""
 
     name: str
     period: float
     callback: Callable[[float], None]
+    offset: float = 0.0  # s: a phase, e.g. a pipeline stage that waits for a latency
     fired: int = 0
-    next_step: int = 0
+    next_step: int = -1  # set from the offset by the loop
 
 
 class MultiRateLoop:
@@ -34,6 +35,8 @@ class MultiRateLoop:
                 raise ValueError(
                     f"task {task.name!r}: period {task.period} s < physics step {dt} s"
                 )
+            if task.offset < 0:
+                raise ValueError(f"task {task.name!r}: negative offset {task.offset} s")
         self._step = step
         self.dt = dt
         self.tasks = tasks
@@ -45,6 +48,9 @@ class MultiRateLoop:
 
     def run(self, duration: float, progress: bool | None = None) -> None:
         """Advance `duration` seconds; a progress bar on stderr when it is a terminal."""
+        for task in self.tasks:  # first firing of tasks new to the loop (appended ones too)
+            if task.next_step < 0:
+                task.next_step = max(self.steps, round(task.offset / self.dt))
         end = self.steps + round(duration / self.dt)
         show = sys.stderr.isatty() if progress is None else progress
         bar = tqdm(total=round(duration), unit="sim s", disable=not show, leave=False)
@@ -64,7 +70,7 @@ class MultiRateLoop:
                     if task.next_step == self.steps:
                         task.callback(t)
                         task.fired += 1
-                        task.next_step = round(task.fired * task.period / self.dt)
+                        task.next_step = round((task.offset + task.fired * task.period) / self.dt)
                 if int(t) > shown:
                     bar.update(int(t) - shown)
                     shown = int(t)

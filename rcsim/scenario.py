@@ -151,6 +151,9 @@ class LinkSection(_Strict):
     rate: Annotated[float, Field(gt=0, le=240)] = 50.0  # Hz
     resolution: Annotated[int, Field(ge=2)] = 1024  # DSM2 steps a channel
     drop_probability: Annotated[float, Field(ge=0, lt=1)] = 0.0
+    # s after a Vicon exposure that a DSM2 frame leaves: after the pose's latency (10 ms)
+    # and the solve (~1 ms), so each frame carries the newest command.
+    phase: NonNegFloat = 0.012
 
 
 class ViconSection(_Strict):
@@ -160,11 +163,115 @@ class ViconSection(_Strict):
     latency: NonNegFloat = 0.01  # s
 
 
+LTI_SOLVERS = ("qpoases", "daqp", "proxqp", "osqp", "hpipm")
+LTV_SOLVERS = ("hpipm", "osqp")
+
+
 class HeliControllerSection(_Strict):
-    kind: Literal["lti"] = "lti"
+    kind: Literal["lti", "ltv"] = "lti"  # the controller flying from t = 0
     horizon: Annotated[int, Field(ge=1, le=200)] = 18  # N (thesis)
-    solver: Literal["qpoases", "daqp", "proxqp", "osqp"] = "qpoases"
+    # auto: LTI on qpOASES (condensed) up to N = 30, HPIPM (stage-wise) beyond; LTV on
+    # HPIPM. The figures behind the rule: tools/bench_heli_mpc.py.
+    solver: Literal["auto", "qpoases", "daqp", "proxqp", "osqp", "hpipm"] = "auto"
     model: str = "mcx2_identified.json"  # gains of (6.5), written by tools/identify_heli.py
+    # Mid-flight switches (t, kind), t ascending and > 0; the inputs blend over `blend` s.
+    switches: list[tuple[PositiveFloat, Literal["lti", "ltv"]]] = []
+    blend: NonNegFloat = 1.0  # s
+    # Predict the pose over the known delay from exposure to the DSM2 frame (dsm2.phase)
+    # with the model (6.5) and the command in flight, before solving.
+    predict_delay: bool = True
+
+    @model_validator(mode="after")
+    def _check(self) -> HeliControllerSection:
+        t = [s[0] for s in self.switches]
+        if any(b <= a for a, b in itertools.pairwise(t)):
+            raise ValueError("switches: times must increase")
+        kinds = {self.kind, *(k for _, k in self.switches)}
+        if self.solver != "auto":
+            if "ltv" in kinds and self.solver not in LTV_SOLVERS:
+                raise ValueError(
+                    f"solver: the LTV MPC runs on {' or '.join(LTV_SOLVERS)}, not {self.solver}"
+                )
+        return self
+
+    def solver_for(self, kind: str) -> str:
+        if self.solver != "auto":
+            return self.solver
+        if kind == "ltv":
+            return "hpipm"
+        return "qpoases" if self.horizon <= 30 else "hpipm"
+
+
+class LimitsSection(_Strict):
+    """Per flat output (x, y, z, ψ): the limits of Ruckig's moves."""
+
+    velocity: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = (
+        0.5,
+        0.5,
+        0.5,
+        3.0,
+    )  # m/s, rad/s: within (6.39)'s 3 m/s, 2 m/s, 25 rad/s
+    acceleration: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = (
+        1.0,
+        1.0,
+        1.0,
+        6.0,
+    )
+    jerk: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = (
+        5.0,
+        5.0,
+        5.0,
+        30.0,
+    )
+
+
+class ReferenceSection(_Strict):
+    """What the helicopter is to fly (thesis §6.5.3–6.5.4).
+
+    setpoints: `points` (t, x, y, z, ψ), each held from its time (steps); moves: the same
+    points joined by Ruckig's jerk-limited moves within `limits`; circle, pirouette,
+    ferris_wheel: `laps` laps of `lap_time` s on a circle of `radius` about `centre`
+    (pirouette: the heading turns `yaw_turns_per_lap` a lap; ferris_wheel: in the x–z
+    plane), starting at `start_time` with `ramp` s smooth start and stop.
+    """
+
+    kind: Literal["setpoints", "moves", "circle", "pirouette", "ferris_wheel"] = "setpoints"
+    points: list[tuple[float, float, float, float, float]] = [(0.0, 0.0, 0.0, 1.0, 0.0)]
+    limits: LimitsSection = LimitsSection()
+    centre: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    radius: PositiveFloat = 0.5  # m
+    lap_time: PositiveFloat = 8.0  # s
+    laps: PositiveFloat = 2.0
+    ramp: PositiveFloat = 2.0  # s
+    start_time: NonNegFloat = 2.0  # s
+    yaw: float = 0.0  # rad, the heading (circle, Ferris wheel) or the first one (pirouette)
+    yaw_turns_per_lap: float = 2.0
+
+    @model_validator(mode="after")
+    def _check(self) -> ReferenceSection:
+        t = [r[0] for r in self.points]
+        if not t or t[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(t)):
+            raise ValueError("points: times must start at 0 and increase")
+        if self.kind in ("circle", "pirouette", "ferris_wheel"):
+            if self.laps * self.lap_time < self.ramp:
+                raise ValueError("laps: the trajectory must last at least its two ramps")
+        return self
+
+
+class DisturbanceSection(_Strict):
+    """Gusts: a force on the body (world x, y, z) and a yaw torque, each an Ornstein–
+    Uhlenbeck process of the given standard deviation and correlation time."""
+
+    enabled: bool = True
+    force_std: NonNegFloat = 0.003  # N per axis (≈ 1 % of the mCX2's weight)
+    torque_std: NonNegFloat = 2e-6  # N m about z
+    correlation_time: PositiveFloat = 0.5  # s
+
+
+class SweepSection(_Strict):
+    """Run the scenario once per horizon N (thesis Fig. 6.7)."""
+
+    horizons: list[Annotated[int, Field(ge=1, le=200)]] = Field(min_length=1)
 
 
 class HeliScenario(_Strict):
@@ -176,20 +283,20 @@ class HeliScenario(_Strict):
     seed: int = 0
     duration: PositiveFloat  # s
     start: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 0.0)  # x, y, z, ψ in the air
-    # Set points (t, x, y, z, ψ), each held from its time on; t ascending, the first at 0.
-    references: list[tuple[float, float, float, float, float]] = [(0.0, 0.0, 0.0, 1.0, 0.0)]
+    reference: ReferenceSection = ReferenceSection()
     settle: NonNegFloat = 5.0  # s left out of the RMS figures (the approach)
     physics: PhysicsConfig = PhysicsConfig()
     controller: HeliControllerSection = HeliControllerSection()
+    disturbance: DisturbanceSection = DisturbanceSection()
     dsm2: LinkSection = LinkSection()
     vicon: ViconSection = ViconSection()
     recording: RecordingSection = RecordingSection(pose_period=0.02)
+    sweep: SweepSection | None = None
 
     @model_validator(mode="after")
-    def _references(self) -> HeliScenario:
-        t = [r[0] for r in self.references]
-        if not t or t[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(t)):
-            raise ValueError("references: times must start at 0 and increase")
+    def _check(self) -> HeliScenario:
+        if any(t >= self.duration for t, _ in self.controller.switches):
+            raise ValueError("controller.switches: a switch after the end of the run")
         return self
 
 
@@ -282,8 +389,22 @@ def check_physical(s: Scenario, source: str) -> None:
                     raise ScenarioError(f"{source}: robots.start[{i}]: overlaps robots.start[{j}]")
 
 
-def read_yaml(name_or_path: str | Path, overrides: dict | None = None) -> tuple[Path, dict]:
-    """A scenario or study file's mapping, with top-level overrides (None values ignored)."""
+def _merged(base: dict, over: dict) -> dict:
+    """`over` on top of `base`, mappings merged key by key (lists and values replaced)."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def read_yaml(
+    name_or_path: str | Path, overrides: dict | None = None, _seen: tuple = ()
+) -> tuple[Path, dict]:
+    """A scenario or study file's mapping, with top-level overrides (None values ignored).
+
+    `extends: NAME` takes another scenario's mapping as the base, so a variant names only
+    what it changes (one source for the rest).
+    """
     path = resolve(name_or_path)
     try:
         data = yaml.safe_load(path.read_text())
@@ -291,6 +412,12 @@ def read_yaml(name_or_path: str | Path, overrides: dict | None = None) -> tuple[
         raise ScenarioError(f"{path}: not valid YAML: {e}") from None
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: a scenario is a mapping, got {type(data).__name__}")
+    if "extends" in data:
+        parent = data.pop("extends")
+        if not isinstance(parent, str) or resolve(parent) in (*_seen, path):
+            raise ScenarioError(f"{path}: extends: {parent!r} is not a scenario to extend")
+        _, base = read_yaml(parent, None, (*_seen, path))
+        data = _merged(base, data)
     if overrides:
         data = {**data, **{k: v for k, v in overrides.items() if v is not None}}
     return path, data

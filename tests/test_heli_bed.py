@@ -30,9 +30,42 @@ def test_hover_scenario_holds_within_2_cm_and_is_deterministic(tmp_path):
 
 def test_heli_scenario_errors_name_the_field():
     base = load_scenario("heli_hover_lti").model_dump()
-    with pytest.raises(ScenarioError, match="references: times must start at 0"):
-        parse_scenario({**base, "references": [[1.0, 0, 0, 1, 0]]})
+    with pytest.raises(ScenarioError, match=r"reference: Value error, points: times must start"):
+        parse_scenario({**base, "reference": {"points": [[1.0, 0, 0, 1, 0]]}})
     with pytest.raises(ScenarioError, match=r"vicon\.rate: Input should be less than or equal"):
         parse_scenario({**base, "vicon": {"rate": 500.0}})
     with pytest.raises(ScenarioError, match=r"controller\.solver: Input should be"):
         parse_scenario({**base, "controller": {"solver": "gurobi"}})
+    with pytest.raises(
+        ScenarioError, match=r"controller: Value error, solver: the LTV MPC runs on"
+    ):
+        parse_scenario({**base, "controller": {"kind": "ltv", "solver": "qpoases"}})
+    with pytest.raises(ScenarioError, match=r"controller.switches: a switch after the end"):
+        parse_scenario({**base, "controller": {"switches": [[500.0, "ltv"]]}})
+
+
+def test_a_variant_scenario_extends_its_base():
+    base, variant = load_scenario("heli_setpoints"), load_scenario("heli_horizon_sweep")
+    assert variant.reference == base.reference and variant.duration == 45.0
+    assert variant.sweep.horizons == [2, 7, 18, 60, 110] and base.sweep is None
+
+
+def test_horizon_sweep_summary_reports_rms_and_solver_time_per_horizon(tmp_path):
+    out = tmp_path / "sweep"
+    args = ["run", "heli_horizon_sweep", "--duration", "9", "--out", str(out), "--quiet"]
+    assert main(args) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert sorted(map(int, s["horizons"])) == [2, 7, 18, 60, 110]
+    assert s["status"] == "completed"
+    rms = s["horizons"]["18"]["rms_cm"]
+    assert 1 < rms["x"] < 30 and 1 < rms["z"] < 30  # the 4 s step: 0.3 m in x, 0.4 m in z
+    for n, d in s["horizons"].items():
+        assert d["solver_fallbacks"] == 0, n
+        # No constraint binds in these 9 s, and the DARE terminal cost makes the LTI MPC
+        # the LQR for every N: the flights agree whatever the horizon (or the solver).
+        assert d["rms_cm"] == pytest.approx(rms, abs=0.05), n
+        t = s["timing"]["solver_ms"][n]
+        assert 0 < t["mean"] <= t["max"]
+    assert s["horizons"]["110"]["controller"].endswith("hpipm")  # auto: the stage-wise form
+    assert s["horizons"]["18"]["controller"].endswith("qpoases")
+    assert "/N110/room/mcx2" in recorded_entities(out / "recording.rrd")

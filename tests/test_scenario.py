@@ -3,7 +3,14 @@
 import pytest
 import yaml
 
-from rcsim.scenario import ScenarioError, load_scenario, parse_scenario, registry, resolve
+from rcsim.scenario import (
+    ScenarioError,
+    load_scenario,
+    parse_scenario,
+    read_yaml,
+    registry,
+    resolve,
+)
 
 
 def base() -> dict:
@@ -15,7 +22,7 @@ def test_every_shipped_scenario_and_study_loads():
 
     assert "epuck_random_walk" in registry() and "auv_basic" in registry()
     for name in registry():
-        testbed = yaml.safe_load(resolve(name).read_text())["testbed"]
+        testbed = read_yaml(name)[1]["testbed"]  # extends resolved
         loaded = load_study(name) if testbed == "mcmc" else load_scenario(name)
         assert loaded.name == name
 

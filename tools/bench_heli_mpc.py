@@ -1,55 +1,115 @@
-"""Benchmark of the helicopter LTI MPC: solve times per QP solver and horizon.
+"""Benchmark of the helicopter MPCs: solve times per formulation, QP solver and horizon.
 
-For N = 18 and N = 110 and each QP solver CasADi offers here, a set-point move on the
-linear model (300 solves, warm-started), printing median, 99th percentile and max.
-Bar (issue 3): median ≤ 0.5 ms, max ≤ 5 ms at N = 18 (the thesis' code needed up to
-18 ms on average at N = 110). The LTV MPC and the hover scenario's real-time factor
-are not built yet.
+For N = 18 and N = 110: the LTI MPC (hover model, DARE terminal cost) condensed on each
+dense QP solver and stage-wise on HPIPM and OSQP, driving a set-point move on the linear
+model; the LTV MPC (stage-wise, HPIPM and OSQP) tracking a pirouette on the nonlinear
+model (6.5). Each: 300 warm solves after the controller is built (and, for the condensed
+form, primed); median, 99th percentile and max. Then the real-time factor of the hover
+scenario (heli_hover_lti, 60 s, MPC in the loop, recording off) against the same run
+without the MPC (the hover input held): the baseline is the plant and links alone.
 
-    python tools/bench_heli_mpc.py
+Bars (issue 3): median ≤ 0.5 ms and max ≤ 5 ms at N = 18 (the thesis' code needed up to
+18 ms on average at N = 110 on its lab PC); the hover scenario ≥ 10× real time.
+
+    python tools/bench_heli_mpc.py [--quick]
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import sys
 import time
 
 import numpy as np
 
-from controllers.heli.model import NX, HeliParams, euler, hover_linearisation
+from controllers.heli.ltv import LTVMPC, SparseLTIMPC, ltv_config
+from controllers.heli.model import NX, HeliParams, dynamics, euler, hover_linearisation
 from controllers.heli.mpc import LTIMPC, MPCConfig
+from controllers.heli.trajectory import periodic
+from rcsim.heli_bed import HeliBed
 from rcsim.paths import scenarios_dir
+from rcsim.scenario import load_scenario
 
-SOLVERS = ("qpoases", "daqp", "proxqp", "osqp")
+CONDENSED = ("qpoases", "daqp", "proxqp", "osqp")
+STAGE_WISE = ("hpipm", "osqp")
+
+
+def lti_times(mpc, p, steps: int) -> np.ndarray:
+    A, B, c = euler(*hover_linearisation(p, 0.0), 0.02)
+    ref = np.array([0.3, 0.3, 1.4, 0.0])
+    x = np.zeros(NX)
+    x[2] = 1.0
+    times = []
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        u = mpc.solve(x, ref)
+        times.append(1e3 * (time.perf_counter() - t0))
+        x = A @ x + B @ u + c
+        x[8:11] -= 0.02 * p.ki * ref[:3]
+    return np.array(times)
+
+
+def ltv_times(mpc, p, steps: int) -> np.ndarray:
+    traj = periodic("pirouette", (0, 0, 1), 0.5, 6.0, 2.0, 1.5, 0.02, start_time=0.5)
+    f = dynamics(p)
+    x = np.zeros(NX)
+    x[:4] = traj.w[0]
+    times = []
+    for k in range(steps):
+        xr, ur = traj.window(p, k * 0.02, mpc.c.horizon)
+        t0 = time.perf_counter()
+        u = mpc.solve(x, xr, ur)
+        times.append(1e3 * (time.perf_counter() - t0))
+        x = x + 0.02 * np.array(f(x, u, xr[0, :3])).ravel()
+    return np.array(times)
+
+
+def row(kind: str, form: str, N: int, solver: str, t: np.ndarray, failures: int) -> None:
+    print(
+        f"{kind:4s} {form:10s} {N:4d} {solver:8s} {np.median(t):10.3f} "
+        f"{np.percentile(t, 99):8.2f} {t.max():8.2f} {failures:8d}"
+    )
+
+
+def hover_rtf(seconds: float, with_mpc: bool) -> float:
+    s = load_scenario("heli_hover_lti")
+    bed = HeliBed(s)
+    if not with_mpc:
+        bed.controller.step = lambda pose, t: bed.u  # the hover input held
+    t0 = time.perf_counter()
+    bed.loop.run(seconds, False)
+    return seconds / (time.perf_counter() - t0)
 
 
 def main() -> None:
+    quick = "--quick" in sys.argv
     logging.basicConfig(level=logging.ERROR)
     p = HeliParams.from_mapping(json.loads((scenarios_dir() / "mcx2_identified.json").read_text()))
-    A, B, c = euler(*hover_linearisation(p, 0.0), 0.02)
-    ref = np.array([0.3, 0.3, 1.4, 0.0])
+    steps = 100 if quick else 300
     print(
-        f"{'N':>4s} {'solver':8s} {'median ms':>10s} {'p99 ms':>8s} {'max ms':>8s} "
-        f"{'failures':>8s}  bar (N = 18): median <= 0.5, max <= 5"
+        f"{'kind':4s} {'form':10s} {'N':>4s} {'solver':8s} {'median ms':>10s} {'p99 ms':>8s} "
+        f"{'max ms':>8s} {'failures':>8s}  bar (N = 18): median <= 0.5, max <= 5"
     )
     for N in (18, 110):
-        for solver in SOLVERS:
+        for solver in CONDENSED:
+            if N == 110 and solver != "qpoases" and quick:
+                continue
             mpc = LTIMPC(p, MPCConfig(horizon=N, solver=solver))
-            x = np.zeros(NX)
-            x[2] = 1.0
-            times = []
-            for _ in range(300):
-                t0 = time.perf_counter()
-                u = mpc.solve(x, ref)
-                times.append(1e3 * (time.perf_counter() - t0))
-                x = A @ x + B @ u + c
-                x[8:11] -= 0.02 * p.ki * ref[:3]
-            t = np.array(times)
-            print(
-                f"{N:4d} {solver:8s} {np.median(t):10.3f} {np.percentile(t, 99):8.2f} "
-                f"{t.max():8.2f} {mpc.failures:8d}"
-            )
+            row("lti", "condensed", N, solver, lti_times(mpc, p, steps), mpc.failures)
+        for solver in STAGE_WISE:
+            mpc = SparseLTIMPC(p, MPCConfig(horizon=N, solver=solver))
+            row("lti", "stage-wise", N, solver, lti_times(mpc, p, steps), mpc.failures)
+        for solver in STAGE_WISE:
+            mpc = LTVMPC(p, ltv_config(horizon=N, solver=solver))
+            row("ltv", "stage-wise", N, solver, ltv_times(mpc, p, steps), mpc.failures)
+    seconds = 20.0 if quick else 60.0
+    base = hover_rtf(seconds, with_mpc=False)
+    rtf = hover_rtf(seconds, with_mpc=True)
+    print(
+        f"\nheli_hover_lti, {seconds:.0f} s, recording off: real-time factor {rtf:.1f} with the "
+        f"MPC in the loop (bar >= 10), {base:.1f} for the plant and links alone (baseline)"
+    )
 
 
 if __name__ == "__main__":

@@ -58,20 +58,3 @@ class PoseVelocityKF:
         out[6], out[7] = self.x[2, 1], self.x[3, 1]
         out[8:] = integrators
         return out
-
-
-class HoverController:
-    """What the lab PC runs per Vicon frame: estimate, integrate the error, solve the MPC."""
-
-    def __init__(self, mpc, estimator: EstimatorConfig, pose: np.ndarray):
-        self.mpc = mpc
-        self.kf = PoseVelocityKF(estimator, pose)
-        self.integrators = np.zeros(3)
-
-    def step(self, pose: np.ndarray, reference: np.ndarray) -> np.ndarray:
-        self.kf.update(pose)
-        x = self.kf.state(self.integrators)
-        u = self.mpc.solve(x, reference)
-        # (6.6): ẋ_int = k_i (x_I − x_ref), Euler over one period.
-        self.integrators += self.mpc.c.period * self.mpc.p.ki * (x[:3] - reference[:3])
-        return u

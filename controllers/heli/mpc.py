@@ -63,7 +63,38 @@ DEFAULT_OPTIONS = {
 }
 
 
-class LTIMPC:
+class MPCBase:
+    """What every helicopter MPC shares: the last plan, the logged fallback, counters."""
+
+    p: HeliParams
+    c: MPCConfig
+
+    def _init_common(self) -> None:
+        self.plan_u: np.ndarray | None = None  # (N, 4) unscaled, of the last solve
+        self.failures = 0
+        self.last_status = ""
+
+    @property
+    def hover_input(self) -> np.ndarray:
+        return np.array([0.0, 0.0, self.p.hover_uz, 0.0])
+
+    def _fallback(self, why: str) -> np.ndarray:
+        """The previous plan shifted by one step, or the hover input: logged, counted."""
+        self.failures += 1
+        if self.plan_u is not None and len(self.plan_u) > 1:
+            self.plan_u = self.plan_u[1:]
+            u, what = self.plan_u[0], "the previous plan's next input"
+        else:
+            u, what = self.hover_input, "the hover input"
+        log.warning("MPC solve failed (%s): applying %s", why, what)
+        self._forget_warm_start()
+        return u.copy()
+
+    def _forget_warm_start(self) -> None:  # a failed solve is no warm start
+        pass
+
+
+class LTIMPC(MPCBase):
     """Hover-linearised MPC: `solve(x, reference)` returns the stick input u (4,)."""
 
     def __init__(self, params: HeliParams, config: MPCConfig, yaw: float = 0.0):
@@ -119,12 +150,10 @@ class LTIMPC:
         self.ubx = np.concatenate([np.full(N * NU, 1.0), np.full(nc, np.inf)])
         self.nv, self.nc = nv, nc
         self.u_eq = (np.array([0.0, 0.0, params.hover_uz, 0.0]) - S_U) / D_U
-        self._z = self._lam_a = self._lam_x = None
-        self.plan_u: np.ndarray | None = None  # (N, 4) unscaled, of the last solve
-        self.plan_x: np.ndarray | None = None  # (N, 11) unscaled predicted states
-        self.failures = 0
-        self.last_status = ""
+        self._init_common()
+        self._plan_of = None
         self._affine_maps()
+        self.prime()
 
     def _affine_maps(self) -> None:
         """The QP's vectors are affine in (x, ref): precompute the maps once.
@@ -150,16 +179,55 @@ class LTIMPC:
         self.Gr = K @ (self.Fr - tiledT)
         self.g0 = K @ (self.f0 - np.tile(t0, N)) - 2 * self.Rbar @ np.tile(self.u_eq, N)
         self.Bx, self.Br, self.b0 = self.sel @ self.Fx, self.sel @ self.Fr, self.sel @ self.f0
+        self._build_step()
 
-    def _vectors(self, x: np.ndarray, ref: np.ndarray):
+    def _build_step(self) -> None:
+        """One CasADi function from (x, ref, warm start) to the solution: the constant
+        Hessian and constraint matrix stay inside it, and a solve is a single call."""
         N, nc = self.c.horizon, self.nc
-        g = np.empty(self.nv)
-        g[: N * NU] = self.Gx @ x + self.Gr @ ref + self.g0
-        g[N * NU :] = self.c.slack_linear
-        s = self.Bx @ x + self.Br @ ref + self.b0
-        lba = np.concatenate([np.full(N * nc, -np.inf), -1.0 - s])
-        uba = np.concatenate([1.0 - s, np.full(N * nc, np.inf)])
-        return g, lba, uba
+        x, ref = ca.MX.sym("x", NX), ca.MX.sym("ref", 4)
+        z0, lam_a0, lam_x0 = (
+            ca.MX.sym(n, m)
+            for n, m in (("z0", self.nv), ("lam_a0", 2 * N * nc), ("lam_x0", self.nv))
+        )
+        g = ca.vertcat(
+            ca.DM(self.Gx) @ x + ca.DM(self.Gr) @ ref + ca.DM(self.g0),
+            ca.DM.ones(nc) * self.c.slack_linear,
+        )
+        s = ca.DM(self.Bx) @ x + ca.DM(self.Br) @ ref + ca.DM(self.b0)
+        inf = ca.DM.inf(N * nc)
+        qp = dict(
+            h=self.H,
+            a=self.A,
+            g=g,
+            lba=ca.vertcat(-inf, -1.0 - s),
+            uba=ca.vertcat(1.0 - s, inf),
+            lbx=self.lbx,
+            ubx=self.ubx,
+        )
+        # qpOASES hot-starts from its own last active set; the others take the last
+        # solution shifted by one step, and its multipliers.
+        self.hot_start = self.c.solver == "qpoases"
+        if self.hot_start:
+            self.step = ca.Function("heli_lti_step", [x, ref], [self.solver(**qp)["x"]])
+        else:
+            sol = self.solver(**qp, x0=z0, lam_x0=lam_x0, lam_a0=lam_a0)
+            self.step = ca.Function(
+                "heli_lti_step",
+                [x, ref, z0, lam_a0, lam_x0],
+                [sol["x"], sol["lam_a"], sol["lam_x"]],
+            )
+        self._z = np.zeros(self.nv)
+        self._lam_a = np.zeros(2 * N * nc)
+        self._lam_x = np.zeros(self.nv)
+
+    def prime(self) -> None:
+        """Solve once at hover: an active-set solver's first (cold) solve is its slowest,
+        so it happens when the controller is built, not in flight."""
+        hover = np.zeros(NX)
+        hover[2:4] = 1.0, self.yaw
+        self.solve(hover, hover[:4])
+        self.failures, self.plan_u, self._plan_of = 0, None, None
 
     def solve(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """Stick input for state x (11,) and reference (x, y, z, ψ). A solver failure does
@@ -168,50 +236,43 @@ class LTIMPC:
         ref = np.asarray(ref, dtype=float)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(ref))):
             return self._fallback("non-finite state or reference")
-        g, lba, uba = self._vectors(x, ref)
-        args = {
-            "h": self.H,
-            "a": self.A,
-            "g": g,
-            "lba": lba,
-            "uba": uba,
-            "lbx": self.lbx,
-            "ubx": self.ubx,
-        }
-        if self._z is not None:
-            args.update(x0=self._shifted(self._z), lam_a0=self._lam_a, lam_x0=self._lam_x)
         try:
-            sol = self.solver(**args)
+            if self.hot_start:
+                z = self.step(x, ref)
+            else:
+                z, lam_a, lam_x = self.step(
+                    x, ref, self._shifted(self._z), self._lam_a, self._lam_x
+                )
         except RuntimeError as e:  # some plugins raise instead of reporting
             return self._fallback(f"{self.c.solver}: {e}")
-        stats = self.solver.stats()
+        stats = self.step.stats()  # carries the inner solver's status
         self.last_status = str(stats.get("return_status", ""))
-        z = np.array(sol["x"]).ravel()
+        z = z.full().ravel()
         if not stats.get("success", False) or not np.all(np.isfinite(z)):
             return self._fallback(f"{self.c.solver}: {self.last_status}")
         self._z = z
-        self._lam_a = np.array(sol["lam_a"]).ravel()
-        self._lam_x = np.array(sol["lam_x"]).ravel()
+        if not self.hot_start:
+            self._lam_a, self._lam_x = lam_a.full().ravel(), lam_x.full().ravel()
         N = self.c.horizon
-        ut = z[: N * NU]
-        self.plan_u = ut.reshape(N, NU) * D_U + S_U
-        free = self.Fx @ x + self.Fr @ ref + self.f0
-        self.plan_x = (free + self.Su @ ut).reshape(N, NX) * D_X + S_X
+        self.plan_u = z[: N * NU].reshape(N, NU) * D_U + S_U
+        self._plan_of = (x, ref)
         return self.plan_u[0].copy()
+
+    @property
+    def plan_x(self) -> np.ndarray | None:
+        """The predicted states x_1..x_N (N, 11) of the last solve, computed on demand."""
+        if self.plan_u is None or self._plan_of is None:
+            return None
+        x, ref = self._plan_of
+        N = self.c.horizon
+        free = self.Fx @ x + self.Fr @ ref + self.f0
+        return (free + self.Su @ self._z[: N * NU]).reshape(N, NX) * D_X + S_X
 
     def _shifted(self, z: np.ndarray) -> np.ndarray:
         N = self.c.horizon
         us = z[: N * NU].reshape(N, NU)
         return np.concatenate([np.vstack([us[1:], us[-1:]]).ravel(), z[N * NU :]])
 
-    def _fallback(self, why: str) -> np.ndarray:
-        """The previous plan shifted by one step, or the hover input: logged, counted."""
-        self.failures += 1
-        if self.plan_u is not None and len(self.plan_u) > 1:
-            self.plan_u = self.plan_u[1:]
-            u, what = self.plan_u[0], "the previous plan's next input"
-        else:
-            u, what = np.array([0.0, 0.0, self.p.hover_uz, 0.0]), "the hover input"
-        log.warning("MPC solve failed (%s): applying %s", why, what)
-        self._z = None  # a failed solve is no warm start
-        return u.copy()
+    def _forget_warm_start(self) -> None:
+        self._z[:] = self._lam_a[:] = self._lam_x[:] = 0.0
+        self._plan_of = None

@@ -74,6 +74,7 @@
     <numeric name="motor_lag" data="0.04"/>       <!-- s: rotor speed time constant (guess) -->
     <numeric name="flybar_frequency" data="25.0"/> <!-- rad/s: tilt response (guess) -->
     <numeric name="flybar_damping" data="0.9"/>   <!-- tilt response damping ratio (guess) -->
+    <numeric name="max_tilt" data="0.52"/>        <!-- rad (30°): the cyclic's authority (guess) -->
   </custom>
 
   <sensor>

@@ -6,9 +6,11 @@ and moments of the MuJoCo model (models/mcx2), whose rigid-body dynamics then do
 - thrust along body z follows m b_z u_z through the rotors' first-order lag;
 - the cyclic tilts the rotor disc: a flybar-stabilised attitude response (2nd order,
   ω_fb, ζ_fb) towards the tilt whose thrust gives b_x u_x forward and b_y u_y leftward at
-  hover, so pitch and roll exist here although the MPC's model (6.5) neglects them;
+  hover, up to `max_tilt` (the cyclic's authority), so pitch and roll exist here although
+  the MPC's model (6.5) neglects them; tilting costs lift, which (6.5) does not know;
 - drag m (k_x ẋ_B, k_y ẏ_B) on the heading-frame horizontal velocities;
-- the heading-hold gyro makes ψ̈ = b_ψ u_ψ + k_ψ ψ̇ (6.5).
+- the heading-hold gyro makes ψ̈ = b_ψ u_ψ + k_ψ ψ̇ (6.5);
+- optional gusts (`Gusts`): a force and a yaw torque from Ornstein–Uhlenbeck processes.
 
 Every number is a `<custom><numeric>` of the model file: one source.
 """
@@ -39,6 +41,7 @@ class PlantParams:
     motor_lag: float
     flybar_frequency: float
     flybar_damping: float
+    max_tilt: float
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel, prefix: str = "") -> PlantParams:
@@ -56,6 +59,7 @@ class PlantParams:
             num("motor_lag"),
             num("flybar_frequency"),
             num("flybar_damping"),
+            num("max_tilt"),
         )
 
     def gains(self) -> dict[str, float]:
@@ -76,11 +80,30 @@ class PlantParams:
         return 9.81 / self.bz
 
 
+class Gusts:
+    """Disturbance: world-frame force (3) and yaw torque, each an Ornstein–Uhlenbeck
+    process (stationary std `force_std`, `torque_std`; correlation time `tau`), advanced
+    by its exact discretisation so the statistics do not depend on the physics step."""
+
+    def __init__(self, force_std: float, torque_std: float, tau: float, rng: np.random.Generator):
+        if tau <= 0:
+            raise ValueError("the gusts' correlation time must be positive")
+        self.std = np.array([force_std] * 3 + [torque_std])
+        self.tau, self.rng = tau, rng
+        self.value = self.std * rng.standard_normal(4)  # start in the stationary law
+
+    def advance(self, dt: float) -> np.ndarray:
+        a = math.exp(-dt / self.tau)
+        self.value = a * self.value + self.std * math.sqrt(1 - a * a) * self.rng.standard_normal(4)
+        return self.value
+
+
 class HelicopterPlant:
     """One helicopter's plant: call `apply(u, dt)` every physics step (or control tick)."""
 
-    def __init__(self, model: mujoco.MjModel, prefix: str = ""):
+    def __init__(self, model: mujoco.MjModel, prefix: str = "", gusts: Gusts | None = None):
         self.model, self.p = model, PlantParams.from_model(model, prefix)
+        self.gusts = gusts
         self.body = model.body(prefix + BODY).id
         # The free joint sits on the body alone, or on its attachment frame in a scene.
         free = model.body_jntadr[model.body_rootid[self.body]]
@@ -110,8 +133,10 @@ class HelicopterPlant:
         omega = data.qvel[self.qvel + 3 : self.qvel + 6]  # body-frame angular velocity
         # Flybar: the tilt that gives the demanded acceleration at hover thrust.
         g = self.gravity
-        pitch_ref = math.atan(p.bx * u[0] / g)
-        roll_ref = -math.atan(p.by * u[1] / g)
+        # The cyclic's authority ends at max_tilt: beyond it the disc tilts no further.
+        lim = p.max_tilt
+        pitch_ref = max(-lim, min(lim, math.atan(p.bx * u[0] / g)))
+        roll_ref = -max(-lim, min(lim, math.atan(p.by * u[1] / g)))
         wn, zeta = p.flybar_frequency, p.flybar_damping
         m_roll = self.inertia[0] * (wn * wn * (roll_ref - roll) - 2 * zeta * wn * omega[0])
         m_pitch = self.inertia[1] * (wn * wn * (pitch_ref - pitch) - 2 * zeta * wn * omega[1])
@@ -125,3 +150,7 @@ class HelicopterPlant:
         fx_b, fy_b = self.mass * p.kx * vx_b, self.mass * p.ky * vy_b
         data.xfrc_applied[self.body, :3] = (c * fx_b - s * fy_b, s * fx_b + c * fy_b, 0.0)
         data.xfrc_applied[self.body, 3:] = 0.0
+        if self.gusts is not None:
+            g = self.gusts.advance(dt)
+            data.xfrc_applied[self.body, :3] += g[:3]
+            data.xfrc_applied[self.body, 5] += g[3]

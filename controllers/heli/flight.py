@@ -1,0 +1,109 @@
+"""What the lab PC runs per Vicon frame: estimate, integrate, pick the controller, solve.
+
+The flight controller owns the velocity filter, the position-error integrators (6.6) and
+the MPCs of a flight: the LTI MPC (set point = the trajectory's next sample, §6.5.3 "LTI
+approximation"; one per set-point yaw, built ahead for the yaws the trajectory holds) and
+the LTV MPC (the trajectory's window). A timeline switches between them mid-flight as the
+lab software allowed; the input then blends linearly from the old controller's to the new
+one's over `blend` seconds, both solving meanwhile, so the sticks never jump. The new
+controller starts from the old one's plan (the LTV MPC takes it as its nominal).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from controllers.heli.estimator import EstimatorConfig, PoseVelocityKF
+from controllers.heli.model import HeliParams, dynamics
+from controllers.heli.trajectory import FlatTrajectory
+
+Timeline = list[tuple[float, str]]  # (t, "lti" | "ltv") from t = 0
+
+
+class FlightController:
+    """`step(pose, t)` → stick input; `mpc` is the controller in charge."""
+
+    def __init__(
+        self,
+        params: HeliParams,
+        trajectory: FlatTrajectory,
+        make_lti: Callable[[float], object],
+        make_ltv: Callable[[], object],
+        estimator: EstimatorConfig,
+        pose: np.ndarray,
+        timeline: Timeline,
+        blend: float = 1.0,
+        delay: float = 0.0,
+    ):
+        if not timeline or timeline[0][0] != 0.0:
+            raise ValueError("the controller timeline starts at t = 0")
+        self.p, self.trajectory, self.period = params, trajectory, estimator.period
+        self.kf = PoseVelocityKF(estimator, pose)
+        self.integrators = np.zeros(3)
+        self.timeline, self.blend, self.delay = timeline, blend, delay
+        self._f = dynamics(params)
+        self.u_last = np.array([0.0, 0.0, params.hover_uz, 0.0])
+        self._make_lti = make_lti
+        self.lti: dict[float, object] = {}
+        if any(kind == "lti" for _, kind in timeline):
+            for yaw in np.unique(np.round(np.mod(trajectory.w[:, 3], 2 * math.pi), 3)):
+                self._lti_for(float(yaw))
+        self.ltv = make_ltv() if any(kind == "ltv" for _, kind in timeline) else None
+        self.kind = timeline[0][1]
+        self.mpc = self._mpc(self.kind, trajectory.setpoint(0.0))
+        self.previous: tuple[str, object] | None = None  # the controller being blended out
+        self.switched_at = -math.inf
+        self.switches = 0
+
+    def _lti_for(self, yaw: float):
+        key = round(float(np.mod(yaw, 2 * math.pi)), 3)
+        if key not in self.lti:
+            self.lti[key] = self._make_lti(key)
+        return self.lti[key]
+
+    def _mpc(self, kind: str, ref: np.ndarray):
+        return self._lti_for(ref[3]) if kind == "lti" else self.ltv
+
+    def kind_at(self, t: float) -> str:
+        kind = self.timeline[0][1]
+        for ts, k in self.timeline:
+            if ts <= t + 1e-9:
+                kind = k
+        return kind
+
+    def _solve(self, kind: str, mpc, x: np.ndarray, t: float) -> np.ndarray:
+        if kind == "lti":
+            return mpc.solve(x, self.trajectory.setpoint(t + self.period))
+        return mpc.solve(x, *self.trajectory.window(self.p, t, mpc.c.horizon))
+
+    def step(self, pose: np.ndarray, t: float) -> np.ndarray:
+        self.kf.update(pose)
+        x = self.kf.state(self.integrators)
+        if self.delay > 0:  # the state when this command takes effect; the last one acts till then
+            x = x + self.delay * np.array(self._f(x, self.u_last, x[:3])).ravel()
+            x[8:] = self.integrators
+        kind = self.kind_at(t)
+        ref_next = self.trajectory.setpoint(t + self.period)
+        mpc = self._mpc(kind, ref_next)
+        if mpc is not self.mpc:  # a switch (or, under LTI, a new set-point yaw)
+            if kind == "ltv":
+                mpc.seed(self.mpc.plan_x, self.mpc.plan_u)
+            if kind != self.kind:
+                self.previous, self.switched_at = (self.kind, self.mpc), t
+                self.switches += 1
+            self.kind, self.mpc = kind, mpc
+        u = self._solve(kind, mpc, x, t)
+        alpha = (t - self.switched_at) / self.blend if self.blend > 0 else 1.0
+        if self.previous is not None and alpha < 1.0:
+            old_kind, old = self.previous
+            u = (1.0 - alpha) * self._solve(old_kind, old, x, t) + alpha * u
+        else:
+            self.previous = None
+        # (6.6): ẋ_int = k_i (x_I − x_ref), Euler over one period.
+        ref = self.trajectory.setpoint(t)
+        self.integrators += self.period * self.p.ki * (x[:3] - ref[:3])
+        self.u_last = u
+        return u

@@ -1,0 +1,298 @@
+"""LTV model predictive control of the helicopter along a trajectory (thesis §6.5.3).
+
+Every stage k of the horizon has its own model: the full linearisation (6.7) of (6.5)
+about the nominal trajectory (x̂_k, û_k), Euler-discretised (6.15–6.17) and scaled (6.21),
+
+  x̃_{k+1} = Ã_k x̃_k + B̃ ũ_k + c̃_k,   c̃_k from f(x̂_k, û_k) as (6.34)–(6.35) do,
+
+and the nominal trajectory is the reference (6.32)–(6.33) at the first solve, then the
+last solution shifted by one step (6.36), its states the predicted ones (6.37). The QP is
+kept stage-wise (not condensed), in the block-banded form a Riccati-based interior-point
+solver exploits (HPIPM):
+
+  min Σ_k ‖x̃_k − x̃_ref,k‖²_Q + ‖ũ_k − ũ_ref,k‖²_R + ρ ε_k² + σ ε_k + ‖x̃_N − x̃_ref,N‖²_P
+  s.t. x̃_0 = x̃(t), dynamics above, −1 ≤ ũ_k ≤ 1, ε_k ≥ 0,
+       −1 − ε_k ≤ sel(x̃_{k+1}) ≤ 1 + ε_k   (the soft boxes of (6.39), one slack a stage).
+
+The state boxes are written on stage k's variables through its dynamics, so x_1 … x_N are
+all softly bounded. P = Q as in the thesis' LTV design; `SparseLTIMPC` freezes the model
+at the hover linearisation (6.13) and takes the DARE terminal cost, the LTI MPC in this
+form, for horizons too long for the condensed one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+from scipy.linalg import solve_discrete_are
+
+from controllers.heli.model import (
+    CONSTRAINED,
+    D_U,
+    D_X,
+    NU,
+    NX,
+    S_U,
+    S_X,
+    HeliParams,
+    dynamics,
+    euler,
+    hover_linearisation,
+    scale_system,
+)
+from controllers.heli.mpc import MPCBase, MPCConfig
+
+# The thesis' LTV weights (§6.5.4): integrators for x and y only, no terminal cost (P = Q).
+LTV_Q = (50, 50, 5, 10, 3, 3, 1, 2, 15, 15, 0)
+LTV_R = (2, 2, 2, 2)
+NS = 1  # slacks a stage
+NV = NU + NS  # a stage's "inputs" for the solver: the sticks and the slack
+
+SPARSE_OPTIONS = {
+    "hpipm": {"hpipm": {"iter_max": 50, "mode": "speed_abs", "warm_start": 0}},
+    "osqp": {
+        "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "polish": True},
+        "warm_start_primal": True,
+        "warm_start_dual": True,
+    },
+}
+
+
+def ltv_config(**changes) -> MPCConfig:
+    """MPCConfig with the thesis' LTV weights and HPIPM."""
+    return replace(MPCConfig(Q=LTV_Q, R=LTV_R, solver="hpipm"), **changes)
+
+
+def stage_linearisation(p: HeliParams, period: float) -> ca.Function:
+    """(x̂, û, r) ↦ (Ã, c̃): the scaled Euler step of (6.7) about (x̂, û), r the position
+    reference of the integrators (6.6)."""
+    x, u, r = ca.SX.sym("x", NX), ca.SX.sym("u", NU), ca.SX.sym("r", 3)
+    f = dynamics(p)(x, u, r)
+    Jx, Ju = ca.jacobian(f, x), ca.jacobian(f, u)
+    A = ca.SX.eye(NX) + period * Jx
+    B = period * Ju
+    c = period * (f - Jx @ x - Ju @ u)
+    Dx, Dxi = ca.diag(ca.DM(D_X)), ca.diag(ca.DM(1.0 / D_X))
+    At = Dxi @ A @ Dx
+    ct = Dxi @ (A @ ca.DM(S_X) + B @ ca.DM(S_U) + c - ca.DM(S_X))
+    return ca.Function("heli_stage", [x, u, r], [At, ct])
+
+
+def _to_dm(m: sp.spmatrix) -> ca.DM:
+    m = sp.csc_matrix(m)
+    return ca.DM(ca.Sparsity(m.shape[0], m.shape[1], m.indptr, m.indices), m.data)
+
+
+class LTVMPC(MPCBase):
+    """`solve(x, x_ref, u_ref)` with the reference window (N+1, 11), (N, 4) → stick input."""
+
+    def __init__(self, params: HeliParams, config: MPCConfig | None = None):
+        config = ltv_config() if config is None else config
+        if config.horizon < 1 or config.period <= 0:
+            raise ValueError("the horizon must be ≥ 1 and the period positive")
+        if config.solver not in SPARSE_OPTIONS:
+            raise ValueError(f"the stage-wise MPC runs on {sorted(SPARSE_OPTIONS)}")
+        self.p, self.c = params, config
+        N = config.horizon
+        self.Q, self.R = np.diag(config.Q).astype(float), np.diag(config.R).astype(float)
+        self.P = self._terminal_cost()
+        _, B, _ = euler(*hover_linearisation(params, 0.0), config.period)
+        self.Bt = np.diag(1.0 / D_X) @ B @ np.diag(D_U)  # B̃ is the same at every stage
+        self._layout()
+        self._build_qp_data()
+        opts = dict(SPARSE_OPTIONS[config.solver])
+        opts.update(config.solver_options)
+        opts.setdefault("error_on_fail", False)
+        if config.solver == "hpipm":
+            nc2 = 2 * len(CONSTRAINED)
+            opts.update(N=N, nx=[NX] * (N + 1), nu=[NV] * N + [0], ng=[nc2] * N + [0])
+        self.solver = ca.conic(
+            "heli_ltv", config.solver, {"h": self.H.sparsity(), "a": self.A_sp}, opts
+        )
+        self.u_hover = (np.array([0.0, 0.0, params.hover_uz, 0.0]) - S_U) / D_U
+        self._init_common()
+        self.plan_x: np.ndarray | None = None  # (N, 11) predicted states x_1..x_N
+        self.nominal: tuple[np.ndarray, np.ndarray] | None = None  # (x̂ (N, 11), û (N, 4))
+
+    def _terminal_cost(self) -> np.ndarray:
+        return self.Q
+
+    # -- the QP's fixed structure ------------------------------------------------------
+    def _xi(self, k: int) -> int:
+        return k * (NX + NV)
+
+    def _layout(self) -> None:
+        """Hessian, bounds and the constraint matrix' sparsity, with a map from its
+        nonzeros to (constant entries | Ã_k entries) so a solve only refills numbers."""
+        N = self.c.horizon
+        self.nz = (N + 1) * NX + N * NV
+        blocks = []
+        for _ in range(N):
+            blocks += [2 * self.Q, 2 * self.R, 2 * self.c.slack_quadratic * np.eye(NS)]
+        self.H = _to_dm(sp.block_diag(blocks + [2 * self.P]))
+        rows, cols, src = [], [], []  # src ≥ 0: index into the constants; < 0: into Ã
+        consts: list[float] = []
+
+        def const(r, c, v):
+            rows.append(r)
+            cols.append(c)
+            src.append(len(consts))
+            consts.append(v)
+
+        sel = np.asarray(CONSTRAINED)
+        row = 0
+        for k in range(N):
+            xk, uk, xn = self._xi(k), self._xi(k) + NX, self._xi(k + 1)
+            for part, pick in (("dyn", np.arange(NX)), ("up", sel), ("low", sel)):
+                for a, i in enumerate(pick):
+                    for j in range(NX):  # Ã_k row i, dense: its entries change with k
+                        rows.append(row + a)
+                        cols.append(xk + j)
+                        src.append(-1 - (k * NX * NX + i * NX + j))
+                    for j in range(NU):
+                        if self.Bt[i, j] != 0:
+                            const(row + a, uk + j, self.Bt[i, j])
+                    if part == "dyn":
+                        const(row + a, xn + i, -1.0)
+                    else:
+                        const(row + a, uk + NU, -1.0 if part == "up" else 1.0)
+                row += len(pick)
+        nrow = row
+        order = sp.csc_matrix(
+            (np.arange(1, len(rows) + 1, dtype=float), (rows, cols)), shape=(nrow, self.nz)
+        )
+        perm = order.data.astype(int) - 1  # CSC position -> entry
+        self.A_sp = ca.Sparsity(nrow, self.nz, order.indptr, order.indices)
+        src = np.asarray(src)[perm]
+        # Gather index into [constants, Ã_0 row-major, Ã_1, ...] for each nonzero.
+        self._gather = np.where(src >= 0, src, len(consts) - 1 - src)
+        self._consts = np.asarray(consts)
+        self.nnz, self.nrow = len(rows), nrow
+        lbx = np.full(self.nz, -np.inf)
+        ubx = np.full(self.nz, np.inf)
+        for k in range(N):
+            u = self._xi(k) + NX
+            lbx[u : u + NU], ubx[u : u + NU] = -1.0, 1.0
+            lbx[u + NU : u + NV] = 0.0
+        self.lbx, self.ubx = lbx, ubx
+        self.x_idx = np.concatenate(
+            [np.arange(self._xi(k), self._xi(k) + NX) for k in range(N + 1)]
+        )
+        self.u_idx = np.concatenate(
+            [np.arange(self._xi(k) + NX, self._xi(k) + NX + NU) for k in range(N)]
+        )
+
+    # -- one solve ---------------------------------------------------------------------
+    def _stage(self) -> ca.Function:
+        """(x̂_k, û_k, r_k) ↦ (Ã_k, c̃_k): stage k's model about the nominal."""
+        return stage_linearisation(self.p, self.c.period)
+
+    def _build_qp_data(self) -> None:
+        """One CasADi function from (x, references, nominal) to every vector of the QP and
+        the constraint matrix' nonzeros, so a solve is two calls and no Python loops."""
+        N, nc = self.c.horizon, len(CONSTRAINED)
+        x = ca.SX.sym("x", NX)
+        xref, uref = ca.SX.sym("xref", NX, N + 1), ca.SX.sym("uref", NU, N)
+        xh, uh = ca.SX.sym("xh", NX, N), ca.SX.sym("uh", NU, N)
+        stage = self._stage()
+        Dx, sx = ca.DM(D_X), ca.DM(S_X)
+        Q, R, P = (ca.DM(m) for m in (self.Q, self.R, self.P))
+        entries, g, lba, uba = [ca.DM(self._consts)], [], [], []
+        for k in range(N):
+            Ak, ck = stage(xh[:, k], uh[:, k], xref[:3, k])
+            entries.append(ca.vec(Ak.T))
+            xt = (xref[:, k] - sx) / Dx
+            xt[8:] = 0  # the integrators' reference is zero
+            ut = (uref[:, k] - ca.DM(S_U)) / ca.DM(D_U)
+            g += [-2 * Q @ xt, -2 * R @ ut, ca.DM([self.c.slack_linear] * NS)]
+            sc = ck[CONSTRAINED.tolist()]
+            lba += [-ck, -ca.DM.inf(nc), -1 - sc]
+            uba += [-ck, 1 - sc, ca.DM.inf(nc)]
+        xt = (xref[:, N] - sx) / Dx
+        xt[8:] = 0
+        g.append(-2 * P @ xt)
+        a_nz = ca.vertcat(*entries)[self._gather.tolist()]
+        x0 = (x - sx) / Dx
+        lbx = ca.vertcat(x0, ca.DM(self.lbx[NX:]))
+        ubx = ca.vertcat(x0, ca.DM(self.ubx[NX:]))
+        self.qp_data = ca.Function(
+            "heli_ltv_qp",
+            [x, xref, uref, xh, uh],
+            [a_nz, ca.vertcat(*g), lbx, ubx, ca.vertcat(*lba), ca.vertcat(*uba)],
+        )
+
+    def solve(self, x: np.ndarray, xref: np.ndarray, uref: np.ndarray) -> np.ndarray:
+        """Stick input for state x (11,), tracking x_ref (N+1, 11), u_ref (N, 4). A solver
+        failure does not raise: the fallback input is returned and the failure logged."""
+        N = self.c.horizon
+        x = np.asarray(x, dtype=float)
+        xref, uref = np.asarray(xref, dtype=float), np.asarray(uref, dtype=float)
+        if xref.shape != (N + 1, NX) or uref.shape != (N, NU):
+            raise ValueError(f"the reference window must be ({N + 1}, {NX}) and ({N}, {NU})")
+        if not (np.isfinite(x).all() and np.isfinite(xref).all() and np.isfinite(uref).all()):
+            return self._fallback("non-finite state or reference")
+        if self.nominal is None:
+            self.nominal = (xref[:N].copy(), uref.copy())
+        xh, uh = self.nominal
+        a_nz, g, lbx, ubx, lba, uba = self.qp_data(x, xref.T, uref.T, xh.T, uh.T)
+        try:
+            sol = self.solver(
+                h=self.H, a=ca.DM(self.A_sp, a_nz), g=g, lbx=lbx, ubx=ubx, lba=lba, uba=uba
+            )
+        except RuntimeError as e:
+            return self._fallback(f"{self.c.solver}: {e}")
+        stats = self.solver.stats()
+        self.last_status = str(stats.get("return_status", ""))
+        z = sol["x"].full().ravel()
+        if not stats.get("success", False) or not np.all(np.isfinite(z)):
+            return self._fallback(f"{self.c.solver}: {self.last_status}")
+        us = z[self.u_idx].reshape(N, NU) * D_U + S_U
+        xs = z[self.x_idx].reshape(N + 1, NX) * D_X + S_X
+        self.plan_u, self.plan_x = us, xs[1:]
+        # (6.36)–(6.37): the next nominal is this solution shifted by one step.
+        self.nominal = (xs[1:].copy(), np.vstack([us[1:], us[-1:]]))
+        return us[0].copy()
+
+    def seed(self, plan_x: np.ndarray | None, plan_u: np.ndarray | None) -> None:
+        """Take another controller's plan as the nominal trajectory (a switch mid-flight)."""
+        N = self.c.horizon
+        if plan_x is None or plan_u is None:
+            self.nominal = None
+            return
+        idx = np.minimum(np.arange(N), len(plan_x) - 1)
+        self.nominal = (plan_x[idx].copy(), plan_u[np.minimum(idx, len(plan_u) - 1)].copy())
+
+    def _forget_warm_start(self) -> None:
+        self.nominal = None
+
+
+class SparseLTIMPC(LTVMPC):
+    """The LTI MPC (hover linearisation at the set point's yaw, DARE terminal cost) in
+    the stage-wise form: `solve(x, reference)` like LTIMPC, for long horizons."""
+
+    def __init__(self, params: HeliParams, config: MPCConfig | None = None, yaw: float = 0.0):
+        self.yaw = yaw
+        config = replace(MPCConfig(), solver="hpipm") if config is None else config
+        self._hover = euler(*hover_linearisation(params, yaw), config.period)
+        super().__init__(params, config)
+
+    def _terminal_cost(self) -> np.ndarray:
+        At, Bt, _ = scale_system(*self._hover)
+        return solve_discrete_are(At, Bt, self.Q, self.R)
+
+    def _stage(self) -> ca.Function:
+        """The hover model at the set point's yaw for every stage; the integrators take r."""
+        At, _, ct = scale_system(*self._hover)
+        xh, uh, r = ca.SX.sym("x", NX), ca.SX.sym("u", NU), ca.SX.sym("r", 3)
+        c = ca.DM(ct) + ca.vertcat(ca.DM.zeros(8), -self.c.period * self.p.ki * r / ca.DM(D_X[8:]))
+        return ca.Function("heli_hover_stage", [xh, uh, r], [ca.DM(At), c])
+
+    def solve(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:  # type: ignore[override]
+        N = self.c.horizon
+        xr = np.zeros((N + 1, NX))
+        xr[:, :4] = ref
+        ur = np.tile([0.0, 0.0, self.p.hover_uz, 0.0], (N, 1))
+        return super().solve(x, xr, ur)
