@@ -18,7 +18,7 @@ import rerun as rr
 
 from controllers.heli.estimator import EstimatorConfig
 from controllers.heli.flight import FlightController
-from controllers.heli.ltv import LTVMPC, SparseLTIMPC, ltv_config
+from controllers.heli.ltv import LTVMPC, CondensedLTVMPC, SparseLTIMPC, ltv_config
 from controllers.heli.model import X_HIGH, X_LOW, HeliParams
 from controllers.heli.mpc import LTIMPC, MPCConfig
 from controllers.heli.trajectory import FlatTrajectory, held_setpoints, periodic, ruckig_moves
@@ -124,9 +124,9 @@ class HeliBed:
             return cls(params, MPCConfig(**{**base.__dict__, "solver": solver}), yaw=yaw)
 
         def make_ltv():
-            return LTVMPC(
-                params, ltv_config(horizon=c.horizon, period=period, solver=c.solver_for("ltv"))
-            )
+            solver = c.solver_for("ltv")
+            cls = CondensedLTVMPC if solver == "qpoases" else LTVMPC
+            return cls(params, ltv_config(horizon=c.horizon, period=period, solver=solver))
 
         self.controller = FlightController(
             params,

@@ -164,7 +164,7 @@ class ViconSection(_Strict):
 
 
 LTI_SOLVERS = ("qpoases", "daqp", "proxqp", "osqp", "hpipm")
-LTV_SOLVERS = ("hpipm", "osqp")
+LTV_SOLVERS = ("hpipm", "osqp", "qpoases")  # qpoases: condensed each step
 
 
 class HeliControllerSection(_Strict):

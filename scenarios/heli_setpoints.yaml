@@ -1,8 +1,6 @@
 # Thesis §6.5.4 (Fig. 6.7): set-point changes every 4 s under the LTI MPC, 45 s. From a
 # hover at (0, 0, 1) m the thesis' five points are flown (4 s … 20 s), then the first four
-# again at the heading the fifth left (3π), and the heading turns back to 0 at 40 s: a
-# heading turn together with a move would fly the hover model (linearised at the set
-# point's yaw) a half-turn off its own heading.
+# again at the heading the fifth left (3π), and the heading turns back to 0 at 40 s.
 testbed: heli
 name: heli_setpoints
 description: LTI MPC through the thesis' set-point sequence, a change every 4 s, 45 s (Fig. 6.7)

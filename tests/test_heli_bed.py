@@ -39,7 +39,7 @@ def test_heli_scenario_errors_name_the_field():
     with pytest.raises(
         ScenarioError, match=r"controller: Value error, solver: the LTV MPC runs on"
     ):
-        parse_scenario({**base, "controller": {"kind": "ltv", "solver": "qpoases"}})
+        parse_scenario({**base, "controller": {"kind": "ltv", "solver": "daqp"}})
     with pytest.raises(ScenarioError, match=r"controller.switches: a switch after the end"):
         parse_scenario({**base, "controller": {"switches": [[500.0, "ltv"]]}})
 

@@ -6,7 +6,7 @@ import logging
 import numpy as np
 import pytest
 
-from controllers.heli.ltv import LTVMPC, SparseLTIMPC, ltv_config
+from controllers.heli.ltv import LTVMPC, CondensedLTVMPC, SparseLTIMPC, ltv_config
 from controllers.heli.model import NX, HeliParams, dynamics
 from controllers.heli.mpc import LTIMPC, MPCConfig
 from controllers.heli.trajectory import periodic
@@ -57,6 +57,18 @@ def test_stage_wise_lti_equals_the_condensed_lti_when_no_box_binds():
     a = LTIMPC(p, MPCConfig()).solve(x, ref)
     b = SparseLTIMPC(p).solve(x, ref)
     assert np.allclose(a, b, atol=1e-6) and abs(a[0]) > 1e-3
+
+
+def test_condensed_ltv_equals_the_stage_wise_ltv_when_no_box_binds():
+    p = identified()
+    traj = periodic("pirouette", (0, 0, 1), 0.5, 6.0, 1.0, 1.5, 0.02, start_time=0.5)
+    x = np.zeros(NX)
+    x[:4] = traj.w[0]
+    x[0] += 0.02
+    xr, ur = traj.window(p, 1.0, 18)
+    a = LTVMPC(p).solve(x, xr, ur)
+    b = CondensedLTVMPC(p).solve(x, xr, ur)
+    assert np.allclose(a, b, atol=1e-5) and abs(a[3]) > 1e-3
 
 
 def test_ltv_unreachable_reference_gives_bounded_finite_commands():

@@ -2,11 +2,12 @@
 
 For N = 18 and N = 110: the LTI MPC (hover model, DARE terminal cost) condensed on each
 dense QP solver and stage-wise on HPIPM and OSQP, driving a set-point move on the linear
-model; the LTV MPC (stage-wise, HPIPM and OSQP) tracking a pirouette on the nonlinear
-model (6.5). Each: 300 warm solves after the controller is built (and, for the condensed
-form, primed); median, 99th percentile and max. Then the real-time factor of the hover
-scenario (heli_hover_lti, 60 s, MPC in the loop, recording off) against the same run
-without the MPC (the hover input held): the baseline is the plant and links alone.
+model; the LTV MPC (stage-wise on HPIPM and OSQP; condensed each step on qpOASES)
+tracking a pirouette on the nonlinear model (6.5). Each: 300 warm solves after the
+controller is built (and, for the condensed LTI, primed); median, 99th percentile, max.
+Then the real-time factor of the hover scenario (heli_hover_lti, 60 s, MPC in the loop,
+recording off) against the same run without the MPC (the hover input held): the
+baseline is the plant and links alone.
 
 Bars (issue 3): median ≤ 0.5 ms and max ≤ 5 ms at N = 18 (the thesis' code needed up to
 18 ms on average at N = 110 on its lab PC); the hover scenario ≥ 10× real time.
@@ -23,7 +24,7 @@ import time
 
 import numpy as np
 
-from controllers.heli.ltv import LTVMPC, SparseLTIMPC, ltv_config
+from controllers.heli.ltv import LTVMPC, CondensedLTVMPC, SparseLTIMPC, ltv_config
 from controllers.heli.model import NX, HeliParams, dynamics, euler, hover_linearisation
 from controllers.heli.mpc import LTIMPC, MPCConfig
 from controllers.heli.trajectory import periodic
@@ -103,6 +104,8 @@ def main() -> None:
         for solver in STAGE_WISE:
             mpc = LTVMPC(p, ltv_config(horizon=N, solver=solver))
             row("ltv", "stage-wise", N, solver, ltv_times(mpc, p, steps), mpc.failures)
+        mpc = CondensedLTVMPC(p, ltv_config(horizon=N, solver="qpoases"))
+        row("ltv", "condensed", N, "qpoases", ltv_times(mpc, p, steps), mpc.failures)
     seconds = 20.0 if quick else 60.0
     base = hover_rtf(seconds, with_mpc=False)
     rtf = hover_rtf(seconds, with_mpc=True)

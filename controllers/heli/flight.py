@@ -2,7 +2,7 @@
 
 The flight controller owns the velocity filter, the position-error integrators (6.6) and
 the MPCs of a flight: the LTI MPC (set point = the trajectory's next sample, §6.5.3 "LTI
-approximation"; one per set-point yaw, built ahead for the yaws the trajectory holds) and
+approximation"; one per heading on a grid, built ahead for the headings of the flight) and
 the LTV MPC (the trajectory's window). A timeline switches between them mid-flight as the
 lab software allowed; the input then blends linearly from the old controller's to the new
 one's over `blend` seconds, both solving meanwhile, so the sticks never jump. The new
@@ -21,6 +21,7 @@ from controllers.heli.model import HeliParams, dynamics
 from controllers.heli.trajectory import FlatTrajectory
 
 Timeline = list[tuple[float, str]]  # (t, "lti" | "ltv") from t = 0
+YAW_GRID = 64
 
 
 class FlightController:
@@ -47,25 +48,34 @@ class FlightController:
         self._f = dynamics(params)
         self.u_last = np.array([0.0, 0.0, params.hover_uz, 0.0])
         self._make_lti = make_lti
-        self.lti: dict[float, object] = {}
-        if any(kind == "lti" for _, kind in timeline):
-            for yaw in np.unique(np.round(np.mod(trajectory.w[:, 3], 2 * math.pi), 3)):
-                self._lti_for(float(yaw))
+        self.lti: dict[int, object] = {}
+        if any(kind == "lti" for _, kind in timeline):  # built ahead, not in flight
+            lo, hi = trajectory.w[:, 3].min(), trajectory.w[:, 3].max()
+            step = 2 * math.pi / YAW_GRID
+            for yaw in np.arange(lo - 2 * step, hi + 2.5 * step, step):
+                self._lti_for_key(int(self._yaw_key(yaw)))
         self.ltv = make_ltv() if any(kind == "ltv" for _, kind in timeline) else None
         self.kind = timeline[0][1]
-        self.mpc = self._mpc(self.kind, trajectory.setpoint(0.0))
+        self.mpc = self._mpc(self.kind, float(pose[3]))
         self.previous: tuple[str, object] | None = None  # the controller being blended out
         self.switched_at = -math.inf
         self.switches = 0
 
-    def _lti_for(self, yaw: float):
-        key = round(float(np.mod(yaw, 2 * math.pi)), 3)
+    @staticmethod
+    def _yaw_key(yaw):
+        """A heading on the grid of YAW_GRID headings the LTI models are built at (≤ 2.8° off)."""
+        return np.round(np.mod(yaw, 2 * math.pi) / (2 * math.pi) * YAW_GRID).astype(int) % YAW_GRID
+
+    def _lti_for_key(self, key: int):
         if key not in self.lti:
-            self.lti[key] = self._make_lti(key)
+            self.lti[key] = self._make_lti(2 * math.pi * key / YAW_GRID)
         return self.lti[key]
 
-    def _mpc(self, kind: str, ref: np.ndarray):
-        return self._lti_for(ref[3]) if kind == "lti" else self.ltv
+    def _mpc(self, kind: str, yaw: float):
+        """The LTI model is the hover linearisation at the estimated heading (the thesis
+        takes the set point's): during a heading turn the set point's yaw runs up to half a
+        turn ahead of the helicopter, and a model that far off its heading flew it away."""
+        return self._lti_for_key(int(self._yaw_key(yaw))) if kind == "lti" else self.ltv
 
     def kind_at(self, t: float) -> str:
         kind = self.timeline[0][1]
@@ -86,9 +96,8 @@ class FlightController:
             x = x + self.delay * np.array(self._f(x, self.u_last, x[:3])).ravel()
             x[8:] = self.integrators
         kind = self.kind_at(t)
-        ref_next = self.trajectory.setpoint(t + self.period)
-        mpc = self._mpc(kind, ref_next)
-        if mpc is not self.mpc:  # a switch (or, under LTI, a new set-point yaw)
+        mpc = self._mpc(kind, x[3])
+        if mpc is not self.mpc:  # a switch (or, under LTI, a new heading)
             if kind == "ltv":
                 mpc.seed(self.mpc.plan_x, self.mpc.plan_u)
             if kind != self.kind:

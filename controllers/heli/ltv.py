@@ -296,3 +296,126 @@ class SparseLTIMPC(LTVMPC):
         xr[:, :4] = ref
         ur = np.tile([0.0, 0.0, self.p.hover_uz, 0.0], (N, 1))
         return super().solve(x, xr, ur)
+
+
+class CondensedLTVMPC(LTVMPC):
+    """The LTV MPC condensed every step onto the inputs (and one slack per constrained
+    state over the horizon, as the condensed LTI MPC), solved by qpOASES.
+
+    With x̃ = S_x x̃_0 + S_u ũ + w the prediction through the stage models, the QP is
+    min ũᵀ(S_uᵀ Q̄ S_u + R̄)ũ + 2 ũᵀ(S_uᵀ Q̄ (S_x x̃_0 + w − x̃_ref) − R̄ ũ_ref) + slack terms,
+    its Hessian and constraint matrix new at every solve (the stage models change). The
+    matrices reach the solver through CasADi's zero-copy buffers: converting a dense
+    numpy matrix to a CasADi one costs more than the solve.
+    """
+
+    def __init__(self, params: HeliParams, config: MPCConfig | None = None):
+        config = ltv_config(solver="qpoases") if config is None else config
+        if config.solver != "qpoases":
+            raise ValueError("the condensed LTV MPC runs on qpoases")
+        self.p, self.c = params, config
+        N, nc = config.horizon, len(CONSTRAINED)
+        self.Q, self.R = np.diag(config.Q).astype(float), np.diag(config.R).astype(float)
+        self.P = self._terminal_cost()
+        _, B, _ = euler(*hover_linearisation(params, 0.0), config.period)
+        self.Bt = np.diag(1.0 / D_X) @ B @ np.diag(D_U)
+        self.stages = self._stage().map(N)
+        self.Rbar = np.kron(np.eye(N), self.R)
+        self.pick = (np.arange(N)[:, None] * NX + np.asarray(CONSTRAINED)[None, :]).ravel()
+        nv, na = N * NU + nc, 2 * N * nc
+        self.nv = nv
+        # Flat, column-major buffers the solver reads; H and A are views onto them.
+        self._bufs = {
+            "h": np.zeros(nv * nv),
+            "a": np.zeros(na * nv),
+            "g": np.zeros(nv),
+            "lba": np.full(na, -np.inf),
+            "uba": np.full(na, np.inf),
+        }
+        self.H = self._bufs["h"].reshape((nv, nv), order="F")
+        self.A = self._bufs["a"].reshape((na, nv), order="F")
+        self.H[N * NU :, N * NU :] = 2 * config.slack_quadratic * np.eye(nc)
+        self.A[: N * nc, N * NU :] = -np.tile(np.eye(nc), (N, 1))
+        self.A[N * nc :, N * NU :] = np.tile(np.eye(nc), (N, 1))
+        self._bufs["g"][N * NU :] = config.slack_linear
+        opts = {"printLevel": "none", **config.solver_options}
+        opts.setdefault("error_on_fail", False)
+        solver = ca.conic(
+            "heli_ltv_dense",
+            "qpoases",
+            {"h": ca.Sparsity.dense(nv, nv), "a": ca.Sparsity.dense(na, nv)},
+            opts,
+        )
+        sym = {k: ca.MX.sym(k, len(v)) for k, v in self._bufs.items()}
+        sol = solver(
+            h=ca.reshape(sym["h"], nv, nv),
+            a=ca.reshape(sym["a"], na, nv),
+            g=sym["g"],
+            lba=sym["lba"],
+            uba=sym["uba"],
+            lbx=np.concatenate([np.full(N * NU, -1.0), np.zeros(nc)]),
+            ubx=np.concatenate([np.full(N * NU, 1.0), np.full(nc, np.inf)]),
+        )
+        self.step = ca.Function("heli_ltv_condensed", list(sym.values()), [sol["x"]])
+        self._z = np.zeros(nv)
+        self._buffer, self._eval = self.step.buffer()
+        for i, v in enumerate(self._bufs.values()):
+            self._buffer.set_arg(i, memoryview(v))
+        self._buffer.set_res(0, memoryview(self._z))
+        self._init_common()
+        self.plan_x: np.ndarray | None = None
+        self.nominal: tuple[np.ndarray, np.ndarray] | None = None
+
+    def solve(self, x: np.ndarray, xref: np.ndarray, uref: np.ndarray) -> np.ndarray:
+        N, nc = self.c.horizon, len(CONSTRAINED)
+        x = np.asarray(x, dtype=float)
+        xref, uref = np.asarray(xref, dtype=float), np.asarray(uref, dtype=float)
+        if xref.shape != (N + 1, NX) or uref.shape != (N, NU):
+            raise ValueError(f"the reference window must be ({N + 1}, {NX}) and ({N}, {NU})")
+        if not (np.isfinite(x).all() and np.isfinite(xref).all() and np.isfinite(uref).all()):
+            return self._fallback("non-finite state or reference")
+        if self.nominal is None:
+            self.nominal = (xref[:N].copy(), uref.copy())
+        xh, uh = self.nominal
+        At, ct = self.stages(xh.T, uh.T, xref[:N, :3].T)
+        At = At.full().reshape(NX, N, NX).transpose(1, 0, 2)
+        ct = ct.full().T
+        # Condense: block row k of Su is x̃_{k+1}'s dependence on ũ_0 … ũ_k.
+        Su = np.zeros((N, NX, N * NU))
+        free = np.empty((N, NX))
+        xk = (x - S_X) / D_X
+        for k in range(N):
+            if k:
+                Su[k, :, : k * NU] = At[k] @ Su[k - 1, :, : k * NU]
+            Su[k, :, k * NU : (k + 1) * NU] = self.Bt
+            xk = At[k] @ xk + ct[k]
+            free[k] = xk
+        QSu = self.Q @ Su
+        QSu[-1] = self.P @ Su[-1]
+        Su2, QSu2 = Su.reshape(N * NX, -1), QSu.reshape(N * NX, -1)
+        xt = (xref[1:] - S_X) / D_X
+        xt[:, 8:] = 0.0
+        ut = ((uref - S_U) / D_U).ravel()
+        b = self._bufs
+        self.H[: N * NU, : N * NU] = 2 * (Su2.T @ QSu2 + self.Rbar)
+        b["g"][: N * NU] = 2 * QSu2.T @ (free - xt).ravel() - 2 * self.Rbar @ ut
+        SA = Su2[self.pick]
+        self.A[: N * nc, : N * NU] = SA
+        self.A[N * nc :, : N * NU] = SA
+        s = free.ravel()[self.pick]
+        b["uba"][: N * nc] = 1.0 - s
+        b["lba"][N * nc :] = -1.0 - s
+        try:
+            self._eval()
+        except RuntimeError as e:
+            return self._fallback(f"qpoases: {e}")
+        stats = self._buffer.stats()
+        self.last_status = str(stats.get("return_status", ""))
+        z = self._z
+        if not stats.get("success", False) or not np.all(np.isfinite(z)):
+            return self._fallback(f"qpoases: {self.last_status}")
+        us = z[: N * NU].reshape(N, NU) * D_U + S_U
+        xs = (free.ravel() + Su2 @ z[: N * NU]).reshape(N, NX) * D_X + S_X
+        self.plan_u, self.plan_x = us, xs
+        self.nominal = (xs.copy(), np.vstack([us[1:], us[-1:]]))
+        return us[0].copy()
