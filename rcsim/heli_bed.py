@@ -67,6 +67,22 @@ def reference_trajectory(r: ReferenceSection, duration: float, period: float) ->
     )
 
 
+def _guarded(owner, body) -> None:
+    """Run `body`, keeping `owner`'s status, error and wall time; Ctrl-C ends it as
+    "interrupted", an error as "failed" (and propagates, the summary still written)."""
+    start = time.perf_counter()
+    owner.status, owner.error = "completed", None
+    try:
+        body()
+    except KeyboardInterrupt:
+        owner.status = "interrupted"
+    except Exception as e:
+        owner.status, owner.error = "failed", f"{type(e).__name__}: {e}"
+        raise
+    finally:
+        owner.wall_time = time.perf_counter() - start
+
+
 class HeliBed:
     """Builds the room, the plant, the links and the controller of a scenario; runs it."""
 
@@ -254,17 +270,7 @@ class HeliBed:
     def run(self, duration: float | None = None, progress: bool | None = None) -> dict:
         duration = self.scenario.duration if duration is None else duration
         self.log_static()
-        start = time.perf_counter()
-        self.status, self.error = "completed", None
-        try:
-            self.loop.run(duration, progress)
-        except KeyboardInterrupt:
-            self.status = "interrupted"
-        except Exception as e:
-            self.status, self.error = "failed", f"{type(e).__name__}: {e}"
-            raise
-        finally:
-            self.wall_time = time.perf_counter() - start
+        _guarded(self, lambda: self.loop.run(duration, progress))
         return self.summary()
 
     def mpcs(self) -> list:
@@ -336,21 +342,15 @@ class HeliHorizonSweep:
 
     def run(self, duration: float | None = None, progress: bool | None = None) -> dict:
         s = self.scenario
-        start = time.perf_counter()
-        self.status = "completed"
-        try:
+
+        def fly_each() -> None:
             for n in s.sweep.horizons:
                 ctrl = s.controller.model_copy(update={"horizon": n})
                 bed = HeliBed(s.model_copy(update={"controller": ctrl}), self.recorder, f"N{n}/")
                 self.runs[n] = bed
                 bed.run(duration, progress)
-        except KeyboardInterrupt:
-            self.status = "interrupted"
-        except Exception as e:
-            self.status, self.error = "failed", f"{type(e).__name__}: {e}"
-            raise
-        finally:
-            self.wall_time = time.perf_counter() - start
+
+        _guarded(self, fly_each)
         return self.summary()
 
     def summary(self) -> dict:

@@ -17,6 +17,10 @@ Bars (issue 3): median ≤ 0.5 ms and max ≤ 5 ms at N = 18 (the thesis' code n
 
 from __future__ import annotations
 
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as rcsim sets it: see rcsim/__init__.py
+
 import json
 import logging
 import sys

@@ -228,15 +228,10 @@ class LTVMPC(MPCBase):
         """Stick input for state x (11,), tracking x_ref (N+1, 11), u_ref (N, 4). A solver
         failure does not raise: the fallback input is returned and the failure logged."""
         N = self.c.horizon
-        x = np.asarray(x, dtype=float)
-        xref, uref = np.asarray(xref, dtype=float), np.asarray(uref, dtype=float)
-        if xref.shape != (N + 1, NX) or uref.shape != (N, NU):
-            raise ValueError(f"the reference window must be ({N + 1}, {NX}) and ({N}, {NU})")
-        if not (np.isfinite(x).all() and np.isfinite(xref).all() and np.isfinite(uref).all()):
+        checked = self._checked(x, xref, uref)
+        if checked is None:
             return self._fallback("non-finite state or reference")
-        if self.nominal is None:
-            self.nominal = (xref[:N].copy(), uref.copy())
-        xh, uh = self.nominal
+        x, xref, uref, xh, uh = checked
         a_nz, g, lbx, ubx, lba, uba = self.qp_data(x, xref.T, uref.T, xh.T, uh.T)
         try:
             sol = self.solver(
@@ -251,9 +246,26 @@ class LTVMPC(MPCBase):
             return self._fallback(f"{self.c.solver}: {self.last_status}")
         us = z[self.u_idx].reshape(N, NU) * D_U + S_U
         xs = z[self.x_idx].reshape(N + 1, NX) * D_X + S_X
-        self.plan_u, self.plan_x = us, xs[1:]
-        # (6.36)–(6.37): the next nominal is this solution shifted by one step.
-        self.nominal = (xs[1:].copy(), np.vstack([us[1:], us[-1:]]))
+        return self._accept(us, xs[1:])
+
+    def _checked(self, x, xref, uref):
+        """The arguments as arrays and the nominal trajectory, or None if not finite."""
+        N = self.c.horizon
+        x = np.asarray(x, dtype=float)
+        xref, uref = np.asarray(xref, dtype=float), np.asarray(uref, dtype=float)
+        if xref.shape != (N + 1, NX) or uref.shape != (N, NU):
+            raise ValueError(f"the reference window must be ({N + 1}, {NX}) and ({N}, {NU})")
+        if not (np.isfinite(x).all() and np.isfinite(xref).all() and np.isfinite(uref).all()):
+            return None
+        if self.nominal is None:
+            self.nominal = (xref[:N].copy(), uref.copy())
+        return (x, xref, uref, *self.nominal)
+
+    def _accept(self, us: np.ndarray, xs: np.ndarray) -> np.ndarray:
+        """Keep the plan (inputs u_0…u_{N−1}, states x_1…x_N); (6.36)–(6.37): the next
+        nominal is this solution shifted by one step."""
+        self.plan_u, self.plan_x = us, xs
+        self.nominal = (xs.copy(), np.vstack([us[1:], us[-1:]]))
         return us[0].copy()
 
     def seed(self, plan_x: np.ndarray | None, plan_u: np.ndarray | None) -> None:
@@ -368,15 +380,10 @@ class CondensedLTVMPC(LTVMPC):
 
     def solve(self, x: np.ndarray, xref: np.ndarray, uref: np.ndarray) -> np.ndarray:
         N, nc = self.c.horizon, len(CONSTRAINED)
-        x = np.asarray(x, dtype=float)
-        xref, uref = np.asarray(xref, dtype=float), np.asarray(uref, dtype=float)
-        if xref.shape != (N + 1, NX) or uref.shape != (N, NU):
-            raise ValueError(f"the reference window must be ({N + 1}, {NX}) and ({N}, {NU})")
-        if not (np.isfinite(x).all() and np.isfinite(xref).all() and np.isfinite(uref).all()):
+        checked = self._checked(x, xref, uref)
+        if checked is None:
             return self._fallback("non-finite state or reference")
-        if self.nominal is None:
-            self.nominal = (xref[:N].copy(), uref.copy())
-        xh, uh = self.nominal
+        x, xref, uref, xh, uh = checked
         At, ct = self.stages(xh.T, uh.T, xref[:N, :3].T)
         At = At.full().reshape(NX, N, NX).transpose(1, 0, 2)
         ct = ct.full().T
@@ -416,6 +423,4 @@ class CondensedLTVMPC(LTVMPC):
             return self._fallback(f"qpoases: {self.last_status}")
         us = z[: N * NU].reshape(N, NU) * D_U + S_U
         xs = (free.ravel() + Su2 @ z[: N * NU]).reshape(N, NX) * D_X + S_X
-        self.plan_u, self.plan_x = us, xs
-        self.nominal = (xs.copy(), np.vstack([us[1:], us[-1:]]))
-        return us[0].copy()
+        return self._accept(us, xs)
