@@ -268,6 +268,37 @@ class DisturbanceSection(_Strict):
     correlation_time: PositiveFloat = 0.5  # s
 
 
+class FollowerSection(_Strict):
+    """A follower of the leader (the scenario's helicopter) in a formation (§6.6.1)."""
+
+    name: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]
+    start: tuple[float, float, float, float]  # x, y, z, ψ in the air
+    # Offsets d (t, dx, dy, dz, dψ) from the leader, each held from its time (6.41).
+    offsets: list[tuple[float, float, float, float, float]] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _check(self) -> FollowerSection:
+        t = [o[0] for o in self.offsets]
+        if t[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(t)):
+            raise ValueError("offsets: times must start at 0 and increase")
+        return self
+
+
+class FormationSection(_Strict):
+    """Leader-follower formation (6.41)–(6.43): each follower's LTV MPC tracks the
+    leader's plan, rotated and offset."""
+
+    horizon: Annotated[int, Field(ge=1, le=200)] = 10  # the thesis' N in formation
+    followers: list[FollowerSection] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _names(self) -> FormationSection:
+        names = [f.name for f in self.followers]
+        if len(set(names)) != len(names) or "h1" in names:
+            raise ValueError("followers: names must differ, and h1 is the leader's")
+        return self
+
+
 class SweepSection(_Strict):
     """Run the scenario once per horizon N (thesis Fig. 6.7)."""
 
@@ -292,9 +323,12 @@ class HeliScenario(_Strict):
     vicon: ViconSection = ViconSection()
     recording: RecordingSection = RecordingSection(pose_period=0.02)
     sweep: SweepSection | None = None
+    formation: FormationSection | None = None
 
     @model_validator(mode="after")
     def _check(self) -> HeliScenario:
+        if self.formation is not None and self.sweep is not None:
+            raise ValueError("formation: a horizon sweep flies one helicopter")
         if any(t >= self.duration for t, _ in self.controller.switches):
             raise ValueError("controller.switches: a switch after the end of the run")
         return self

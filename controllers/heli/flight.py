@@ -44,6 +44,7 @@ class FlightController:
         self.p, self.trajectory, self.period = params, trajectory, estimator.period
         self.kf = PoseVelocityKF(estimator, pose)
         self.integrators = np.zeros(3)
+        self.last_x = self.kf.state(self.integrators)  # the state of the last solve
         self.timeline, self.blend, self.delay = timeline, blend, delay
         self._f = dynamics(params)
         self.u_last = np.array([0.0, 0.0, params.hover_uz, 0.0])
@@ -95,6 +96,7 @@ class FlightController:
         if self.delay > 0:  # the state when this command takes effect; the last one acts till then
             x = x + self.delay * np.array(self._f(x, self.u_last, x[:3])).ravel()
             x[8:] = self.integrators
+        self.last_x = x
         kind = self.kind_at(t)
         mpc = self._mpc(kind, x[3])
         if mpc is not self.mpc:  # a switch (or, under LTI, a new heading)

@@ -1,0 +1,88 @@
+"""Leader-follower formation (thesis §6.6.1, (6.41)–(6.43)).
+
+The leader flies its own reference and sends its plan — the MPC's predicted states and
+inputs — to its followers. A follower's reference over its horizon is that plan rotated by
+Ω(φ) into the follower's heading frame (only the body velocities, and the cyclic inputs
+that drive them, rotate: (6.42)) and offset by d(L,F) = (dx, dy, dz, dψ, 0, …) (6.41).
+Ω is fixed at the nominal heading offset φ = −dψ, the thesis' choice (the follower's own
+heading is not known before its solve). `FollowReference` offers the same `setpoint` /
+`window` as a flat trajectory, so a follower is an ordinary FlightController.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from controllers.heli.model import NX, HeliParams
+
+
+def omega(phi: float) -> np.ndarray:
+    """(6.42): identity but for the rotation of (ẋ_B, ẏ_B) by the relative heading
+    φ = ψ_L − ψ_F. With (6.5)'s heading (counter-clockwise, ẋ_I = cψ ẋ_B − sψ ẏ_B) the
+    leader's heading-frame velocity is R(φ) v_L in the follower's frame; the thesis prints
+    R(−φ), a sign slip under this convention (a test checks a quarter-turned follower)."""
+    m = np.eye(NX)
+    c, s = math.cos(phi), math.sin(phi)
+    m[4:6, 4:6] = [[c, -s], [s, c]]
+    return m
+
+
+class FollowReference:
+    """The follower's reference from its leader's controller (a FlightController)."""
+
+    def __init__(
+        self,
+        leader,
+        offsets: list[tuple[float, float, float, float, float]],
+        params: HeliParams,
+    ):
+        if not offsets or offsets[0][0] != 0.0:
+            raise ValueError("a follower's offsets start at t = 0")
+        self.leader, self.offsets, self.p = leader, offsets, params
+        self.u_hover = np.array([0.0, 0.0, params.hover_uz, 0.0])
+
+    def offset(self, t: float) -> np.ndarray:
+        d = self.offsets[0][1:]
+        for ti, *di in self.offsets:
+            if ti <= t + 1e-9:
+                d = di
+        return np.asarray(d, dtype=float)
+
+    def _leader(self, horizon: int) -> tuple[np.ndarray, np.ndarray]:
+        """The leader's state and plan: states x_0…x_N (N+1, 11), inputs (N, 4); before
+        its first solve, hovering where it is."""
+        lead = self.leader
+        x0 = lead.last_x.copy()
+        plan_x, plan_u = lead.mpc.plan_x, lead.mpc.plan_u
+        if plan_x is None or plan_u is None:
+            xs = np.tile(x0, (horizon + 1, 1))
+            xs[:, 4:8] = 0.0
+            return xs, np.tile(self.u_hover, (horizon, 1))
+        rows = np.minimum(np.arange(horizon), len(plan_x) - 1)
+        xs = np.vstack([x0, plan_x[rows]])
+        us = plan_u[np.minimum(np.arange(horizon), len(plan_u) - 1)]
+        return xs, us
+
+    def setpoint(self, t: float) -> np.ndarray:
+        return self.leader.last_x[:4] + self.offset(t)
+
+    def window(self, p: HeliParams, t: float, horizon: int) -> tuple[np.ndarray, np.ndarray]:
+        """(6.41): Ω(φ) x*_L,i + d for the states, the rotated leader inputs for u."""
+        d = self.offset(t)
+        xs, us = self._leader(horizon)
+        W = omega(-d[3])
+        ref = xs @ W.T
+        ref[:, :4] += d
+        ref[:, 8:] = 0.0  # the integrators' reference is zero
+        u = us.copy()
+        u[:, :2] = us[:, :2] @ W[4:6, 4:6].T
+        return ref, u
+
+
+def relative_error(leader_pose: np.ndarray, follower_pose: np.ndarray, d: np.ndarray):
+    """The follower's pose error to its place in the formation (x, y, z, ψ wrapped)."""
+    e = np.asarray(follower_pose, dtype=float) - (np.asarray(leader_pose, dtype=float) + d)
+    e[3] = (e[3] + math.pi) % (2 * math.pi) - math.pi
+    return e

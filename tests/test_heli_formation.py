@@ -1,0 +1,85 @@
+"""Leader-follower formation (6.41)–(6.43): three helicopters in one room (issue 3)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from controllers.heli.formation import FollowReference, omega
+from controllers.heli.model import NX, HeliParams
+from rcsim.heli_bed import HeliBed
+from rcsim.scenario import ScenarioError, load_scenario, parse_scenario
+
+THESIS = HeliParams(kx=-0.5, ky=-0.4, kpsi=-5.0, bx=17.7, by=20.9, bz=17.8, bpsi=111.0)
+
+
+class _Leader:
+    """A leader's controller as the follower sees it: its last state and plan."""
+
+    def __init__(self, x0, plan_x, plan_u):
+        self.last_x = x0
+        self.mpc = type("Plan", (), {"plan_x": plan_x, "plan_u": plan_u})()
+
+
+def test_the_follower_reference_is_the_rotated_offset_leader_plan():
+    N = 4
+    x0 = np.zeros(NX)
+    x0[:4] = 0.1, 0.2, 1.0, 0.3
+    plan_x = np.tile(x0, (N, 1))
+    plan_x[:, 4] = 1.0  # flying forward at 1 m/s in its heading frame
+    plan_u = np.tile([0.2, 0.0, 0.55, 0.0], (N, 1))
+    d = (0.0, 0.0, 0.5, 0.0, math.pi / 2)  # 0.5 m to the left, turned a quarter
+    ref = FollowReference(_Leader(x0, plan_x, plan_u), [d], THESIS)
+    xr, ur = ref.window(THESIS, 0.0, N)
+    assert xr.shape == (N + 1, NX) and ur.shape == (N, 4)
+    assert np.allclose(xr[:, :4], x0[:4] + d[1:])
+    # Leader's forward is the follower's right (−y_B) when the follower is turned +90°.
+    assert np.allclose(xr[1:, 4:6], [[0.0, -1.0]] * N, atol=1e-12)
+    assert np.allclose(ur[:, :2], [[0.0, -0.2]] * N, atol=1e-12)
+    assert np.allclose(omega(0.0), np.eye(NX))
+
+
+def test_three_helicopters_hold_their_formation_through_offset_steps():
+    s = load_scenario("heli_formation")
+    f = s.formation
+    # Compress the timeline: the leader steps at 4 s, d12 at 8 s.
+    ref = s.reference.model_copy(update={"points": [(0.0, 0, 0, 1.0, 0), (4.0, 0.3, 0, 1.2, 0)]})
+    h2 = f.followers[0].model_copy(
+        update={"offsets": [(0.0, 0, 0.5, 0, 0), (8.0, -0.3, 0.5, 0, 0)]}
+    )
+    s = s.model_copy(
+        update={
+            "duration": 16.0,
+            "settle": 2.0,
+            "reference": ref,
+            "formation": f.model_copy(update={"followers": [h2, f.followers[1]]}),
+        }
+    )
+    bed = HeliBed(s)
+    r = bed.run(progress=False)
+    assert r["status"] == "completed" and r["solver_fallbacks"] == 0
+    form = r["formation"]
+    for name in ("h2", "h3"):
+        assert form[name]["solver_fallbacks"] == 0 and form[name]["constraint_violations"] == 0
+        assert form[name]["rms_cm"]["y"] < 3.0, form[name]
+    # h3 keeps its offset through the leader's step; h2's own 0.3 m step counts as error.
+    assert form["h3"]["rms_cm"]["x"] < 3.0 and form["h2"]["rms_cm"]["x"] < 8.0, form
+    assert "implied_h2-h3" in form
+    lead, h2pose, h3pose = bed.pose(0), bed.pose(1), bed.pose(2)
+    assert np.allclose(lead[:2], [0.3, 0.0], atol=0.03)
+    assert abs(lead[2] - 1.2) < 0.08  # the LTV design has no z integrator (Fig. 6.6)
+    # Followers track the leader's plan, not its pose: in z the leader sits below its own
+    # plan (no z integrator), so only x and y are held tightly.
+    assert np.allclose(h2pose[:2] - lead[:2], [-0.3, 0.5], atol=0.03)
+    assert np.allclose(h3pose[:2] - lead[:2], [0.0, -0.5], atol=0.03)
+    assert abs(h2pose[2] - lead[2]) < 0.1 and abs(h3pose[2] - lead[2]) < 0.1
+
+
+def test_formation_scenario_errors_name_the_field():
+    base = load_scenario("heli_formation").model_dump()
+    fol = base["formation"]["followers"]
+    with pytest.raises(ScenarioError, match="followers: names must differ"):
+        parse_scenario({**base, "formation": {"followers": [fol[0], fol[0]]}})
+    with pytest.raises(ScenarioError, match="offsets: times must start at 0"):
+        bad = {**fol[0], "offsets": [[1.0, 0, 0.5, 0, 0]]}
+        parse_scenario({**base, "formation": {"followers": [bad]}})
