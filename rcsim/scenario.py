@@ -170,8 +170,8 @@ LTV_SOLVERS = ("hpipm", "osqp", "qpoases")  # qpoases: condensed each step
 class HeliControllerSection(_Strict):
     kind: Literal["lti", "ltv"] = "lti"  # the controller flying from t = 0
     horizon: Annotated[int, Field(ge=1, le=200)] = 18  # N (thesis)
-    # auto: LTI on qpOASES (condensed) up to N = 30, HPIPM (stage-wise) beyond; LTV on
-    # HPIPM. The figures behind the rule: tools/bench_heli_mpc.py.
+    # auto: qpOASES on the condensed problem up to N = 30, HPIPM on the stage-wise one
+    # beyond, for the LTI and the LTV alike. The figures behind it: tools/bench_heli_mpc.py.
     solver: Literal["auto", "qpoases", "daqp", "proxqp", "osqp", "hpipm"] = "auto"
     model: str = "mcx2_identified.json"  # gains of (6.5), written by tools/identify_heli.py
     # Mid-flight switches (t, kind), t ascending and > 0; the inputs blend over `blend` s.
@@ -197,8 +197,6 @@ class HeliControllerSection(_Strict):
     def solver_for(self, kind: str) -> str:
         if self.solver != "auto":
             return self.solver
-        if kind == "ltv":
-            return "hpipm"
         return "qpoases" if self.horizon <= 30 else "hpipm"
 
 

@@ -29,6 +29,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import solve_discrete_are
 
+from controllers.heli.condense import condense
 from controllers.heli.model import (
     CONSTRAINED,
     D_U,
@@ -43,7 +44,7 @@ from controllers.heli.model import (
     hover_linearisation,
     scale_system,
 )
-from controllers.heli.mpc import MPCBase, MPCConfig
+from controllers.heli.mpc import QPOASES_MPC, MPCBase, MPCConfig
 
 # The thesis' LTV weights (§6.5.4): integrators for x and y only, no terminal cost (P = Q).
 LTV_Q = (50, 50, 5, 10, 3, 3, 1, 2, 15, 15, 0)
@@ -78,7 +79,8 @@ def stage_linearisation(p: HeliParams, period: float) -> ca.Function:
     Dx, Dxi = ca.diag(ca.DM(D_X)), ca.diag(ca.DM(1.0 / D_X))
     At = Dxi @ A @ Dx
     ct = Dxi @ (A @ ca.DM(S_X) + B @ ca.DM(S_U) + c - ca.DM(S_X))
-    return ca.Function("heli_stage", [x, u, r], [At, ct])
+    # Dense outputs: callers read them as plain arrays (zero-copy buffers hold nonzeros).
+    return ca.Function("heli_stage", [x, u, r], [ca.densify(At), ca.densify(ct)])
 
 
 def _to_dm(m: sp.spmatrix) -> ca.DM:
@@ -332,7 +334,6 @@ class CondensedLTVMPC(LTVMPC):
         _, B, _ = euler(*hover_linearisation(params, 0.0), config.period)
         self.Bt = np.diag(1.0 / D_X) @ B @ np.diag(D_U)
         self.stages = self._stage().map(N)
-        self.Rbar = np.kron(np.eye(N), self.R)
         self.pick = (np.arange(N)[:, None] * NX + np.asarray(CONSTRAINED)[None, :]).ravel()
         nv, na = N * NU + nc, 2 * N * nc
         self.nv = nv
@@ -350,7 +351,7 @@ class CondensedLTVMPC(LTVMPC):
         self.A[: N * nc, N * NU :] = -np.tile(np.eye(nc), (N, 1))
         self.A[N * nc :, N * NU :] = np.tile(np.eye(nc), (N, 1))
         self._bufs["g"][N * NU :] = config.slack_linear
-        opts = {"printLevel": "none", **config.solver_options}
+        opts = {**QPOASES_MPC, **config.solver_options}
         opts.setdefault("error_on_fail", False)
         solver = ca.conic(
             "heli_ltv_dense",
@@ -374,9 +375,36 @@ class CondensedLTVMPC(LTVMPC):
         for i, v in enumerate(self._bufs.values()):
             self._buffer.set_arg(i, memoryview(v))
         self._buffer.set_res(0, memoryview(self._z))
+        # The stage models straight into numpy buffers (CasADi's zero-copy call).
+        self._xh = np.zeros((N, NX))  # row-major (N, 11) is CasADi's column-major (11, N)
+        self._uh = np.zeros((N, NU))
+        self._r3 = np.zeros((N, 3))
+        self._AtT = np.zeros((N, NX, NX))
+        self._ct = np.zeros((N, NX))
+        self._stage_buf, self._stage_eval = self.stages.buffer()
+        for k, a in enumerate((self._xh, self._uh, self._r3)):
+            self._stage_buf.set_arg(k, memoryview(a))
+        self._stage_buf.set_res(0, memoryview(self._AtT))
+        self._stage_buf.set_res(1, memoryview(self._ct))
+        self._q = np.diag(self.Q).copy()
+        self._r = np.tile(np.diag(self.R), N)
+        self._Su = np.zeros((N, NX, N * NU))
+        self._free = np.zeros((N, NX))
+        self._Huu = np.zeros((N * NU, N * NU))
+        self._g = np.zeros(N * NU)
         self._init_common()
         self.plan_x: np.ndarray | None = None
         self.nominal: tuple[np.ndarray, np.ndarray] | None = None
+        self.prime()
+
+    def prime(self) -> None:
+        """One solve at hover when built: numba loads the compiled condensing and qpOASES
+        makes its first (cold) start here, not in flight."""
+        N = self.c.horizon
+        hover = np.zeros(NX)
+        hover[2] = 1.0
+        self.solve(hover, np.tile(hover, (N + 1, 1)), np.tile(self.hover_input, (N, 1)))
+        self.failures, self.plan_u, self.plan_x, self.nominal = 0, None, None, None
 
     def solve(self, x: np.ndarray, xref: np.ndarray, uref: np.ndarray) -> np.ndarray:
         N, nc = self.c.horizon, len(CONSTRAINED)
@@ -384,28 +412,31 @@ class CondensedLTVMPC(LTVMPC):
         if checked is None:
             return self._fallback("non-finite state or reference")
         x, xref, uref, xh, uh = checked
-        At, ct = self.stages(xh.T, uh.T, xref[:N, :3].T)
-        At = At.full().reshape(NX, N, NX).transpose(1, 0, 2)
-        ct = ct.full().T
-        # Condense: block row k of Su is x̃_{k+1}'s dependence on ũ_0 … ũ_k.
-        Su = np.zeros((N, NX, N * NU))
-        free = np.empty((N, NX))
-        xk = (x - S_X) / D_X
-        for k in range(N):
-            if k:
-                Su[k, :, : k * NU] = At[k] @ Su[k - 1, :, : k * NU]
-            Su[k, :, k * NU : (k + 1) * NU] = self.Bt
-            xk = At[k] @ xk + ct[k]
-            free[k] = xk
-        QSu = self.Q @ Su
-        QSu[-1] = self.P @ Su[-1]
-        Su2, QSu2 = Su.reshape(N * NX, -1), QSu.reshape(N * NX, -1)
+        self._xh[:], self._uh[:], self._r3[:] = xh, uh, xref[:N, :3]
+        self._stage_eval()
         xt = (xref[1:] - S_X) / D_X
         xt[:, 8:] = 0.0
         ut = ((uref - S_U) / D_U).ravel()
+        Su, free = self._Su, self._free
+        condense(
+            self._AtT,
+            self.Bt,
+            self._ct,
+            (x - S_X) / D_X,
+            self._q,
+            self.P,
+            xt,
+            self._r,
+            ut,
+            Su,
+            free,
+            self._Huu,
+            self._g,
+        )
         b = self._bufs
-        self.H[: N * NU, : N * NU] = 2 * (Su2.T @ QSu2 + self.Rbar)
-        b["g"][: N * NU] = 2 * QSu2.T @ (free - xt).ravel() - 2 * self.Rbar @ ut
+        self.H[: N * NU, : N * NU] = self._Huu
+        b["g"][: N * NU] = self._g
+        Su2 = Su.reshape(N * NX, -1)
         SA = Su2[self.pick]
         self.A[: N * nc, : N * NU] = SA
         self.A[N * nc :, : N * NU] = SA

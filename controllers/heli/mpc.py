@@ -53,8 +53,20 @@ class MPCConfig:
     solver_options: dict = field(default_factory=dict)
 
 
+# qpOASES' own MPC settings (its Options::setToMPC): no ramping, flipping bounds or
+# null-space curvature tests, no refinement; the same solutions, a steadier solve time.
+QPOASES_MPC = {
+    "printLevel": "none",
+    "enableRamping": False,
+    "enableFlippingBounds": False,
+    "enableNZCTests": False,
+    "enableDriftCorrection": 0,
+    "numRefinementSteps": 0,
+    "enableFarBounds": True,
+}
+
 DEFAULT_OPTIONS = {
-    "qpoases": {"printLevel": "none"},
+    "qpoases": QPOASES_MPC,
     "osqp": {
         "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "polish": True},
         "warm_start_primal": True,
