@@ -3,9 +3,9 @@
 With x̃_{k+1} = Ã_k x̃_k + B̃ ũ_k + c̃_k, the predicted states are x̃ = S_u ũ + w, block
 row k of S_u holding x̃_{k+1}'s dependence on ũ_0 … ũ_k (zero beyond) and w the free
 response from x̃_0. The QP's Hessian block 2(S_uᵀ Q̄ S_u + R̄) and gradient
-2 S_uᵀ Q̄ (w − x̃_ref) − 2 R̄ ũ_ref follow; Q̄ = diag(Q, …, Q, P) with Q diagonal. The
-loops skip S_u's zero blocks, the reason to compile them: numpy spent more on calls than
-on arithmetic at these sizes.
+2 S_uᵀ Q̄ (w − x̃_ref) − 2 R̄ ũ_ref follow, Q̄ = diag(Q, …, Q, P) with Q diagonal, by a
+backward (Riccati-like) recursion rather than the product, skipping Ã's zeros; compiled
+because numpy spent more on calls than on arithmetic at these sizes.
 """
 
 from __future__ import annotations
@@ -41,33 +41,88 @@ def condense(AtT, Bt, ct, x0, q, P, xt, r, ut, Su, free, H, g):
         for i in range(nx):
             for c in range(nu):
                 Su[k, i, k * nu + c] = Bt[i, c]
+    # Hessian and gradient by a backward recursion (no S_uᵀ Q̄ S_u product): with
+    # M_j = W_j + Ã_{j+1}ᵀ M_{j+1} Ã_{j+1} (M_{N−1} = P), block (i, j ≥ i) of S_uᵀ Q̄ S_u is
+    # S_u[j, :, i]ᵀ M_j B̃, and with μ_j = W_j e_j + Ã_{j+1}ᵀ μ_{j+1} the gradient block j
+    # is B̃ᵀ μ_j (e the free response's error to the reference).
     n = N * nu
-    H[:n, :n] = 0.0
-    g[:n] = 0.0
-    QS = np.empty((nx, n))
-    e = np.empty(nx)
-    for k in range(N):
-        m = (k + 1) * nu  # the nonzero columns of block row k
-        for i in range(nx):
-            e[i] = free[k, i] - xt[k, i]
-        for i in range(nx):
-            for c in range(m):
-                if k < N - 1:
-                    QS[i, c] = q[i] * Su[k, i, c]
-                else:
+    M = P.copy()
+    T = np.empty((nx, nx))
+    MB = np.empty((nx, nu))
+    mu = np.zeros(nx)
+    mu_next = np.zeros(nx)
+    for jj in range(N):
+        j = N - 1 - jj
+        if j < N - 1:
+            # T = M Ã_{j+1}; M ← diag(q) + Ã_{j+1}ᵀ T (Ã[i, b] = AtT[j + 1, b, i])
+            for a in range(nx):
+                for b in range(nx):
+                    T[a, b] = 0.0
+            for i in range(nx):
+                for b in range(nx):
+                    v = AtT[j + 1, b, i]
+                    if v != 0.0:
+                        for a in range(nx):
+                            T[a, b] += M[a, i] * v
+            for a in range(nx):
+                for b in range(nx):
+                    M[a, b] = 0.0
+                M[a, a] = q[a]
+            for i in range(nx):
+                for a in range(nx):
+                    v = AtT[j + 1, a, i]
+                    if v != 0.0:
+                        for b in range(nx):
+                            M[a, b] += v * T[i, b]
+            # μ_j = q e_j + Ã_{j+1}ᵀ μ_{j+1}
+            for a in range(nx):
+                acc = q[a] * (free[j, a] - xt[j, a])
+                for i in range(nx):
+                    acc += AtT[j + 1, a, i] * mu_next[i]
+                mu[a] = acc
+        else:
+            for a in range(nx):
+                acc = 0.0
+                for i in range(nx):
+                    acc += P[a, i] * (free[j, i] - xt[j, i])
+                mu[a] = acc
+        for a in range(nx):
+            for c in range(nu):
+                acc = 0.0
+                for i in range(nx):
+                    acc += M[a, i] * Bt[i, c]
+                MB[a, c] = acc
+        for i in range(j + 1):
+            for a in range(nu):
+                for c in range(nu):
                     acc = 0.0
-                    for j in range(nx):
-                        acc += P[i, j] * Su[k, j, c]
-                    QS[i, c] = acc
-        for i in range(nx):
-            for a in range(m):
-                sa = 2.0 * Su[k, i, a]
-                if sa != 0.0:
-                    for b in range(a, m):
-                        H[a, b] += sa * QS[i, b]
-                g[a] += 2.0 * QS[i, a] * e[i]
+                    for b in range(nx):
+                        acc += Su[j, b, i * nu + a] * MB[b, c]
+                    H[i * nu + a, j * nu + c] = 2.0 * acc
+        for c in range(nu):
+            acc = 0.0
+            for i in range(nx):
+                acc += Bt[i, c] * mu[i]
+            g[j * nu + c] = 2.0 * acc
+        mu_next[:] = mu
     for a in range(n):
         H[a, a] += 2.0 * r[a]
         g[a] -= 2.0 * r[a] * ut[a]
         for b in range(a + 1, n):
             H[b, a] = H[a, b]
+
+
+@nb.njit(cache=True)
+def constrained_rows(Su, free, sel, A, s):
+    """The soft-box rows: A's upper and lower halves get S_u's rows of the constrained
+    states (sel) of every stage, s their free responses."""
+    N, _, n = Su.shape
+    nc = len(sel)
+    for k in range(N):
+        for a in range(nc):
+            row = k * nc + a
+            s[row] = free[k, sel[a]]
+            for c in range(n):
+                v = Su[k, sel[a], c]
+                A[row, c] = v
+                A[N * nc + row, c] = v

@@ -29,7 +29,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import solve_discrete_are
 
-from controllers.heli.condense import condense
+from controllers.heli.condense import condense, constrained_rows
 from controllers.heli.model import (
     CONSTRAINED,
     D_U,
@@ -334,7 +334,8 @@ class CondensedLTVMPC(LTVMPC):
         _, B, _ = euler(*hover_linearisation(params, 0.0), config.period)
         self.Bt = np.diag(1.0 / D_X) @ B @ np.diag(D_U)
         self.stages = self._stage().map(N)
-        self.pick = (np.arange(N)[:, None] * NX + np.asarray(CONSTRAINED)[None, :]).ravel()
+        self._sel = np.asarray(CONSTRAINED, dtype=np.int64)
+        self._s = np.zeros(N * nc)
         nv, na = N * NU + nc, 2 * N * nc
         self.nv = nv
         # Flat, column-major buffers the solver reads; H and A are views onto them.
@@ -436,11 +437,8 @@ class CondensedLTVMPC(LTVMPC):
         b = self._bufs
         self.H[: N * NU, : N * NU] = self._Huu
         b["g"][: N * NU] = self._g
-        Su2 = Su.reshape(N * NX, -1)
-        SA = Su2[self.pick]
-        self.A[: N * nc, : N * NU] = SA
-        self.A[N * nc :, : N * NU] = SA
-        s = free.ravel()[self.pick]
+        s = self._s
+        constrained_rows(Su, free, self._sel, self.A, s)
         b["uba"][: N * nc] = 1.0 - s
         b["lba"][N * nc :] = -1.0 - s
         try:
@@ -453,5 +451,5 @@ class CondensedLTVMPC(LTVMPC):
         if not stats.get("success", False) or not np.all(np.isfinite(z)):
             return self._fallback(f"qpoases: {self.last_status}")
         us = z[: N * NU].reshape(N, NU) * D_U + S_U
-        xs = (free.ravel() + Su2 @ z[: N * NU]).reshape(N, NX) * D_X + S_X
+        xs = (free.ravel() + Su.reshape(N * NX, -1) @ z[: N * NU]).reshape(N, NX) * D_X + S_X
         return self._accept(us, xs)
