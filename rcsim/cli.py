@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from rcsim.record import Recorder, write_summary
-from rcsim.scenario import ScenarioError, load_scenario, registry, resolve
+from rcsim.scenario import ScenarioError, load_scenario, read_yaml, registry
 
 
 def _out_dir(out: str | None, name: str) -> Path:
@@ -55,10 +55,11 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _list(_: argparse.Namespace) -> int:
-    import yaml
-
     for name in registry():
-        data = yaml.safe_load(resolve(name).read_text()) or {}
+        try:
+            data = read_yaml(name)[1]  # with `extends:` resolved
+        except ScenarioError:
+            data = {}
         print(f"{name:28s} {data.get('testbed', '?'):8s} {data.get('description', '')}")
     return 0
 

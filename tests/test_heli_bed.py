@@ -44,10 +44,13 @@ def test_heli_scenario_errors_name_the_field():
         parse_scenario({**base, "controller": {"switches": [[500.0, "ltv"]]}})
 
 
-def test_a_variant_scenario_extends_its_base():
+def test_a_variant_scenario_extends_its_base(capsys):
     base, variant = load_scenario("heli_setpoints"), load_scenario("heli_horizon_sweep")
     assert variant.reference == base.reference and variant.duration == 45.0
     assert variant.sweep.horizons == [2, 7, 18, 60, 110] and base.sweep is None
+    assert main(["list"]) == 0
+    listed = {line.split()[0]: line.split()[1] for line in capsys.readouterr().out.splitlines()}
+    assert listed["heli_horizon_sweep"] == "heli"  # the test bed comes from the base
 
 
 def test_horizon_sweep_summary_reports_rms_and_solver_time_per_horizon(tmp_path):
