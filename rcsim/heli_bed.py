@@ -71,6 +71,11 @@ def reference_trajectory(r: ReferenceSection, duration: float, period: float) ->
     )
 
 
+class HelicopterCrashed(RuntimeError):
+    """A helicopter touched the floor, a wall or another helicopter: the run stops there
+    (summary `status: failed`, the recording kept)."""
+
+
 def _cm(v) -> float | None:
     return None if v is None else round(100 * float(v), 4)
 
@@ -175,6 +180,12 @@ class HeliBed:
             vicon = Vicon(ViconConfig(v.rate, v.position_noise, v.yaw_noise, v.latency), rng)
             self.craft.append(Craft(name, plant, self.model, self.data, start, link, vicon, hover))
         mujoco.mj_forward(self.model, self.data)
+        # Which helicopter each geom belongs to, for telling a crash (-1: the room).
+        self._geom_owner = np.full(self.model.ngeom, -1)
+        for i, craft in enumerate(self.craft):
+            root = self.model.body(f"{craft.name}/").id
+            owned = self.model.body_rootid[self.model.geom_bodyid] == self.model.body_rootid[root]
+            self._geom_owner[owned] = i
         c = s.controller
         period = 1.0 / v.rate
         self.trajectory = reference_trajectory(s.reference, s.duration, period)
@@ -293,6 +304,7 @@ class HeliBed:
         for craft, truth in zip(self.craft, truths, strict=True):
             if not np.all(np.isfinite(truth)):
                 raise RuntimeError(f"{craft.name}'s state is not finite at t = {t:.2f} s")
+        self._check_contacts(t)
         refs = [self.reference(t)]
         for craft in self.craft[1:]:  # a follower's place: the leader's pose + d (6.41)
             refs.append(truths[0] + craft.controller.trajectory.offset(t))
@@ -308,6 +320,17 @@ class HeliBed:
         rec.set_time(t)
         for craft, truth, ref in zip(self.craft, truths, refs, strict=True):
             self._record_craft(craft, truth, ref)
+
+    def _check_contacts(self, t: float) -> None:
+        d, m = self.data, self.model
+        for k in range(d.ncon):
+            g1, g2 = d.contact[k].geom1, d.contact[k].geom2
+            a, b = self._geom_owner[g1], self._geom_owner[g2]
+            if a == b:
+                continue
+            who = self.craft[max(a, b)].name
+            other = m.geom(g1 if a < b else g2).name or "another helicopter"
+            raise HelicopterCrashed(f"{who} touched {other} at t = {t:.2f} s")
 
     def _tags(self, craft: Craft) -> tuple[str, str]:
         """Entity names: the body's and a prefix for the rest ("" for one helicopter)."""

@@ -72,3 +72,20 @@ def test_horizon_sweep_summary_reports_rms_and_solver_time_per_horizon(tmp_path)
     assert s["horizons"]["110"]["controller"].endswith("hpipm")  # auto: the stage-wise form
     assert s["horizons"]["18"]["controller"].endswith("qpoases")
     assert "/N110/room/mcx2" in recorded_entities(out / "recording.rrd")
+
+
+def test_a_crash_stops_the_run_with_the_summary_and_recording_kept(tmp_path):
+    """A formation whose offset puts h2 where the leader is: the rotors touch, and the run
+    ends as failed naming the contact, with its summary and recording."""
+    bad = tmp_path / "crash.yaml"
+    bad.write_text(
+        "extends: heli_formation\nname: crash\nduration: 20\n"
+        "formation:\n  followers:\n"
+        "    - {name: h2, start: [0.0, 0.5, 1.0, 0.0], offsets: [[0.0, 0.0, 0.05, 0.0, 0.0]]}\n"
+    )
+    out = tmp_path / "crash"
+    assert main(["run", str(bad), "--out", str(out), "--quiet"]) == 1
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "HelicopterCrashed: h2 touched" in s["error"], s["error"]
+    assert s["sim_time_s"] < 20.0
+    assert "/room/h2" in recorded_entities(out / "recording.rrd")

@@ -42,6 +42,10 @@
       <geom name="marker_right" class="marker" pos="0 -0.1 -0.025"/>
       <geom name="marker_front" class="marker" pos="0.06 0 -0.01"/>
       <geom name="marker_tail" class="marker" pos="-0.1 0 -0.01"/>
+      <!-- The rotor discs' swept volume and the fuselage, for telling a crash (walls,
+           other helicopters); massless like every geom here (the inertial is explicit). -->
+      <geom name="rotor_disc" class="collision" type="cylinder" size="0.095 0.012" pos="0 0 0.035"/>
+      <geom name="body_hull" class="collision" type="capsule" size="0.012" fromto="-0.1 0 -0.01 0.06 0 -0.01"/>
       <!-- Landing skids: what touches the floor. -->
       <geom name="skid_left" class="collision" type="capsule" size="0.002" fromto="-0.03 0.03 -0.045 0.03 0.03 -0.045"/>
       <geom name="skid_right" class="collision" type="capsule" size="0.002" fromto="-0.03 -0.03 -0.045 0.03 -0.03 -0.045"/>
