@@ -51,7 +51,9 @@ class FlightController:
         self._make_lti = make_lti
         self.lti: dict[int, object] = {}
         if any(kind == "lti" for _, kind in timeline):  # built ahead, not in flight
-            lo, hi = trajectory.w[:, 3].min(), trajectory.w[:, 3].max()
+            # The headings between the start's and the reference's: a turn passes them all.
+            yaws = np.append(trajectory.w[:, 3], pose[3])
+            lo, hi = yaws.min(), yaws.max()
             step = 2 * math.pi / YAW_GRID
             for yaw in np.arange(lo - 2 * step, hi + 2.5 * step, step):
                 self._lti_for_key(int(self._yaw_key(yaw)))
