@@ -83,3 +83,11 @@ def test_formation_scenario_errors_name_the_field():
     with pytest.raises(ScenarioError, match="offsets: times must start at 0"):
         bad = {**fol[0], "offsets": [[1.0, 0, 0.5, 0, 0]]}
         parse_scenario({**base, "formation": {"followers": [bad]}})
+
+
+def test_a_formation_run_is_a_function_of_its_seed():
+    s = load_scenario("heli_formation").model_copy(update={"duration": 4.0, "settle": 1.0})
+    a, b = HeliBed(s).run(progress=False), HeliBed(s).run(progress=False)
+    c = HeliBed(s.model_copy(update={"seed": 1})).run(progress=False)
+    strip = lambda r: {k: v for k, v in r.items() if k != "timing"}  # noqa: E731
+    assert strip(a) == strip(b) and strip(a)["formation"] != strip(c)["formation"]
