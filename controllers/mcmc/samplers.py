@@ -164,6 +164,38 @@ class Sampler:
         P[K.SHARE] = float(share)
         self.P = P
 
+    def step(self, x, theta, speed, best, y, stream, lane, group, out) -> None:
+        """One step of one vehicle in the compiled kernel with this sampler's P and domain:
+        from position x (2,), heading, speed, its best (x̄ (2,), ȳ) and measurement y, with
+        the draws of `lane` in `stream` and the group's best (ȳ_max, x_max); `out` gets the
+        kernel's outputs (θ', v', x̄', ȳ', nominal x, y, …)."""
+        ct, st = K.cos_sin(float(theta))
+        gy, gx = group
+        code = K.vehicle_step(
+            self.P,
+            self.kind,
+            self.dpar,
+            self.verts,
+            float(x[0]),
+            float(x[1]),
+            float(theta),
+            ct,
+            st,
+            float(speed),
+            float(best[0][0]),
+            float(best[0][1]),
+            float(best[1]),
+            float(y),
+            stream,
+            lane,
+            float(gx[0]),
+            float(gx[1]),
+            float(gy),
+            out,
+        )
+        if code != K.OK:
+            raise RuntimeError(f"no valid heading from {x}: is the shrunk domain Xn empty?")
+
     def inside(self, p: np.ndarray, margin: float = 0.0) -> bool:
         return bool(K.inside(self.kind, self.dpar, self.verts, float(p[0]), float(p[1]), margin))
 
@@ -228,34 +260,10 @@ class RobotPlanner:
 
         `shared` = (ȳ_max, x_max), the group's best current measurement, for Alg. 4.4.
         """
-        s, sm = self.state, self.sampler
-        gy, gx = shared if shared is not None else (y, x)
-        th = float(s.theta[0])
-        ct, st = K.cos_sin(th)
-        code = K.vehicle_step(
-            sm.P,
-            sm.kind,
-            sm.dpar,
-            sm.verts,
-            float(x[0]),
-            float(x[1]),
-            th,
-            ct,
-            st,
-            float(s.speed[0]),
-            float(s.best_x[0, 0]),
-            float(s.best_x[0, 1]),
-            float(s.best_y[0]),
-            float(y),
-            self._stream,
-            0,
-            float(gx[0]),
-            float(gx[1]),
-            float(gy),
-            self._out,
-        )
-        if code != K.OK:
-            raise RuntimeError(f"no valid heading from {x}: is the shrunk domain Xn empty?")
+        s = self.state
+        group = shared if shared is not None else (y, x)
+        best = (s.best_x[0], s.best_y[0])
+        self.sampler.step(x, s.theta[0], s.speed[0], best, y, self._stream, 0, group, self._out)
         o = self._out
         s.x[0] = x
         s.theta[0], s.speed[0], s.best_x[0], s.best_y[0] = o[0], o[1], o[2:4], o[4]

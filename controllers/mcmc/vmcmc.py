@@ -165,31 +165,10 @@ def simulate_vmcmc(
         return min(max(c + sigma_sens * normal(env, v), 0.0), 1.0)
 
     def kernel_step(v, pos, theta, speed, y, gy, gpos):
-        ct, st = K.cos_sin(float(theta))
-        code = K.vehicle_step(
-            sampler.P,
-            sampler.kind,
-            sampler.dpar,
-            sampler.verts,
-            float(pos[0]),
-            float(pos[1]),
-            float(theta),
-            ct,
-            st,
-            float(speed),
-            bx[v],
-            by[v],
-            bc[v],
-            float(y),
-            plan,
-            v,
-            float(gpos[0]),
-            float(gpos[1]),
-            float(gy),
-            out,
-        )
-        if code != K.OK:
-            raise RuntimeError(f"vehicle {v}: no valid heading from {pos}")
+        try:
+            sampler.step(pos, theta, speed, ((bx[v], by[v]), bc[v]), y, plan, v, (gy, gpos), out)
+        except RuntimeError as e:
+            raise RuntimeError(f"vehicle {v}: {e}") from None
         return out.copy()
 
     for k in range(1, steps + 1):
