@@ -192,13 +192,13 @@ class HeliBed:
         delay = s.dsm2.phase if c.predict_delay else 0.0
 
         def make_lti(yaw: float):
-            solver = c.solver_for("lti")
+            solver = c.qp_solver
             cls = SparseLTIMPC if solver == "hpipm" else LTIMPC
             config = MPCConfig(horizon=c.horizon, period=period, solver=solver)
             return cls(params, config, yaw=yaw)
 
         def make_ltv(horizon: int = c.horizon):
-            solver = c.solver_for("ltv")
+            solver = c.qp_solver
             cls = CondensedLTVMPC if solver == "qpoases" else LTVMPC
             return cls(params, ltv_config(horizon=horizon, period=period, solver=solver))
 
@@ -437,7 +437,7 @@ class HeliBed:
             "error": self.error,
             "sim_time_s": round(sim, 6),
             "reference": s.reference.kind,
-            "controller": " -> ".join(f"{k} N={c.horizon} {c.solver_for(k)}" for k in kinds),
+            "controller": " -> ".join(f"{k} N={c.horizon} {c.qp_solver}" for k in kinds),
             "disturbance": s.disturbance.enabled,
             **self.results(),
             **({"formation": f} if (f := self.formation_results()) else {}),

@@ -194,7 +194,9 @@ class HeliControllerSection(_Strict):
                 )
         return self
 
-    def solver_for(self, kind: str) -> str:
+    @property
+    def qp_solver(self) -> str:
+        """The solver `auto` resolves to (the same rule for LTI and LTV)."""
         if self.solver != "auto":
             return self.solver
         return "qpoases" if self.horizon <= 30 else "hpipm"

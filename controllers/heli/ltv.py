@@ -93,16 +93,10 @@ class LTVMPC(MPCBase):
 
     def __init__(self, params: HeliParams, config: MPCConfig | None = None):
         config = ltv_config() if config is None else config
-        if config.horizon < 1 or config.period <= 0:
-            raise ValueError("the horizon must be ≥ 1 and the period positive")
         if config.solver not in SPARSE_OPTIONS:
             raise ValueError(f"the stage-wise MPC runs on {sorted(SPARSE_OPTIONS)}")
-        self.p, self.c = params, config
+        self._weights_and_input_model(params, config)
         N = config.horizon
-        self.Q, self.R = np.diag(config.Q).astype(float), np.diag(config.R).astype(float)
-        self.P = self._terminal_cost()
-        _, B, _ = euler(*hover_linearisation(params, 0.0), config.period)
-        self.Bt = np.diag(1.0 / D_X) @ B @ np.diag(D_U)  # B̃ is the same at every stage
         self._layout()
         self._build_qp_data()
         opts = dict(SPARSE_OPTIONS[config.solver])
@@ -114,10 +108,19 @@ class LTVMPC(MPCBase):
         self.solver = ca.conic(
             "heli_ltv", config.solver, {"h": self.H.sparsity(), "a": self.A_sp}, opts
         )
-        self.u_hover = (np.array([0.0, 0.0, params.hover_uz, 0.0]) - S_U) / D_U
         self._init_common()
         self.plan_x: np.ndarray | None = None  # (N, 11) predicted states x_1..x_N
         self.nominal: tuple[np.ndarray, np.ndarray] | None = None  # (x̂ (N, 11), û (N, 4))
+
+    def _weights_and_input_model(self, params: HeliParams, config: MPCConfig) -> None:
+        """What both forms share: Q, R, P, and B̃, the same at every stage of (6.5)."""
+        if config.horizon < 1 or config.period <= 0:
+            raise ValueError("the horizon must be ≥ 1 and the period positive")
+        self.p, self.c = params, config
+        self.Q, self.R = np.diag(config.Q).astype(float), np.diag(config.R).astype(float)
+        self.P = self._terminal_cost()
+        _, B, _ = euler(*hover_linearisation(params, 0.0), config.period)
+        self.Bt = np.diag(1.0 / D_X) @ B @ np.diag(D_U)
 
     def _terminal_cost(self) -> np.ndarray:
         return self.Q
@@ -327,12 +330,8 @@ class CondensedLTVMPC(LTVMPC):
         config = ltv_config(solver="qpoases") if config is None else config
         if config.solver != "qpoases":
             raise ValueError("the condensed LTV MPC runs on qpoases")
-        self.p, self.c = params, config
+        self._weights_and_input_model(params, config)
         N, nc = config.horizon, len(CONSTRAINED)
-        self.Q, self.R = np.diag(config.Q).astype(float), np.diag(config.R).astype(float)
-        self.P = self._terminal_cost()
-        _, B, _ = euler(*hover_linearisation(params, 0.0), config.period)
-        self.Bt = np.diag(1.0 / D_X) @ B @ np.diag(D_U)
         self.stages = self._stage().map(N)
         self._sel = np.asarray(CONSTRAINED, dtype=np.int64)
         self._s = np.zeros(N * nc)
