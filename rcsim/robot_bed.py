@@ -13,10 +13,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import rerun as rr
 
-from controllers.camera import PinholeCamera
+from controllers.common.angles import wrap_angle
 from controllers.epuck.association import MultiRobotTracker, TrackerConfig
-from controllers.epuck.blob_detector import BlobDetector, BlobDetectorConfig
-from controllers.epuck.ekf import EKFConfig, wrap_angle
+from controllers.epuck.ekf import EKFConfig
 from controllers.epuck.navigation import DubinsFollower, NavigationConfig
 from controllers.epuck.random_walk import (
     RandomWalkConfig,
@@ -25,6 +24,8 @@ from controllers.epuck.random_walk import (
     standing,
 )
 from controllers.epuck.wheels import DiffDriveGeometry
+from controllers.perception.blobs import BlobDetector, BlobDetectorConfig
+from controllers.perception.pinhole import PinholeCamera
 from rcsim.devices.camera import RenderedCamera
 from rcsim.devices.stepper import StepperConfig, StepperWheels
 from rcsim.record import Recorder, stats

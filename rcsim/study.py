@@ -14,6 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from controllers.mcmc.domains import Disc, Domain, Polygon, Rectangle
+from controllers.mcmc.engine import Mission
 from controllers.mcmc.fields import ExponentialSources, GaussianSources
 from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler, SpeedProposal
 from rcsim.scenario import ScenarioError, _field_path, read_yaml
@@ -168,6 +169,13 @@ class Setting:
             self.sampler = Sampler(self.domain, params, speed, bias, s.share_best)
         except ValueError as e:
             raise ScenarioError(f"settings[{spec.name}]: sampler: {e}") from None
+
+    def mission(self, seed: int) -> Mission:
+        """The engines' run settings of this setting."""
+        st = self.study
+        return Mission(
+            self.vehicles, self.steps, seed, self.sensor_sigma, st.bins, self.checkpoints
+        )
 
     def field_of_run(self, rg: np.random.Generator):
         f = self.field_spec

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.mcmc.engine import simulate
+from controllers.mcmc.engine import Mission, simulate
 from controllers.mcmc.metrics import kappa_at, normalise, tvd
 from controllers.mcmc.streams import run_generator
 from rcsim.study import Setting, StudySpec
@@ -54,21 +54,10 @@ def compute_batch(study_json: dict, setting_name: str, runs: list[int]) -> tuple
 
 
 def _compute(setting: Setting, runs: list[int], seed: int) -> tuple[list, list]:
-    st = setting.study
     try:
         if setting.sampler_spec.virtual is not None:
             return _virtual_runs(setting, runs, seed), []
-        results = simulate(
-            setting.sampler,
-            setting.field_of_run,
-            runs,
-            setting.vehicles,
-            setting.steps,
-            seed,
-            setting.sensor_sigma,
-            st.bins,
-            setting.checkpoints,
-        )
+        results = simulate(setting.sampler, setting.field_of_run, runs, setting.mission(seed))
         return results, []
     except Exception as e:
         if len(runs) == 1:
@@ -99,21 +88,13 @@ def _virtual_runs(setting: Setting, runs: list[int], seed: int) -> list:
 
     v, st = setting.sampler_spec.virtual, setting.study
     vp = VirtualParams(v.sigma_z, v.sigma_eta, v.e_conf, v.l_max)
-    args = (setting.field_of_run,)
-    rest = (
-        setting.vehicles,
-        setting.steps,
-        seed,
-        setting.sensor_sigma,
-        st.bins,
-        setting.checkpoints,
-    )
+    mission, fields = setting.mission(seed), setting.field_of_run
     if v.exact:
         basis = RBFBasis(grid_centres(setting.domain, v.bases), v.sigma_b)
-        one = lambda r: simulate_vmcmc(setting.sampler, basis, vp, *args, r, *rest)  # noqa: E731
+        one = lambda r: simulate_vmcmc(setting.sampler, basis, vp, fields, r, mission)  # noqa: E731
     else:
         layout = tile_layout(setting.domain, v.bases, v.sigma_b, v.tile, v.margin)
-        one = lambda r: simulate_vmcmc_fast(setting.sampler, layout, vp, *args, r, *rest)  # noqa: E731
+        one = lambda r: simulate_vmcmc_fast(setting.sampler, layout, vp, fields, r, mission)  # noqa: E731
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         done = list(pool.map(one, runs))
     out = []
@@ -325,17 +306,8 @@ def record_first_run(study: StudySpec, out: Path, max_steps: int = 20_000, every
                 trail.append(pos[::every])
 
             steps = min(setting.steps, max_steps)
-            res = simulate(
-                setting.sampler,
-                setting.field_of_run,
-                [0],
-                setting.vehicles,
-                steps,
-                study.seed,
-                setting.sensor_sigma,
-                study.bins,
-                trace=trace,
-            )[0]
+            mission = Mission(setting.vehicles, steps, study.seed, setting.sensor_sigma, study.bins)
+            res = simulate(setting.sampler, setting.field_of_run, [0], mission, trace=trace)[0]
             h = res.final.reshape(study.bins, study.bins).T[::-1].astype(float)
             rec.log(
                 f"{spec.name}/histogram",

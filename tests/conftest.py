@@ -17,9 +17,9 @@ def bed_scenario():
 def configs(scenario=None):
     """Controller and device configs of the default scenario, by name."""
     from controllers.epuck.association import TrackerConfig
-    from controllers.epuck.blob_detector import BlobDetectorConfig
     from controllers.epuck.ekf import EKFConfig
     from controllers.epuck.navigation import NavigationConfig
+    from controllers.perception.blobs import BlobDetectorConfig
     from rcsim.devices.stepper import StepperConfig
 
     s = scenario or load_scenario("epuck_random_walk")

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.optimize import least_squares
 
+from controllers.common.angles import wrap_angle
 from controllers.epuck.dubins import WORDS, DubinsPath, advance, all_paths, shortest_path
-from controllers.epuck.ekf import wrap_angle
 
 PI = np.pi
 

@@ -5,7 +5,7 @@ import pytest
 
 from controllers.mcmc import kernel as K
 from controllers.mcmc.domains import Disc, Polygon, Rectangle
-from controllers.mcmc.engine import simulate
+from controllers.mcmc.engine import Mission, simulate
 from controllers.mcmc.fields import ExponentialSources, GaussianSources, GriddedField
 from controllers.mcmc.metrics import bin_index, kappa, kappa_at, success_rate, tvd
 from controllers.mcmc.samplers import MCMCParams, Sampler
@@ -109,7 +109,7 @@ def test_no_chain_leaves_x_in_a_million_noisy_steps():
     def check(k0, pos):
         outside.append(int(np.sum(np.hypot(pos[..., 0], pos[..., 1]) > R)))
 
-    simulate(s, fixed_field, [0], 100, 10_000, seed=3, sigma_sens=0.05, trace=check)
+    simulate(s, fixed_field, [0], Mission(100, 10_000, seed=3, sigma_sens=0.05), trace=check)
     assert sum(outside) == 0 and len(outside) > 0
     for dom in (Rectangle(-1000, 1000, -600, 600), Polygon(((-900, -600), (900, -600), (0, 800)))):
         outside.clear()
@@ -118,10 +118,7 @@ def test_no_chain_leaves_x_in_a_million_noisy_steps():
             Sampler(dom, AUV),
             lambda rg, d=dom: GaussianSources(d.sample(rg, 3), W, 0.001),
             [0],
-            20,
-            10_000,
-            seed=4,
-            sigma_sens=0.05,
+            Mission(20, 10_000, seed=4, sigma_sens=0.05),
             trace=trace,
         )
         assert sum(outside) == 0
@@ -183,7 +180,7 @@ def test_with_g1_zero_the_chain_is_the_plain_random_walk():
 
     def engine(seed):
         res = simulate(
-            s, fixed_field, list(range(40)), 500, 300, seed=seed, sigma_sens=0.05, bins=10
+            s, fixed_field, list(range(40)), Mission(500, 300, seed=seed, sigma_sens=0.05, bins=10)
         )
         return sum(r.final for r in res)
 
@@ -208,7 +205,7 @@ def fixed_histogram_uniform(like):
 def fixed_source_histogram():
     """Algorithm 3.1 with the thesis' parameters and fixed sources (Fig. 3.11, reduced)."""
     s = Sampler(Disc(R), AUV)
-    res = simulate(s, fixed_field, list(range(20)), 50, 20_000, seed=11, sigma_sens=0.05)
+    res = simulate(s, fixed_field, list(range(20)), Mission(50, 20_000, seed=11, sigma_sens=0.05))
     return sum(r.final for r in res).astype(float)
 
 

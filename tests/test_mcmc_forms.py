@@ -3,7 +3,7 @@
 import numpy as np
 
 from controllers.mcmc.domains import Disc, Rectangle
-from controllers.mcmc.engine import simulate, simulate_per_vehicle
+from controllers.mcmc.engine import Mission, simulate, simulate_per_vehicle
 from controllers.mcmc.fields import GaussianSources
 from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler, SpeedProposal
 
@@ -21,10 +21,7 @@ def engine_form(sampler, field_of_run, seed, runs, vehicles, steps, sigma):
         sampler,
         field_of_run,
         runs,
-        vehicles,
-        steps,
-        seed,
-        sigma,
+        Mission(vehicles, steps, seed, sigma),
         trace=lambda k0, pos: traced.append(pos.copy()),
     )
     return np.concatenate(traced)
@@ -34,7 +31,7 @@ def check_same(sampler, domain, steps=1500):
     f = field_of(domain)
     ours = engine_form(sampler, f, seed=7, runs=[3, 4], vehicles=4, steps=steps, sigma=0.05)
     robots = simulate_per_vehicle(
-        sampler, f, run=3, vehicles=4, steps=steps, seed=7, sigma_sens=0.05
+        sampler, f, 3, Mission(vehicles=4, steps=steps, seed=7, sigma_sens=0.05)
     )
     assert np.array_equal(ours, robots)
 
@@ -53,7 +50,8 @@ def test_extensions_forms_agree_on_a_rectangle():
 def test_runs_do_not_depend_on_their_batch():
     s = Sampler(Disc(1000.0), AUV)
     f = field_of(Disc(1000.0))
-    alone = simulate(s, f, [5], 3, 500, seed=1, sigma_sens=0.05)[0]
-    batched = simulate(s, f, [2, 5, 9], 3, 500, seed=1, sigma_sens=0.05)[1]
+    mission = Mission(3, 500, seed=1, sigma_sens=0.05)
+    alone = simulate(s, f, [5], mission)[0]
+    batched = simulate(s, f, [2, 5, 9], mission)[1]
     assert alone.run == batched.run == 5
     assert np.array_equal(alone.final, batched.final)

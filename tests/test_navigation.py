@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from conftest import configs
+from controllers.common.angles import wrap_angle
 from controllers.epuck.dubins import shortest_path
-from controllers.epuck.ekf import wrap_angle
 from controllers.epuck.navigation import (
     DubinsFollower,
     min_travel_time,

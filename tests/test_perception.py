@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from conftest import configs
-from controllers.camera import PinholeCamera
-from controllers.epuck.blob_detector import BlobDetector
-from controllers.epuck.ekf import wrap_angle
+from controllers.common.angles import wrap_angle
+from controllers.perception.blobs import BlobDetector
+from controllers.perception.pinhole import PinholeCamera
 from rcsim.devices.camera import RenderedCamera
 from rcsim.robot_bed import random_starts
 from rcsim.scenario import load_scenario

@@ -4,11 +4,12 @@ import numpy as np
 import pytest
 
 from conftest import configs
-from controllers.camera import PinholeCamera
+from controllers.common.angles import wrap_angle
 from controllers.epuck.association import MultiRobotTracker, associate
-from controllers.epuck.blob_detector import BlobDetector
-from controllers.epuck.ekf import EKFConfig, UnicycleEKF, wrap_angle
+from controllers.epuck.ekf import EKFConfig, UnicycleEKF
 from controllers.epuck.wheels import DiffDriveGeometry
+from controllers.perception.blobs import BlobDetector
+from controllers.perception.pinhole import PinholeCamera
 from rcsim.devices.camera import RenderedCamera
 from rcsim.devices.stepper import StepperWheels
 from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometry

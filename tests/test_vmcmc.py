@@ -3,7 +3,7 @@
 import numpy as np
 
 from controllers.mcmc.domains import Disc
-from controllers.mcmc.engine import simulate
+from controllers.mcmc.engine import Mission, simulate
 from controllers.mcmc.fields import GaussianSources
 from controllers.mcmc.regression import RBFBasis, grid_centres
 from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler
@@ -31,13 +31,9 @@ def test_never_trusting_the_model_is_the_plain_chain():
         VirtualParams(e_conf=0.0),
         field,
         run=2,
-        vehicles=3,
-        steps=300,
-        seed=4,
-        sigma_sens=0.05,
-        bins=20,
+        mission=Mission(vehicles=3, steps=300, seed=4, sigma_sens=0.05, bins=20),
     )
-    plain = simulate(s, field, [2], 3, 300, seed=4, sigma_sens=0.05, bins=20)[0]
+    plain = simulate(s, field, [2], Mission(3, 300, seed=4, sigma_sens=0.05, bins=20))[0]
     assert ours.virtual_steps == ours.transit_steps == 0
     assert np.array_equal(ours.histogram, plain.final)
 
@@ -50,11 +46,7 @@ def test_virtual_chains_add_samples_that_stay_in_x_and_cost_transits():
         VirtualParams(),
         field,
         run=0,
-        vehicles=5,
-        steps=400,
-        seed=1,
-        sigma_sens=0.05,
-        bins=20,
+        mission=Mission(vehicles=5, steps=400, seed=1, sigma_sens=0.05, bins=20),
     )
     assert res.real_steps > 0 and res.virtual_steps > 0 and res.transit_steps > 0
     # Every transit covers at least one virtual step's distance, at most l_max steps each.
@@ -76,10 +68,9 @@ def test_compiled_loop_gives_the_reference_s_chains():
     s = Sampler(DOM, P, bias=HeadingBias(np.deg2rad(45.0)), share=True)
     layout = tile_layout(DOM, 180, 25.0, tile=200.0)
     vp = VirtualParams()
-    ref = simulate_vmcmc(
-        s, None, vp, field, 0, 4, 300, 3, 0.05, bins=20, regression=TiledRegression(layout, vp)
-    )
-    fast = simulate_vmcmc_fast(s, layout, vp, field, 0, 4, 300, 3, 0.05, bins=20)
+    mission = Mission(4, 300, 3, 0.05, bins=20)
+    ref = simulate_vmcmc(s, None, vp, field, 0, mission, regression=TiledRegression(layout, vp))
+    fast = simulate_vmcmc_fast(s, layout, vp, field, 0, mission)
     assert ref.virtual_steps > 0
     assert (ref.real_steps, ref.virtual_steps, ref.transit_steps) == (
         fast.real_steps,

@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from controllers.mcmc.domains import Disc
-from controllers.mcmc.engine import simulate, simulate_per_vehicle
+from controllers.mcmc.engine import Mission, simulate, simulate_per_vehicle
 from controllers.mcmc.fields import GaussianSources
 from controllers.mcmc.samplers import MCMCParams, Sampler
 
@@ -44,17 +44,13 @@ def main() -> None:
     def field(rg):
         return GaussianSources(dom.sample(rg, 3), W, 0.001)
 
-    simulate(sampler, field, [0], 2, 10, seed=0, sigma_sens=0.05)  # compile (cached on disk)
+    simulate(sampler, field, [0], Mission(2, 10, seed=0, sigma_sens=0.05))  # compile (cached)
     t0 = time.perf_counter()
-    simulate(
-        sampler, field, list(range(args.runs)), args.vehicles, args.steps, seed=0, sigma_sens=0.05
-    )
+    simulate(sampler, field, list(range(args.runs)), Mission(args.vehicles, args.steps, 0, 0.05))
     dt = time.perf_counter() - t0
     rate = args.runs * args.vehicles * args.steps / dt
     t0 = time.perf_counter()
-    simulate_per_vehicle(
-        sampler, field, 0, args.vehicles, args.baseline_steps, seed=0, sigma_sens=0.05
-    )
+    simulate_per_vehicle(sampler, field, 0, Mission(args.vehicles, args.baseline_steps, 0, 0.05))
     base = args.vehicles * args.baseline_steps / (time.perf_counter() - t0)
     study = 500 * 5 * 900_000 / rate
     verdict = "meets" if rate >= 10e6 else "MISSES"
@@ -96,13 +92,13 @@ def bench_vmcmc(dom, hours: float) -> None:
     vp = VirtualParams()
     steps = round(hours * 3600 / 20.0)
     layout = tile_layout(dom, 2052, 25.0, tile=200.0, margin=100.0)
-    simulate_vmcmc_fast(s, layout, vp, field, 0, 5, 10, 0, 0.05)  # compile
+    simulate_vmcmc_fast(s, layout, vp, field, 0, Mission(5, 10, 0, 0.05))  # compile
     workers = os.cpu_count() or 1
     t0 = time.perf_counter()
     with ThreadPoolExecutor(workers) as pool:
         res = list(
             pool.map(
-                lambda r: simulate_vmcmc_fast(s, layout, vp, field, r, 5, steps, 0, 0.05),
+                lambda r: simulate_vmcmc_fast(s, layout, vp, field, r, Mission(5, steps, 0, 0.05)),
                 range(workers),
             )
         )
@@ -110,7 +106,7 @@ def bench_vmcmc(dom, hours: float) -> None:
     dense_steps = 100
     basis = RBFBasis(grid_centres(dom, 2052), 25.0)
     t0 = time.perf_counter()
-    simulate_vmcmc(s, basis, vp, field, 0, 5, dense_steps, 0, 0.05)
+    simulate_vmcmc(s, basis, vp, field, 0, Mission(5, dense_steps, 0, 0.05))
     dense = (time.perf_counter() - t0) / dense_steps * steps
     gain = np.mean([r.sample_gain for r in res])
     print(f"VMCMC-NH-VV, 5 vehicles, {hours:g} h ({steps} steps), M = {basis.size} bases:")

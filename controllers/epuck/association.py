@@ -16,8 +16,9 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 from scipy.stats import chi2
 
-from controllers.epuck.ekf import EKFConfig, UnicycleEKF, wrap_angle
-from controllers.messages import BlobDetection
+from controllers.common.angles import wrap_angle
+from controllers.epuck.ekf import EKFConfig, UnicycleEKF
+from controllers.perception.blobs import BlobDetection
 
 
 def associate(

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controllers.common.angles import wrap
 from controllers.epuck.dubins import DubinsPath, shortest_path
 from controllers.epuck.wheels import DiffDriveGeometry, turning_radius
 
@@ -99,7 +100,7 @@ class DubinsFollower:
         self.progress += u1 * dt
         self.time_left -= dt
         if self.turn_to is not None:
-            err = (self.turn_to - self.odometry[2] + math.pi) % (2.0 * math.pi) - math.pi
+            err = wrap(self.turn_to - self.odometry[2])
             if abs(err) < 0.01:
                 return 0, 0
             u2_max = self.config.u2_max
@@ -115,7 +116,7 @@ class DubinsFollower:
         tx, ty, tth = path.pose_at(self.progress)
         x, y, th = self.odometry
         lateral = -math.sin(tth) * (tx - x) + math.cos(tth) * (ty - y)
-        heading = (tth - th + math.pi) % (2.0 * math.pi) - math.pi
+        heading = wrap(tth - th)
         turn = speed * kappa + cfg.k_heading * heading + cfg.k_lateral * speed * lateral
         limit = 1.2 * cfg.u2_max
         return self.geometry.to_steps(speed, min(max(turn, -limit), limit))

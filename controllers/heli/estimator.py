@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controllers.common.angles import wrap
 from controllers.heli.model import NX
 
 
@@ -37,7 +38,7 @@ class PoseVelocityKF:
         """One Vicon frame: predict one period, then fuse the pose."""
         c = self.c
         z = np.asarray(pose, dtype=float).copy()
-        z[3] = self.x[3, 0] + (z[3] - self.x[3, 0] + np.pi) % (2 * np.pi) - np.pi  # unwrap
+        z[3] = self.x[3, 0] + wrap(z[3] - self.x[3, 0])  # unwrap
         for i in range(4):
             q = c.accel_noise[i] ** 2
             self.x[i] = self.F @ self.x[i]

@@ -16,6 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from controllers.common.roles import SetpointMPC, TrackingMPC
 from controllers.heli.estimator import EstimatorConfig, PoseVelocityKF
 from controllers.heli.model import HeliParams, dynamics
 from controllers.heli.trajectory import FlatTrajectory
@@ -31,8 +32,8 @@ class FlightController:
         self,
         params: HeliParams,
         trajectory: FlatTrajectory,
-        make_lti: Callable[[float], object],
-        make_ltv: Callable[[], object],
+        make_lti: Callable[[float], SetpointMPC],
+        make_ltv: Callable[[], TrackingMPC],
         estimator: EstimatorConfig,
         pose: np.ndarray,
         timeline: Timeline,
@@ -49,7 +50,7 @@ class FlightController:
         self._f = dynamics(params)
         self.u_last = np.array([0.0, 0.0, params.hover_uz, 0.0])
         self._make_lti = make_lti
-        self.lti: dict[int, object] = {}
+        self.lti: dict[int, SetpointMPC] = {}
         if any(kind == "lti" for _, kind in timeline):  # built ahead, not in flight
             # The headings between the start's and the reference's: a turn passes them all.
             yaws = np.append(trajectory.w[:, 3], pose[3])
@@ -60,7 +61,8 @@ class FlightController:
         self.ltv = make_ltv() if any(kind == "ltv" for _, kind in timeline) else None
         self.kind = timeline[0][1]
         self.mpc = self._mpc(self.kind, float(pose[3]))
-        self.previous: tuple[str, object] | None = None  # the controller being blended out
+        # The controller being blended out, after a switch.
+        self.previous: tuple[str, SetpointMPC | TrackingMPC] | None = None
         self.switched_at = -math.inf
         self.switches = 0
 
@@ -69,12 +71,12 @@ class FlightController:
         """A heading on the grid of YAW_GRID headings the LTI models are built at (≤ 2.8° off)."""
         return np.round(np.mod(yaw, 2 * math.pi) / (2 * math.pi) * YAW_GRID).astype(int) % YAW_GRID
 
-    def _lti_for_key(self, key: int):
+    def _lti_for_key(self, key: int) -> SetpointMPC:
         if key not in self.lti:
             self.lti[key] = self._make_lti(2 * math.pi * key / YAW_GRID)
         return self.lti[key]
 
-    def _mpc(self, kind: str, yaw: float):
+    def _mpc(self, kind: str, yaw: float) -> SetpointMPC | TrackingMPC:
         """The LTI model is the hover linearisation at the estimated heading (the thesis
         takes the set point's): during a heading turn the set point's yaw runs up to half a
         turn ahead of the helicopter, and a model that far off its heading flew it away."""
@@ -88,6 +90,7 @@ class FlightController:
         return kind
 
     def _solve(self, kind: str, mpc, x: np.ndarray, t: float) -> np.ndarray:
+        """One solve of an LTI (set point) or LTV (window) MPC at state x."""
         if kind == "lti":
             return mpc.solve(x, self.trajectory.setpoint(t + self.period))
         return mpc.solve(x, *self.trajectory.window(self.p, t, mpc.c.horizon))

@@ -79,10 +79,3 @@ class FollowReference:
         u = us.copy()
         u[:, :2] = us[:, :2] @ W[4:6, 4:6].T
         return ref, u
-
-
-def relative_error(leader_pose: np.ndarray, follower_pose: np.ndarray, d: np.ndarray):
-    """The follower's pose error to its place in the formation (x, y, z, ψ wrapped)."""
-    e = np.asarray(follower_pose, dtype=float) - (np.asarray(leader_pose, dtype=float) + d)
-    e[3] = (e[3] + math.pi) % (2 * math.pi) - math.pi
-    return e

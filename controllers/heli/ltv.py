@@ -29,6 +29,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import solve_discrete_are
 
+from controllers.common.qp import CONDENSED_OPTIONS, STAGEWISE_OPTIONS, solver_options
 from controllers.heli.condense import condense, constrained_rows
 from controllers.heli.model import (
     CONSTRAINED,
@@ -44,22 +45,13 @@ from controllers.heli.model import (
     hover_linearisation,
     scale_system,
 )
-from controllers.heli.mpc import QPOASES_MPC, MPCBase, MPCConfig
+from controllers.heli.mpc import MPCBase, MPCConfig
 
 # The thesis' LTV weights (§6.5.4): integrators for x and y only, no terminal cost (P = Q).
 LTV_Q = (50, 50, 5, 10, 3, 3, 1, 2, 15, 15, 0)
 LTV_R = (2, 2, 2, 2)
 NS = 1  # slacks a stage
 NV = NU + NS  # a stage's "inputs" for the solver: the sticks and the slack
-
-SPARSE_OPTIONS = {
-    "hpipm": {"hpipm": {"iter_max": 50, "mode": "speed_abs", "warm_start": 0}},
-    "osqp": {
-        "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "polish": True},
-        "warm_start_primal": True,
-        "warm_start_dual": True,
-    },
-}
 
 
 def ltv_config(**changes) -> MPCConfig:
@@ -88,32 +80,11 @@ def _to_dm(m: sp.spmatrix) -> ca.DM:
     return ca.DM(ca.Sparsity(m.shape[0], m.shape[1], m.indptr, m.indices), m.data)
 
 
-class LTVMPC(MPCBase):
-    """`solve(x, x_ref, u_ref)` with the reference window (N+1, 11), (N, 4) → stick input."""
+class _LTVBase(MPCBase):
+    """What both LTV forms share: Q, R, P, B̃ (the same at every stage of (6.5)), the
+    nominal trajectory (6.36)–(6.37) and the plan."""
 
-    def __init__(self, params: HeliParams, config: MPCConfig | None = None):
-        config = ltv_config() if config is None else config
-        if config.solver not in SPARSE_OPTIONS:
-            raise ValueError(f"the stage-wise MPC runs on {sorted(SPARSE_OPTIONS)}")
-        self._weights_and_input_model(params, config)
-        N = config.horizon
-        self._layout()
-        self._build_qp_data()
-        opts = dict(SPARSE_OPTIONS[config.solver])
-        opts.update(config.solver_options)
-        opts.setdefault("error_on_fail", False)
-        if config.solver == "hpipm":
-            nc2 = 2 * len(CONSTRAINED)
-            opts.update(N=N, nx=[NX] * (N + 1), nu=[NV] * N + [0], ng=[nc2] * N + [0])
-        self.solver = ca.conic(
-            "heli_ltv", config.solver, {"h": self.H.sparsity(), "a": self.A_sp}, opts
-        )
-        self._init_common()
-        self.plan_x: np.ndarray | None = None  # (N, 11) predicted states x_1..x_N
-        self.nominal: tuple[np.ndarray, np.ndarray] | None = None  # (x̂ (N, 11), û (N, 4))
-
-    def _weights_and_input_model(self, params: HeliParams, config: MPCConfig) -> None:
-        """What both forms share: Q, R, P, and B̃, the same at every stage of (6.5)."""
+    def __init__(self, params: HeliParams, config: MPCConfig):
         if config.horizon < 1 or config.period <= 0:
             raise ValueError("the horizon must be ≥ 1 and the period positive")
         self.p, self.c = params, config
@@ -121,9 +92,67 @@ class LTVMPC(MPCBase):
         self.P = self._terminal_cost()
         _, B, _ = euler(*hover_linearisation(params, 0.0), config.period)
         self.Bt = np.diag(1.0 / D_X) @ B @ np.diag(D_U)
+        self._init_common()
+        self.plan_x: np.ndarray | None = None  # (N, 11) predicted states x_1..x_N
+        self.nominal: tuple[np.ndarray, np.ndarray] | None = None  # (x̂ (N, 11), û (N, 4))
 
     def _terminal_cost(self) -> np.ndarray:
         return self.Q
+
+    def _stage(self) -> ca.Function:
+        """(x̂_k, û_k, r_k) ↦ (Ã_k, c̃_k): stage k's model about the nominal."""
+        return stage_linearisation(self.p, self.c.period)
+
+    def _checked(self, x, xref, uref):
+        """The arguments as arrays and the nominal trajectory, or None if not finite."""
+        N = self.c.horizon
+        x = np.asarray(x, dtype=float)
+        xref, uref = np.asarray(xref, dtype=float), np.asarray(uref, dtype=float)
+        if xref.shape != (N + 1, NX) or uref.shape != (N, NU):
+            raise ValueError(f"the reference window must be ({N + 1}, {NX}) and ({N}, {NU})")
+        if not (np.isfinite(x).all() and np.isfinite(xref).all() and np.isfinite(uref).all()):
+            return None
+        if self.nominal is None:
+            self.nominal = (xref[:N].copy(), uref.copy())
+        return (x, xref, uref, *self.nominal)
+
+    def _accept(self, us: np.ndarray, xs: np.ndarray) -> np.ndarray:
+        """Keep the plan (inputs u_0…u_{N−1}, states x_1…x_N); (6.36)–(6.37): the next
+        nominal is this solution shifted by one step."""
+        self.plan_u, self.plan_x = us, xs
+        self.nominal = (xs.copy(), np.vstack([us[1:], us[-1:]]))
+        return us[0].copy()
+
+    def seed(self, plan_x: np.ndarray | None, plan_u: np.ndarray | None) -> None:
+        """Take another controller's plan as the nominal trajectory (a switch mid-flight)."""
+        N = self.c.horizon
+        if plan_x is None or plan_u is None:
+            self.nominal = None
+            return
+        idx = np.minimum(np.arange(N), len(plan_x) - 1)
+        self.nominal = (plan_x[idx].copy(), plan_u[np.minimum(idx, len(plan_u) - 1)].copy())
+
+    def _forget_warm_start(self) -> None:
+        self.nominal = None
+
+
+class _Stagewise(_LTVBase):
+    """The QP kept stage-wise, in the block-banded layout HPIPM exploits."""
+
+    def __init__(self, params: HeliParams, config: MPCConfig):
+        if config.solver not in STAGEWISE_OPTIONS:
+            raise ValueError(f"the stage-wise MPC runs on {sorted(STAGEWISE_OPTIONS)}")
+        super().__init__(params, config)
+        N = config.horizon
+        self._layout()
+        self._build_qp_data()
+        opts = solver_options(STAGEWISE_OPTIONS, config.solver, config.solver_options)
+        if config.solver == "hpipm":
+            nc2 = 2 * len(CONSTRAINED)
+            opts.update(N=N, nx=[NX] * (N + 1), nu=[NV] * N + [0], ng=[nc2] * N + [0])
+        self.solver = ca.conic(
+            "heli_ltv", config.solver, {"h": self.H.sparsity(), "a": self.A_sp}, opts
+        )
 
     # -- the QP's fixed structure ------------------------------------------------------
     def _xi(self, k: int) -> int:
@@ -191,10 +220,6 @@ class LTVMPC(MPCBase):
         )
 
     # -- one solve ---------------------------------------------------------------------
-    def _stage(self) -> ca.Function:
-        """(x̂_k, û_k, r_k) ↦ (Ã_k, c̃_k): stage k's model about the nominal."""
-        return stage_linearisation(self.p, self.c.period)
-
     def _build_qp_data(self) -> None:
         """One CasADi function from (x, references, nominal) to every vector of the QP and
         the constraint matrix' nonzeros, so a solve is two calls and no Python loops."""
@@ -229,7 +254,7 @@ class LTVMPC(MPCBase):
             [a_nz, ca.vertcat(*g), lbx, ubx, ca.vertcat(*lba), ca.vertcat(*uba)],
         )
 
-    def solve(self, x: np.ndarray, xref: np.ndarray, uref: np.ndarray) -> np.ndarray:
+    def _solve_window(self, x: np.ndarray, xref: np.ndarray, uref: np.ndarray) -> np.ndarray:
         """Stick input for state x (11,), tracking x_ref (N+1, 11), u_ref (N, 4). A solver
         failure does not raise: the fallback input is returned and the failure logged."""
         N = self.c.horizon
@@ -238,55 +263,30 @@ class LTVMPC(MPCBase):
             return self._fallback("non-finite state or reference")
         x, xref, uref, xh, uh = checked
         a_nz, g, lbx, ubx, lba, uba = self.qp_data(x, xref.T, uref.T, xh.T, uh.T)
-        try:
-            sol = self.solver(
-                h=self.H, a=ca.DM(self.A_sp, a_nz), g=g, lbx=lbx, ubx=ubx, lba=lba, uba=uba
-            )
-        except RuntimeError as e:
-            return self._fallback(f"{self.c.solver}: {e}")
-        stats = self.solver.stats()
-        self.last_status = str(stats.get("return_status", ""))
-        z = sol["x"].full().ravel()
-        if not stats.get("success", False) or not np.all(np.isfinite(z)):
+        A = ca.DM(self.A_sp, a_nz)
+        _, z = self._attempt(
+            lambda: self.solver(h=self.H, a=A, g=g, lbx=lbx, ubx=ubx, lba=lba, uba=uba),
+            self.solver.stats,
+            lambda sol: sol["x"].full().ravel(),
+        )
+        if z is None:
             return self._fallback(f"{self.c.solver}: {self.last_status}")
         us = z[self.u_idx].reshape(N, NU) * D_U + S_U
         xs = z[self.x_idx].reshape(N + 1, NX) * D_X + S_X
         return self._accept(us, xs[1:])
 
-    def _checked(self, x, xref, uref):
-        """The arguments as arrays and the nominal trajectory, or None if not finite."""
-        N = self.c.horizon
-        x = np.asarray(x, dtype=float)
-        xref, uref = np.asarray(xref, dtype=float), np.asarray(uref, dtype=float)
-        if xref.shape != (N + 1, NX) or uref.shape != (N, NU):
-            raise ValueError(f"the reference window must be ({N + 1}, {NX}) and ({N}, {NU})")
-        if not (np.isfinite(x).all() and np.isfinite(xref).all() and np.isfinite(uref).all()):
-            return None
-        if self.nominal is None:
-            self.nominal = (xref[:N].copy(), uref.copy())
-        return (x, xref, uref, *self.nominal)
 
-    def _accept(self, us: np.ndarray, xs: np.ndarray) -> np.ndarray:
-        """Keep the plan (inputs u_0…u_{N−1}, states x_1…x_N); (6.36)–(6.37): the next
-        nominal is this solution shifted by one step."""
-        self.plan_u, self.plan_x = us, xs
-        self.nominal = (xs.copy(), np.vstack([us[1:], us[-1:]]))
-        return us[0].copy()
+class LTVMPC(_Stagewise):
+    """`solve(x, x_ref, u_ref)` with the reference window (N+1, 11), (N, 4) → stick input."""
 
-    def seed(self, plan_x: np.ndarray | None, plan_u: np.ndarray | None) -> None:
-        """Take another controller's plan as the nominal trajectory (a switch mid-flight)."""
-        N = self.c.horizon
-        if plan_x is None or plan_u is None:
-            self.nominal = None
-            return
-        idx = np.minimum(np.arange(N), len(plan_x) - 1)
-        self.nominal = (plan_x[idx].copy(), plan_u[np.minimum(idx, len(plan_u) - 1)].copy())
+    def __init__(self, params: HeliParams, config: MPCConfig | None = None):
+        super().__init__(params, ltv_config() if config is None else config)
 
-    def _forget_warm_start(self) -> None:
-        self.nominal = None
+    def solve(self, x: np.ndarray, xref: np.ndarray, uref: np.ndarray) -> np.ndarray:
+        return self._solve_window(x, xref, uref)
 
 
-class SparseLTIMPC(LTVMPC):
+class SparseLTIMPC(_Stagewise):
     """The LTI MPC (hover linearisation at the set point's yaw, DARE terminal cost) in
     the stage-wise form: `solve(x, reference)` like LTIMPC, for long horizons."""
 
@@ -307,15 +307,16 @@ class SparseLTIMPC(LTVMPC):
         c = ca.DM(ct) + ca.vertcat(ca.DM.zeros(8), -self.c.period * self.p.ki * r / ca.DM(D_X[8:]))
         return ca.Function("heli_hover_stage", [xh, uh, r], [ca.DM(At), c])
 
-    def solve(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:  # type: ignore[override]
+    def solve(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        """Stick input for state x (11,) and set point (x, y, z, ψ), as LTIMPC.solve."""
         N = self.c.horizon
         xr = np.zeros((N + 1, NX))
         xr[:, :4] = ref
         ur = np.tile([0.0, 0.0, self.p.hover_uz, 0.0], (N, 1))
-        return super().solve(x, xr, ur)
+        return self._solve_window(x, xr, ur)
 
 
-class CondensedLTVMPC(LTVMPC):
+class CondensedLTVMPC(_LTVBase):
     """The LTV MPC condensed every step onto the inputs (and one slack per constrained
     state over the horizon, as the condensed LTI MPC), solved by qpOASES.
 
@@ -330,7 +331,7 @@ class CondensedLTVMPC(LTVMPC):
         config = ltv_config(solver="qpoases") if config is None else config
         if config.solver != "qpoases":
             raise ValueError("the condensed LTV MPC runs on qpoases")
-        self._weights_and_input_model(params, config)
+        super().__init__(params, config)
         N, nc = config.horizon, len(CONSTRAINED)
         self.stages = self._stage().map(N)
         self._sel = np.asarray(CONSTRAINED, dtype=np.int64)
@@ -351,8 +352,7 @@ class CondensedLTVMPC(LTVMPC):
         self.A[: N * nc, N * NU :] = -np.tile(np.eye(nc), (N, 1))
         self.A[N * nc :, N * NU :] = np.tile(np.eye(nc), (N, 1))
         self._bufs["g"][N * NU :] = config.slack_linear
-        opts = {**QPOASES_MPC, **config.solver_options}
-        opts.setdefault("error_on_fail", False)
+        opts = solver_options(CONDENSED_OPTIONS, "qpoases", config.solver_options)
         solver = ca.conic(
             "heli_ltv_dense",
             "qpoases",
@@ -392,9 +392,6 @@ class CondensedLTVMPC(LTVMPC):
         self._free = np.zeros((N, NX))
         self._Huu = np.zeros((N * NU, N * NU))
         self._g = np.zeros(N * NU)
-        self._init_common()
-        self.plan_x: np.ndarray | None = None
-        self.nominal: tuple[np.ndarray, np.ndarray] | None = None
         self.prime()
 
     def prime(self) -> None:
@@ -440,14 +437,8 @@ class CondensedLTVMPC(LTVMPC):
         constrained_rows(Su, free, self._sel, self.A, s)
         b["uba"][: N * nc] = 1.0 - s
         b["lba"][N * nc :] = -1.0 - s
-        try:
-            self._eval()
-        except RuntimeError as e:
-            return self._fallback(f"qpoases: {e}")
-        stats = self._buffer.stats()
-        self.last_status = str(stats.get("return_status", ""))
-        z = self._z
-        if not stats.get("success", False) or not np.all(np.isfinite(z)):
+        _, z = self._attempt(self._eval, self._buffer.stats, lambda _: self._z)
+        if z is None:
             return self._fallback(f"qpoases: {self.last_status}")
         us = z[: N * NU].reshape(N, NU) * D_U + S_U
         xs = (free.ravel() + Su.reshape(N * NX, -1) @ z[: N * NU]).reshape(N, NX) * D_X + S_X

@@ -24,6 +24,7 @@ import casadi as ca
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
+from controllers.common.qp import CONDENSED_OPTIONS, attempt, solver_options
 from controllers.heli.model import (
     CONSTRAINED,
     D_U,
@@ -51,28 +52,6 @@ class MPCConfig:
     slack_linear: float = 1e4  # σ
     solver: str = "qpoases"
     solver_options: dict = field(default_factory=dict)
-
-
-# qpOASES' own MPC settings (its Options::setToMPC): no ramping, flipping bounds or
-# null-space curvature tests, no refinement; the same solutions, a steadier solve time.
-QPOASES_MPC = {
-    "printLevel": "none",
-    "enableRamping": False,
-    "enableFlippingBounds": False,
-    "enableNZCTests": False,
-    "enableDriftCorrection": 0,
-    "numRefinementSteps": 0,
-    "enableFarBounds": True,
-}
-
-DEFAULT_OPTIONS = {
-    "qpoases": QPOASES_MPC,
-    "osqp": {
-        "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "polish": True},
-        "warm_start_primal": True,
-        "warm_start_dual": True,
-    },
-}
 
 
 class MPCBase:
@@ -104,6 +83,11 @@ class MPCBase:
 
     def _forget_warm_start(self) -> None:  # a failed solve is no warm start
         pass
+
+    def _attempt(self, call, stats, primal):
+        """One QP solve through the shared check: (result, z or None on failure)."""
+        result, z, self.last_status = attempt(call, stats, primal)
+        return result, z
 
 
 class LTIMPC(MPCBase):
@@ -152,9 +136,7 @@ class LTIMPC(MPCBase):
         Acon[N * nc :, : N * NU] = sel @ Su  # x̃ + ε ≥ −1
         Acon[N * nc :, N * NU :] = np.tile(np.eye(nc), (N, 1))
         self.H, self.A = ca.DM(H), ca.DM(Acon)
-        opts = dict(DEFAULT_OPTIONS.get(config.solver, {}))
-        opts.update(config.solver_options)
-        opts.setdefault("error_on_fail", False)
+        opts = solver_options(CONDENSED_OPTIONS, config.solver, config.solver_options)
         self.solver = ca.conic(
             "heli_mpc", config.solver, {"h": self.H.sparsity(), "a": self.A.sparsity()}, opts
         )
@@ -248,23 +230,16 @@ class LTIMPC(MPCBase):
         ref = np.asarray(ref, dtype=float)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(ref))):
             return self._fallback("non-finite state or reference")
-        try:
-            if self.hot_start:
-                z = self.step(x, ref)
-            else:
-                z, lam_a, lam_x = self.step(
-                    x, ref, self._shifted(self._z), self._lam_a, self._lam_x
-                )
-        except RuntimeError as e:  # some plugins raise instead of reporting
-            return self._fallback(f"{self.c.solver}: {e}")
-        stats = self.step.stats()  # carries the inner solver's status
-        self.last_status = str(stats.get("return_status", ""))
-        z = z.full().ravel()
-        if not stats.get("success", False) or not np.all(np.isfinite(z)):
+        if self.hot_start:
+            call = lambda: (self.step(x, ref),)  # noqa: E731
+        else:
+            call = lambda: self.step(x, ref, self._shifted(self._z), self._lam_a, self._lam_x)  # noqa: E731
+        res, z = self._attempt(call, self.step.stats, lambda r: r[0].full().ravel())
+        if z is None:
             return self._fallback(f"{self.c.solver}: {self.last_status}")
         self._z = z
         if not self.hot_start:
-            self._lam_a, self._lam_x = lam_a.full().ravel(), lam_x.full().ravel()
+            self._lam_a, self._lam_x = res[1].full().ravel(), res[2].full().ravel()
         N = self.c.horizon
         self.plan_u = z[: N * NU].reshape(N, NU) * D_U + S_U
         self._plan_of = (x, ref)

@@ -22,6 +22,31 @@ TRACE_CHUNK = 4096  # steps per kernel call
 FieldFactory = Callable[[np.random.Generator], GaussianSources | ExponentialSources]
 
 
+@dataclass(frozen=True)
+class Mission:
+    """What every engine's run takes besides its sampler and field: the group size, the
+    steps, the seed of the per-vehicle streams, the sensor noise σ_sens (3.22), and the
+    histogram grid (bins × bins over X's bounding box) with its checkpoints (step counts;
+    None: the last step only)."""
+
+    vehicles: int
+    steps: int
+    seed: int
+    sigma_sens: float
+    bins: int = 100
+    checkpoints: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.steps < 1 or self.vehicles < 1:
+            raise ValueError("steps and vehicles must be positive")
+
+    def checkpoint_steps(self) -> np.ndarray:
+        """The checkpoints as sorted unique step counts in [1, steps], ending at steps."""
+        cps = [self.steps] if self.checkpoints is None else self.checkpoints
+        cps = np.unique(np.clip(np.asarray(cps, dtype=np.int64), 1, self.steps))
+        return cps if cps[-1] == self.steps else np.append(cps, self.steps)
+
+
 @dataclass
 class RunResult:
     """What one run leaves: its field's maximiser, histograms, κ and TVD over time."""
@@ -93,15 +118,10 @@ def simulate(
     sampler: Sampler,
     field_of_run: FieldFactory,
     runs: list[int],
-    vehicles: int,
-    steps: int,
-    seed: int,
-    sigma_sens: float,
-    bins: int = 100,
-    checkpoints: np.ndarray | None = None,
+    mission: Mission,
     trace: Callable[[int, np.ndarray], None] | None = None,
 ) -> list[RunResult]:
-    """Run `runs` (indices) of `vehicles` chains each for `steps` steps.
+    """Run `runs` (indices) of the mission's vehicles, its steps each.
 
     `field_of_run(rng)` builds a run's field from the run's own stream (random sources, or
     fixed ones). Measurements are ȳ = clip(C(x) + η, 0, 1), η ~ N(0, σ_sens²) (3.22),
@@ -111,12 +131,16 @@ def simulate(
     `trace(k0, positions)` receives run `runs[0]`'s positions (B, V, 2) block by block.
     """
     dom = sampler.domain
-    if steps < 1 or vehicles < 1 or not runs:
-        raise ValueError("steps, vehicles and runs must be positive")
-    cps = np.asarray([steps] if checkpoints is None else checkpoints, dtype=np.int64)
-    cps = np.unique(np.clip(cps, 1, steps))
-    if cps[-1] != steps:
-        cps = np.append(cps, steps)
+    if not runs:
+        raise ValueError("no runs to simulate")
+    vehicles, steps, seed, sigma_sens, bins = (
+        mission.vehicles,
+        mission.steps,
+        mission.seed,
+        mission.sigma_sens,
+        mission.bins,
+    )
+    cps = mission.checkpoint_steps()
     R, V = len(runs), vehicles
     fields, maxima, starts = [], [], []
     for r in runs:
@@ -172,13 +196,7 @@ def simulate(
 
 
 def simulate_per_vehicle(
-    sampler: Sampler,
-    field_of_run: FieldFactory,
-    run: int,
-    vehicles: int,
-    steps: int,
-    seed: int,
-    sigma_sens: float,
+    sampler: Sampler, field_of_run: FieldFactory, run: int, mission: Mission
 ) -> np.ndarray:
     """One run in plain Python, each vehicle a `RobotPlanner`: positions (steps, V, 2).
 
@@ -188,6 +206,12 @@ def simulate_per_vehicle(
     from controllers.mcmc.samplers import ChainState, RobotPlanner
     from controllers.mcmc.streams import in_disc, normal
 
+    vehicles, steps, seed, sigma_sens = (
+        mission.vehicles,
+        mission.steps,
+        mission.seed,
+        mission.sigma_sens,
+    )
     rg = run_generator(seed, run)
     field = field_of_run(rg)
     fkind, src, w, rates = _encode_fields([field])

@@ -22,6 +22,12 @@ SPEED, PERIOD, RD, G1, G2, DELTA, BD1, BD2 = 0, 1, 2, 3, 4, 5, 6, 7
 VV, VMIN, SIGV, BETAV = 8, 9, 10, 11
 NH, SIGB, HD1, HD2, HEPS, SHARE = 12, 13, 14, 15, 16, 17
 N_PARAMS = 18
+# Slots of one vehicle's state vector, which `vehicle_step` reads and overwrites: the
+# position (on return the nominal next one, before process noise), the heading with its
+# cosine and sine (kept with it: turns are rare), the speed, and the best measurement's
+# position and value (x̄, ȳ).
+S_X, S_Y, S_TH, S_COS, S_SIN, S_V, S_BX, S_BY, S_BC = range(9)
+N_STATE = 9
 # Domain kinds; field kinds.
 DISC, RECT, POLY = 0, 1, 2
 GAUSS, EXPO = 0, 1
@@ -151,15 +157,17 @@ def _valid(kind, dpar, verts, nx, ny, step, c, margin):
 
 
 @_jit
-def vehicle_step(
-    P, kind, dpar, verts, x, y, th, ct, st, v, bx, by, bc, meas, ps, i, gx, gy, gc, out
-):
-    """One step of one vehicle. Writes (θ', v', x̄', ȳ', C̄', nominal x, y, cos θ', sin θ')
-    into `out`; (ct, st) are cos θ, sin θ, kept with the state since turns are rare.
+def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc):
+    """One step of one vehicle with measurement `meas` at its position: its state vector
+    `s` (slots S_*) becomes the next state, the position the nominal next one.
 
-    Draws come from planner stream i of the state array `ps`; (gx, gy, gc) is the group's
-    best current measurement, for sharing (Alg. 4.4). Returns a status code.
+    `dom` is the encoded domain (kind, parameters, vertices). Draws come from planner
+    stream i of the state array `ps`; (gx, gy, gc) is the group's best current
+    measurement, for sharing (Alg. 4.4). Returns a status code.
     """
+    kind, dpar, verts = dom
+    x, y, th, ct, st, v = s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V]
+    bx, by, bc = s[S_BX], s[S_BY], s[S_BC]
     step_max = P[SPEED] * P[PERIOD]
     margin = 2.0 * P[RD]
     nx = x + v * P[PERIOD] * ct
@@ -211,8 +219,8 @@ def vehicle_step(
         beta = (P[HD1] - P[HEPS]) * _sigmoid(P[HD2] * (cc - bc)) + P[HEPS]
         if uniform(ps, i) < beta:
             nbx, nby, nbc = cx, cy, cc
-    out[0], out[1], out[2], out[3], out[4], out[5], out[6] = new_th, new_v, nbx, nby, nbc, nx, ny
-    out[7], out[8] = nct, nst
+    s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V] = nx, ny, new_th, nct, nst, new_v
+    s[S_BX], s[S_BY], s[S_BC] = nbx, nby, nbc
     return OK
 
 
@@ -225,7 +233,6 @@ def run_block(
     Vehicles are run-major, `vehicles` per run; es, ps (N, 4) their environment and
     planner streams. `trace` (nsteps, V, 2) receives run 0's positions when it has rows.
     """
-    kind, dpar, verts = dom  # domain kind, parameters, polygon vertices
     fkind, src, w, rates = fld  # field kind, per-run sources, weights, rates
     X, TH, SP, BX, BY, BC = chains  # positions, headings, speeds, best (x, y, value)
     R = counts.shape[0]
@@ -234,7 +241,7 @@ def run_block(
     for r in nb.prange(R):
         V = vehicles
         meas = np.empty(V)
-        out = np.empty(9)
+        s = np.empty(N_STATE)
         src_r = src[r]
         ct = np.empty(V)
         st = np.empty(V)
@@ -253,35 +260,16 @@ def run_block(
             gx, gy = X[gi, 0], X[gi, 1]
             for j in range(V):
                 i = r * V + j
-                code = vehicle_step(
-                    P,
-                    kind,
-                    dpar,
-                    verts,
-                    X[i, 0],
-                    X[i, 1],
-                    TH[i],
-                    ct[j],
-                    st[j],
-                    SP[i],
-                    BX[i],
-                    BY[i],
-                    BC[i],
-                    meas[j],
-                    ps,
-                    i,
-                    gx,
-                    gy,
-                    gbest,
-                    out,
-                )
+                s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN] = X[i, 0], X[i, 1], TH[i], ct[j], st[j]
+                s[S_V], s[S_BX], s[S_BY], s[S_BC] = SP[i], BX[i], BY[i], BC[i]
+                code = vehicle_step(P, dom, s, meas[j], ps, i, gx, gy, gbest)
                 if code != OK:
                     status[i] = code
-                TH[i], SP[i], BX[i], BY[i], BC[i] = out[0], out[1], out[2], out[3], out[4]
-                ct[j], st[j] = out[7], out[8]
+                TH[i], SP[i], BX[i], BY[i], BC[i] = s[S_TH], s[S_V], s[S_BX], s[S_BY], s[S_BC]
+                ct[j], st[j] = s[S_COS], s[S_SIN]
                 wx, wy = in_disc(es, i, P[RD])  # w uniform on the disc of radius r_D (3.12)
-                X[i, 0] = out[5] + wx
-                X[i, 1] = out[6] + wy
+                X[i, 0] = s[S_X] + wx
+                X[i, 1] = s[S_Y] + wy
                 ix = min(max(int((X[i, 0] - bounds[0]) * sx), 0), bins - 1)
                 iy = min(max(int((X[i, 1] - bounds[2]) * sy), 0), bins - 1)
                 counts[r, ix * bins + iy] += 1

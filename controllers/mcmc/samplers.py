@@ -164,37 +164,22 @@ class Sampler:
         P[K.SHARE] = float(share)
         self.P = P
 
-    def step(self, x, theta, speed, best, y, stream, lane, group, out) -> None:
+    def step(self, x, theta, speed, best, y, stream, lane, group) -> np.ndarray:
         """One step of one vehicle in the compiled kernel with this sampler's P and domain:
         from position x (2,), heading, speed, its best (x̄ (2,), ȳ) and measurement y, with
-        the draws of `lane` in `stream` and the group's best (ȳ_max, x_max); `out` gets the
-        kernel's outputs (θ', v', x̄', ȳ', nominal x, y, …)."""
-        ct, st = K.cos_sin(float(theta))
+        the draws of `lane` in `stream` and the group's best (ȳ_max, x_max). Returns the
+        kernel's next state vector (slots K.S_*; the position the nominal next one)."""
+        s = np.empty(K.N_STATE)
+        s[K.S_X], s[K.S_Y], s[K.S_TH], s[K.S_V] = x[0], x[1], theta, speed
+        s[K.S_COS], s[K.S_SIN] = K.cos_sin(float(theta))
+        s[K.S_BX], s[K.S_BY], s[K.S_BC] = best[0][0], best[0][1], best[1]
         gy, gx = group
         code = K.vehicle_step(
-            self.P,
-            self.kind,
-            self.dpar,
-            self.verts,
-            float(x[0]),
-            float(x[1]),
-            float(theta),
-            ct,
-            st,
-            float(speed),
-            float(best[0][0]),
-            float(best[0][1]),
-            float(best[1]),
-            float(y),
-            stream,
-            lane,
-            float(gx[0]),
-            float(gx[1]),
-            float(gy),
-            out,
+            self.P, self.encoded, s, float(y), stream, lane, float(gx[0]), float(gx[1]), float(gy)
         )
         if code != K.OK:
             raise RuntimeError(f"no valid heading from {x}: is the shrunk domain Xn empty?")
+        return s
 
     def inside(self, p: np.ndarray, margin: float = 0.0) -> bool:
         return bool(K.inside(self.kind, self.dpar, self.verts, float(p[0]), float(p[1]), margin))
@@ -251,7 +236,6 @@ class RobotPlanner:
         self.sampler = sampler
         self.state = state.copy()
         self._stream = states(seed, [(run, vehicle)], PLANNER)
-        self._out = np.empty(9)
 
     def plan(
         self, x: np.ndarray, y: float, shared: tuple[float, np.ndarray] | None = None
@@ -263,8 +247,8 @@ class RobotPlanner:
         s = self.state
         group = shared if shared is not None else (y, x)
         best = (s.best_x[0], s.best_y[0])
-        self.sampler.step(x, s.theta[0], s.speed[0], best, y, self._stream, 0, group, self._out)
-        o = self._out
+        o = self.sampler.step(x, s.theta[0], s.speed[0], best, y, self._stream, 0, group)
         s.x[0] = x
-        s.theta[0], s.speed[0], s.best_x[0], s.best_y[0] = o[0], o[1], o[2:4], o[4]
-        return o[5:7].copy(), float(o[0])
+        s.theta[0], s.speed[0] = o[K.S_TH], o[K.S_V]
+        s.best_x[0], s.best_y[0] = (o[K.S_BX], o[K.S_BY]), o[K.S_BC]
+        return o[[K.S_X, K.S_Y]], float(o[K.S_TH])

@@ -25,7 +25,7 @@ import numba as nb
 import numpy as np
 
 from controllers.mcmc import kernel as K
-from controllers.mcmc.engine import _encode_fields
+from controllers.mcmc.engine import Mission, _encode_fields
 from controllers.mcmc.local_regression import assimilate, query
 from controllers.mcmc.metrics import bin_index
 from controllers.mcmc.regression import RBFBasis
@@ -131,27 +131,28 @@ def simulate_vmcmc(
     vp: VirtualParams,
     field_of_run,
     run: int,
-    vehicles: int,
-    steps: int,
-    seed: int,
-    sigma_sens: float,
-    bins: int = 100,
-    checkpoints: np.ndarray | None = None,
+    mission: Mission,
     regression=None,
 ) -> VirtualResult:
-    """One run of Alg. 4.3 for `steps` real-time steps, in Python (the reference).
+    """One run of Alg. 4.3 for the mission's real-time steps, in Python (the reference).
 
     `regression` defaults to the exact dense one over `basis`.
     """
     dom, p = sampler.domain, sampler.params
+    vehicles, steps, seed, sigma_sens, bins = (
+        mission.vehicles,
+        mission.steps,
+        mission.seed,
+        mission.sigma_sens,
+        mission.bins,
+    )
     field, (fkind, src, w, rates), (x, th, sp, bx, by, bc), (env, plan) = start_run(
         sampler, field_of_run, seed, run, vehicles
     )
     reg = regression if regression is not None else SharedRegression(basis, vp)
-    cps = np.asarray([steps] if checkpoints is None else checkpoints, dtype=np.int64)
+    cps = np.asarray([steps] if mission.checkpoints is None else mission.checkpoints, np.int64)
     hist = np.zeros(bins * bins, dtype=np.int64)
     hists = []
-    out = np.empty(9)
     transit: list[list[np.ndarray]] = [[] for _ in range(vehicles)]
     counts = {"real": 0, "virtual": 0, "transit": 0}
     bounds = dom.bounds
@@ -166,10 +167,9 @@ def simulate_vmcmc(
 
     def kernel_step(v, pos, theta, speed, y, gy, gpos):
         try:
-            sampler.step(pos, theta, speed, ((bx[v], by[v]), bc[v]), y, plan, v, (gy, gpos), out)
+            return sampler.step(pos, theta, speed, ((bx[v], by[v]), bc[v]), y, plan, v, (gy, gpos))
         except RuntimeError as e:
             raise RuntimeError(f"vehicle {v}: {e}") from None
-        return out.copy()
 
     for k in range(1, steps + 1):
         xs, ys = [], []
@@ -191,9 +191,9 @@ def simulate_vmcmc(
         for v in free:
             gy, gpos = (y[best], here[best]) if best is not None else (y[v], here[v])
             o = kernel_step(v, x[v], th[v], sp[v], y[v], gy, gpos)
-            th[v], sp[v], bx[v], by[v], bc[v] = o[0], o[1], o[2], o[3], o[4]
+            th[v], sp[v], bx[v], by[v], bc[v] = o[[K.S_TH, K.S_V, K.S_BX, K.S_BY, K.S_BC]]
             wx, wy = in_disc(env, v, p.r_d)
-            x[v] = (o[5] + wx, o[6] + wy)
+            x[v] = (o[K.S_X] + wx, o[K.S_Y] + wy)
             counts["real"] += 1
             count(x[v])
             ahead = x[v] + step_max * np.array(K.cos_sin(float(th[v])))  # the kernel's cos
@@ -208,8 +208,8 @@ def simulate_vmcmc(
                 o = kernel_step(
                     v, xv, tv, vv, min(max(reg.predict(xv), 0.0), 1.0), reg.predict(xv), xv
                 )
-                tv, vv = o[0], o[1]
-                xv = np.array([o[5], o[6]])
+                tv, vv = o[K.S_TH], o[K.S_V]
+                xv = o[[K.S_X, K.S_Y]]
                 counts["virtual"] += 1
                 count(xv)
             if np.array_equal(xv, x[v]):
@@ -250,11 +250,10 @@ def _vmcmc_loop(
     counts,
 ):
     """The reference loop of `simulate_vmcmc` compiled, with the tiled regression."""
-    kind, dpar, verts = dom
     fkind, src, w, rates = fld
     X, TH, SP, BX, BY, BC = chains
     V = X.shape[0]
-    out = np.empty(9)
+    sv = np.empty(K.N_STATE)
     hist = np.zeros(bins * bins, np.int64)
     t_start = np.zeros((V, 2))
     t_delta = np.zeros((V, 2))
@@ -290,34 +289,16 @@ def _vmcmc_loop(
         for v in range(V):
             if not free[v]:
                 continue
-            ct, st = K.cos_sin(TH[v])
-            code = K.vehicle_step(
-                P,
-                kind,
-                dpar,
-                verts,
-                X[v, 0],
-                X[v, 1],
-                TH[v],
-                ct,
-                st,
-                SP[v],
-                BX[v],
-                BY[v],
-                BC[v],
-                y[v],
-                ps,
-                v,
-                here[best, 0],
-                here[best, 1],
-                y[best],
-                out,
-            )
+            sv[K.S_X], sv[K.S_Y], sv[K.S_TH], sv[K.S_V] = X[v, 0], X[v, 1], TH[v], SP[v]
+            sv[K.S_COS], sv[K.S_SIN] = K.cos_sin(TH[v])
+            sv[K.S_BX], sv[K.S_BY], sv[K.S_BC] = BX[v], BY[v], BC[v]
+            code = K.vehicle_step(P, dom, sv, y[v], ps, v, here[best, 0], here[best, 1], y[best])
             if code != K.OK:
                 return -1
-            TH[v], SP[v], BX[v], BY[v], BC[v] = out[0], out[1], out[2], out[3], out[4]
+            TH[v], SP[v] = sv[K.S_TH], sv[K.S_V]
+            BX[v], BY[v], BC[v] = sv[K.S_BX], sv[K.S_BY], sv[K.S_BC]
             wx, wy = in_disc(es, v, P[K.RD])
-            X[v, 0], X[v, 1] = out[5] + wx, out[6] + wy
+            X[v, 0], X[v, 1] = sv[K.S_X] + wx, sv[K.S_Y] + wy
             counts[0] += 1
             _count(hist, X[v, 0], X[v, 1], bounds, bins)
             ct, st = K.cos_sin(TH[v])
@@ -333,32 +314,14 @@ def _vmcmc_loop(
                 if e >= e_conf:
                     break
                 chat, _ = query(lay, mean, cov, work, noise, xv0, xv1)
-                code = K.vehicle_step(
-                    P,
-                    kind,
-                    dpar,
-                    verts,
-                    xv0,
-                    xv1,
-                    tv,
-                    ct,
-                    st,
-                    vv,
-                    BX[v],
-                    BY[v],
-                    BC[v],
-                    min(max(chat, 0.0), 1.0),
-                    ps,
-                    v,
-                    xv0,
-                    xv1,
-                    chat,
-                    out,
-                )
+                sv[K.S_X], sv[K.S_Y], sv[K.S_TH], sv[K.S_V] = xv0, xv1, tv, vv
+                sv[K.S_COS], sv[K.S_SIN] = ct, st
+                sv[K.S_BX], sv[K.S_BY], sv[K.S_BC] = BX[v], BY[v], BC[v]
+                code = K.vehicle_step(P, dom, sv, min(max(chat, 0.0), 1.0), ps, v, xv0, xv1, chat)
                 if code != K.OK:
                     return -1
-                tv, vv = out[0], out[1]
-                xv0, xv1 = out[5], out[6]
+                tv, vv = sv[K.S_TH], sv[K.S_V]
+                xv0, xv1 = sv[K.S_X], sv[K.S_Y]
                 counts[1] += 1
                 _count(hist, xv0, xv1, bounds, bins)
             if xv0 == X[v, 0] and xv1 == X[v, 1]:
@@ -394,23 +357,25 @@ def simulate_vmcmc_fast(
     vp: VirtualParams,
     field_of_run,
     run: int,
-    vehicles: int,
-    steps: int,
-    seed: int,
-    sigma_sens: float,
-    bins: int = 100,
-    checkpoints: np.ndarray | None = None,
+    mission: Mission,
 ) -> VirtualResult:
     """`simulate_vmcmc` with the tiled regression, compiled: the same chains as the
     reference run with `TiledRegression` (tests), at a fraction of its time."""
     from controllers.mcmc.local_regression import new_posterior, packed, workspace
 
     dom = sampler.domain
+    vehicles, steps, seed, sigma_sens, bins = (
+        mission.vehicles,
+        mission.steps,
+        mission.seed,
+        mission.sigma_sens,
+        mission.bins,
+    )
     field, (fkind, src, w, rates), (X, TH, SP, BX, BY, BC), (es, ps) = start_run(
         sampler, field_of_run, seed, run, vehicles
     )
     mean, cov = new_posterior(layout, vp.sigma_z)
-    cps = np.asarray([steps] if checkpoints is None else checkpoints, dtype=np.int64)
+    cps = np.asarray([steps] if mission.checkpoints is None else mission.checkpoints, np.int64)
     hists = np.zeros((len(cps), bins * bins), dtype=np.int64)
     counts = np.zeros(3, dtype=np.int64)
     code = _vmcmc_loop(

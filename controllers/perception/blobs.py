@@ -14,8 +14,19 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from controllers.camera import PinholeCamera
-from controllers.messages import BlobDetection
+from controllers.perception.pinhole import PinholeCamera
+
+
+@dataclass(frozen=True)
+class BlobDetection:
+    """One robot marker found in an image, in world (platform) coordinates."""
+
+    x: float
+    y: float
+    theta: float
+    u: float  # pixel column of the marker centre
+    v: float  # pixel row of the marker centre
+    area_px: int
 
 
 @dataclass(frozen=True)
