@@ -1,31 +1,70 @@
-"""Command line: `rcsim run SCENARIO …`, `rcsim sweep STUDY …`, `rcsim list`, `rcsim show`."""
+"""rcsim: run the thesis' test-bed scenarios headless, record them, sweep them.
+
+Exit codes: 0 done; 1 the run (or a sweep's run) failed; 2 bad input (a scenario,
+a path, an option), nothing run; 130 interrupted by Ctrl-C (SIGINT); 143 by SIGTERM.
+An interrupted or failed run still writes its summary and a readable recording.
+"""
 
 from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import os
 import sys
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from rcsim.record import Recorder, write_summary
-from rcsim.scenario import ScenarioError, load_scenario, read_yaml, registry
+from rcsim.bed import Terminated, interruption, sigterm_as_interrupt
+from rcsim.config import ScenarioError, load_scenario, read_yaml, registry
+
+EXIT_FAILED, EXIT_BAD_INPUT, EXIT_SIGINT, EXIT_SIGTERM = 1, 2, 130, 143
+
+
+def _version() -> str:
+    try:
+        return version("rcsim")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def _fail(message: str) -> int:
+    print(f"rcsim: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
 
 
 def _out_dir(out: str | None, name: str) -> Path:
-    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    return Path(out) if out else Path("runs") / f"{name}-{stamp}"
+    """The run folder: `--out` as given (against the working directory), or
+    runs/<name>-<time>. It must be a new or empty folder that can be written."""
+    if out:
+        path = Path(out).expanduser()
+    else:
+        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+        path = Path("runs") / f"{name}-{stamp}"
+    if path.exists() and not path.is_dir():
+        raise ScenarioError(f"--out: {str(path)!r} is a file, not a folder")
+    if path.is_dir() and any(path.iterdir()):
+        raise ScenarioError(
+            f"--out: {str(path)!r} already holds a run: name a new folder (a run folder is "
+            "never mixed with an earlier run's files)"
+        )
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ScenarioError(f"--out: cannot create {str(path)!r}: {e.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise ScenarioError(f"--out: {str(path)!r} is not writable")
+    return path
 
 
 def _run(args: argparse.Namespace) -> int:
-    from rcsim.heli_bed import build_bed
-    from rcsim.robot_bed import RobotBed
+    from rcsim.beds import build_bed
+    from rcsim.record import Recorder, write_summary
 
     try:
         scenario = load_scenario(args.scenario, {"seed": args.seed, "duration": args.duration})
+        out = _out_dir(args.out, scenario.name)
     except ScenarioError as e:
-        print(f"rcsim: {e}", file=sys.stderr)
-        return 2
-    out = _out_dir(args.out, scenario.name)
+        return _fail(str(e))
     recorder = Recorder(
         out,
         f"rcsim_{scenario.name}",
@@ -33,28 +72,31 @@ def _run(args: argparse.Namespace) -> int:
         connect=args.connect,
         record_images=args.record_images,
     )
-    bed = None
-    code = 0
-    try:
-        bed = (build_bed if scenario.testbed == "heli" else RobotBed)(scenario, recorder)
-        summary = bed.run(progress=None if not args.quiet else False)
-        if summary["status"] == "interrupted":
-            code = 130
-    except Exception as e:  # the summary and recording are still written below
-        print(f"rcsim: run failed: {type(e).__name__}: {e}", file=sys.stderr)
-        code = 1
-    finally:
-        recorder.close()
-        if bed is not None:
-            path = write_summary(out, bed.summary())
-            print(f"summary:   {path}")
-        print(f"recording: {recorder.rrd_path}")
+    bed, code = None, 0
+    with sigterm_as_interrupt():
+        try:
+            bed = build_bed(scenario, recorder)
+            summary = bed.run(progress=None if not args.quiet else False)
+            if summary["status"] == "interrupted":
+                code = EXIT_SIGTERM if summary["error"] == "SIGTERM" else EXIT_SIGINT
+        except KeyboardInterrupt as e:  # while the bed was being built
+            print(f"rcsim: interrupted ({interruption(e)}) before the run", file=sys.stderr)
+            code = EXIT_SIGTERM if isinstance(e, Terminated) else EXIT_SIGINT
+        except Exception as e:  # the summary and recording are still written below
+            print(f"rcsim: run failed: {type(e).__name__}: {e}", file=sys.stderr)
+            code = EXIT_FAILED
+        finally:
+            recorder.close()
+            if bed is not None:
+                print(f"summary:   {write_summary(out, bed.summary())}")
+            print(f"recording: {recorder.rrd_path}")
     if bed is not None and code == 0:
         print(bed.headline())
     return code
 
 
 def _list(_: argparse.Namespace) -> int:
+    print(f"{'NAME':28s} {'TESTBED':8s} DESCRIPTION")
     for name in registry():
         try:
             data = read_yaml(name)[1]  # with `extends:` resolved
@@ -65,22 +107,66 @@ def _list(_: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from rcsim.study import load_study
-    from rcsim.sweep import run_study
-
     try:
-        study = load_study(args.study, {"runs": args.runs, "seed": args.seed})
+        testbed = read_yaml(args.target)[1].get("testbed")
     except ScenarioError as e:
-        print(f"rcsim: {e}", file=sys.stderr)
-        return 2
-    from rcsim.sweep import LocalEngine, RayEngine
+        return _fail(str(e))
+    with sigterm_as_interrupt():
+        try:
+            if testbed == "mcmc":
+                return _sweep_study(args)
+            return _sweep_scenario(args)
+        except KeyboardInterrupt as e:
+            print(f"rcsim: sweep interrupted ({interruption(e)}); rerun with the same --out "
+                  "to resume", file=sys.stderr)  # fmt: skip
+            return EXIT_SIGTERM if isinstance(e, Terminated) else EXIT_SIGINT
 
+
+def _engine_error(e: RuntimeError) -> int:
+    return _fail(str(e))
+
+
+def _sweep_scenario(args: argparse.Namespace) -> int:
+    from rcsim.scenario_sweep import LocalRuns, RayRuns, parse_grid, sweep_scenario
+
+    name = Path(args.target).stem
     try:
-        engine = RayEngine(args.address) if args.engine == "ray" else LocalEngine()
+        grid = parse_grid(args.set or [])
+        engine = RayRuns(args.address) if args.engine == "ray" else LocalRuns()
+    except ScenarioError as e:
+        return _fail(str(e))
     except RuntimeError as e:
-        print(f"rcsim: {e}", file=sys.stderr)
-        return 2
-    out = _out_dir(args.out, study.name)
+        return _engine_error(e)
+    out = Path(args.out) if args.out else _out_dir(None, f"{name}-sweep")
+    log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
+    try:
+        summary = sweep_scenario(
+            args.target, out, args.runs or 10, args.seed, args.duration, grid, engine, log
+        )
+    except ScenarioError as e:
+        return _fail(str(e))
+    print(f"results:  {out}  (table.md, summary.json; per run <setting>/seed_<n>.json)")
+    failed = sum(row["failed"] for row in summary["settings"].values())
+    if failed:
+        print(f"rcsim: {failed} runs failed: see their summaries", file=sys.stderr)
+        return EXIT_FAILED
+    return 0
+
+
+def _sweep_study(args: argparse.Namespace) -> int:
+    from rcsim.study import load_study
+    from rcsim.sweep import LocalEngine, RayEngine, run_study
+
+    if args.set or args.duration is not None:
+        return _fail("--set and --duration are for scenarios; a study lists its settings")
+    try:
+        study = load_study(args.target, {"runs": args.runs, "seed": args.seed})
+        engine = RayEngine(args.address) if args.engine == "ray" else LocalEngine()
+    except ScenarioError as e:
+        return _fail(str(e))
+    except RuntimeError as e:
+        return _engine_error(e)
+    out = Path(args.out) if args.out else _out_dir(None, study.name)
     log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
     summary = run_study(study, out, batch=args.batch, log=log, engine=engine)
     if args.record:
@@ -93,7 +179,7 @@ def _sweep(args: argparse.Namespace) -> int:
             f"rcsim: {summary['failures']} runs failed: see {out / 'failures.json'}",
             file=sys.stderr,
         )
-        return 1
+        return EXIT_FAILED
     return 0
 
 
@@ -103,20 +189,23 @@ def _show(args: argparse.Namespace) -> int:
     try:
         scenario = load_scenario(args.scenario)
     except ScenarioError as e:
-        print(f"rcsim: {e}", file=sys.stderr)
-        return 2
+        return _fail(str(e))
     print(yaml.safe_dump(scenario.model_dump(mode="json"), sort_keys=False), end="")
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="rcsim", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="rcsim", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("--version", action="version", version=f"rcsim {_version()}")
+    sub = p.add_subparsers(dest="command", required=True)
+
     run = sub.add_parser("run", help="run a scenario headless and record it")
-    run.add_argument("scenario", help="a name from `rcsim list` or a path to a YAML file")
-    run.add_argument("--seed", type=int, help="override the scenario's seed")
+    run.add_argument("scenario", help="a name from `rcsim list`, or a path to a YAML file")
+    run.add_argument("--seed", type=int, help="override the scenario's seed (>= 0)")
     run.add_argument("--duration", type=float, help="override the duration (s of sim time)")
-    run.add_argument("--out", help="output folder (default runs/<scenario>-<time>)")
+    run.add_argument("--out", help="a new or empty output folder (default runs/<scenario>-<time>)")
     live = run.add_mutually_exclusive_group()
     live.add_argument("--spawn", action="store_true", help="open a Rerun viewer and stream to it")
     live.add_argument(
@@ -131,27 +220,52 @@ def main(argv: list[str] | None = None) -> int:
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
-    lst = sub.add_parser("list", help="list the shipped scenarios")
+
+    lst = sub.add_parser("list", help="list the shipped scenarios and studies")
     lst.set_defaults(func=_list)
-    sweep = sub.add_parser("sweep", help="run an MCMC study: settings x runs")
-    sweep.add_argument("study", help="a study name from `rcsim list` or a YAML path")
-    sweep.add_argument("--runs", type=int, help="override the number of runs per setting")
-    sweep.add_argument("--seed", type=int, help="override the study's seed")
+
+    sweep = sub.add_parser(
+        "sweep",
+        help="Monte Carlo: a scenario over seeds (x a grid of its fields), or an MCMC study",
+        description="A scenario runs --runs seeds from its own (or --seed) at each point of "
+        "the --set grid, each run's summary kept, a table of every figure's spread; an MCMC "
+        "study (testbed: mcmc) runs its settings x runs. An existing --out is resumed.",
+    )
+    sweep.add_argument("target", help="a scenario or study name from `rcsim list`, or a path")
+    sweep.add_argument("--runs", type=int, help="runs per setting (scenario default 10)")
+    sweep.add_argument("--seed", type=int, help="the first seed (default: the file's)")
+    sweep.add_argument("--duration", type=float, help="scenarios: s of sim time per run")
+    sweep.add_argument(
+        "--set",
+        action="append",
+        metavar="FIELD=V1,V2",
+        help="scenarios: a field to vary, e.g. controller.horizon=7,18 (repeatable: a grid)",
+    )
     sweep.add_argument("--out", help="output folder; an existing one is resumed")
-    sweep.add_argument("--engine", choices=("local", "ray"), default="local")
+    sweep.add_argument(
+        "--engine",
+        choices=("local", "ray"),
+        default="local",
+        help="local: this machine; ray: a Ray cluster (--address) or a local Ray instance",
+    )
     sweep.add_argument("--address", help="Ray cluster address (default: a local Ray instance)")
-    sweep.add_argument("--batch", type=int, default=50, help="runs computed together")
+    sweep.add_argument("--batch", type=int, default=50, help="studies: runs computed together")
     sweep.add_argument(
         "--record",
         action="store_true",
-        help="a Rerun recording of run 0 of each setting (field, chains, histogram)",
+        help="studies: a Rerun recording of run 0 of each setting (field, chains, histogram)",
     )
-    sweep.add_argument("--quiet", action="store_true")
+    sweep.add_argument("--quiet", action="store_true", help="no progress lines")
     sweep.set_defaults(func=_sweep)
+
     show = sub.add_parser("show", help="print a scenario with every default filled in")
-    show.add_argument("scenario")
+    show.add_argument("scenario", help="a name from `rcsim list`, or a path to a YAML file")
     show.set_defaults(func=_show)
-    args = parser.parse_args(argv)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     return args.func(args)
 
 

@@ -50,8 +50,9 @@ class Recorder:
     def log(self, path: str, entity, static: bool = False) -> None:
         self.rec.log(path, entity, static=static)
 
-    def scalar(self, path: str, value: float) -> None:
-        self.rec.log(path, rr.Scalars(value))
+    def send_blueprint(self, blueprint) -> None:
+        """The viewer's layout, saved in the recording: `rerun file.rrd` opens on it."""
+        self.rec.send_blueprint(blueprint)
 
     def image(self, path: str, rgb: np.ndarray, jpeg_quality: int = 80) -> None:
         self.rec.log(path, rr.Image(rgb).compress(jpeg_quality=jpeg_quality))
@@ -71,6 +72,20 @@ class Recorder:
             self.rec.flush()
             self.rec.disconnect()
             self._closed = True
+
+
+def planar_arrows(
+    poses: np.ndarray, z: float, length: float, colours=None, labels=None
+) -> rr.Arrows3D:
+    """Planar poses (n, 3) as arrows of `length` at height z."""
+    poses = np.atleast_2d(poses)
+    n = len(poses)
+    return rr.Arrows3D(
+        origins=np.c_[poses[:, :2], np.full(n, z)],
+        vectors=np.c_[length * np.cos(poses[:, 2]), length * np.sin(poses[:, 2]), np.zeros(n)],
+        colors=colours,
+        labels=labels,
+    )
 
 
 def stats(values: np.ndarray | list[float]) -> dict[str, float | int | None]:

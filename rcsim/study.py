@@ -7,26 +7,23 @@ is run `runs` times. Values default to the AUV case study of §3.4.1.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 
 from controllers.mcmc.domains import Disc, Domain, Polygon, Rectangle
 from controllers.mcmc.engine import Mission
 from controllers.mcmc.fields import ExponentialSources, GaussianSources
 from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler, SpeedProposal
-from rcsim.scenario import ScenarioError, _field_path, read_yaml
+from rcsim.config.base import ScenarioError, Seed, Strict, field_path, read_yaml, validate
 
 Pos = Annotated[float, Field(gt=0)]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class DomainSpec(_Strict):
+class DomainSpec(Strict):
     kind: Literal["disc", "rectangle", "polygon"] = "disc"
     radius: Pos = 1000.0  # m, §3.4.1
     bounds: tuple[float, float, float, float] | None = None  # rectangle
@@ -44,7 +41,7 @@ class DomainSpec(_Strict):
         return Polygon(tuple(self.vertices))
 
 
-class FieldSpec(_Strict):
+class FieldSpec(Strict):
     kind: Literal["gaussian", "exponential"] = "gaussian"
     weights: list[float] = [0.3, 0.7, 0.9]  # (3.38)
     m: Pos = 0.001  # gaussian rate (3.38)
@@ -52,20 +49,20 @@ class FieldSpec(_Strict):
     sources: Literal["random"] | list[tuple[float, float]] = "random"  # uniform on X per run
 
 
-class SpeedSpec(_Strict):
+class SpeedSpec(Strict):
     v_min: Pos = 0.2  # m/s, §4.1
     sigma: Pos = 0.05
     accept: Annotated[float, Field(gt=0, le=1)] = 0.9
 
 
-class BiasSpec(_Strict):
+class BiasSpec(Strict):
     sigma_deg: Pos = 45.0  # §4.2.2
     d1: Annotated[float, Field(gt=0, le=1)] = 0.98
     d2: Pos = 35.0
     eps: Annotated[float, Field(gt=0, lt=1)] = 2e-16
 
 
-class VirtualSpec(_Strict):
+class VirtualSpec(Strict):
     """Virtual MCMC (Alg. 4.3), §4.3.4 values."""
 
     bases: Annotated[int, Field(ge=1)] = 2052  # Gaussian bases on a grid over X (+1 constant)
@@ -81,7 +78,7 @@ class VirtualSpec(_Strict):
     exact: bool = False
 
 
-class SamplerSpec(_Strict):
+class SamplerSpec(Strict):
     speed: Pos = 1.5  # v̄ (v_max with variable velocity), m/s
     period: Pos = 20.0  # T, s
     r_d: Annotated[float, Field(ge=0)] = 3.0  # m
@@ -94,7 +91,7 @@ class SamplerSpec(_Strict):
     virtual: VirtualSpec | None = None  # Alg. 4.3 (VMCMC), one regression per group
 
 
-class SettingSpec(_Strict):
+class SettingSpec(Strict):
     name: str
     sampler: dict = {}
     field: dict = {}
@@ -103,11 +100,11 @@ class SettingSpec(_Strict):
     sensor_sigma: Annotated[float, Field(ge=0)] | None = None
 
 
-class StudySpec(_Strict):
+class StudySpec(Strict):
     testbed: Literal["mcmc"]
     name: str
     description: str = ""
-    seed: int = 0
+    seed: Seed = 0
     runs: Annotated[int, Field(ge=1)] = 500
     vehicles: Annotated[int, Field(ge=1)] = 5
     mission_time_h: Pos = 5000.0
@@ -131,14 +128,16 @@ class Setting:
         self.name = spec.name
         self.study = study
         try:
-            self.sampler_spec = study.sampler.model_validate(
-                {**study.sampler.model_dump(), **spec.sampler}
+            self.sampler_spec = SamplerSpec.model_validate_json(
+                json.dumps({**study.sampler.model_dump(mode="json"), **spec.sampler})
             )
-            self.field_spec = study.field.model_validate({**study.field.model_dump(), **spec.field})
+            self.field_spec = FieldSpec.model_validate_json(
+                json.dumps({**study.field.model_dump(mode="json"), **spec.field})
+            )
         except ValidationError as e:
             err = e.errors()[0]
             raise ScenarioError(
-                f"settings[{spec.name}]: {_field_path(err['loc'])}: {err['msg']}"
+                f"settings[{spec.name}]: {field_path(err['loc'])}: {err['msg']}"
             ) from None
         self.vehicles = spec.vehicles or study.vehicles
         self.sensor_sigma = study.sensor_sigma if spec.sensor_sigma is None else spec.sensor_sigma
@@ -194,11 +193,7 @@ class Setting:
 
 def load_study(name_or_path: str | Path, overrides: dict | None = None) -> StudySpec:
     path, data = read_yaml(name_or_path, overrides)
-    try:
-        study = StudySpec.model_validate(data)
-    except ValidationError as e:
-        lines = [f"{_field_path(err['loc'])}: {err['msg']}" for err in e.errors()]
-        raise ScenarioError(f"{path}: " + "; ".join(lines)) from None
+    study = validate(StudySpec, data, str(path))
     names = [s.name for s in study.settings]
     if len(set(names)) != len(names):
         raise ScenarioError(f"{path}: settings: names must be unique, got {names}")

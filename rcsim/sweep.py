@@ -48,7 +48,7 @@ def compute_batch(study_json: dict, setting_name: str, runs: list[int]) -> tuple
 
     A batch that fails is split into single runs, so one bad run is reported alone.
     """
-    study = StudySpec.model_validate(study_json)
+    study = StudySpec.model_validate_json(json.dumps(study_json))
     spec = next(s for s in study.settings if s.name == setting_name)
     return _compute(Setting(study, spec), runs, study.seed)
 

@@ -1,7 +1,10 @@
-"""Scene assembly with dm_control.mjcf: the platform, its global eye and N e-pucks.
+"""Scene assembly with dm_control.mjcf, for every test bed, and name-resolved handles.
 
-Geometry is read from the model files (the single source of it) and handed to the
-controllers as plain numbers; code finds every element by name.
+`compose` attaches model parts (an e-puck, a helicopter, a PTZ rig) to a base model (the
+platform, the flight room) at poses, each under its own prefix; `Scene` wraps the compiled
+model with what the beds ask of it: a part's pose, contacts between parts, MuJoCo's
+instability warnings. Geometry is read from the model files (the single source of it) and
+handed to the controllers as plain numbers; code finds every element by name.
 """
 
 from __future__ import annotations
@@ -13,10 +16,13 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
+from controllers.common.angles import yaw_of_quat, yaw_quat
 from rcsim.paths import model_file
 
 PLATFORM_XML = "platform/platform.xml"
 EPUCK_XML = "epuck/epuck.xml"
+ROOM_XML = "flight_room/flight_room.xml"
+HELI_XML = "mcx2/mcx2.xml"
 # Names inside the model files (see the models' READMEs).
 PLATFORM_GEOM = "platform"
 SEARCH_SPACE_SITE = "search_space"
@@ -27,8 +33,113 @@ WHEEL_GEOM = ("left_wheel", "right_wheel")
 WHEEL_BODY = ("left_wheel", "right_wheel")
 WHEEL_ACTUATOR = ("left_wheel", "right_wheel")
 MARKER_SITE = "marker"
+HELI_BODY = "mcx2"
 
 
+@dataclass(frozen=True)
+class Part:
+    """A model attached to the base: its file, the prefix of its elements ("name/"), the
+    body whose free joint moves to the attachment frame, and where it starts."""
+
+    name: str
+    model: str  # relative to models/
+    root_body: str
+    pos: tuple[float, float, float] | None = None
+    yaw: float | None = None
+
+
+def compose(
+    base: str,
+    parts: list[Part],
+    timestep: float | None = None,
+    offscreen: tuple[int, int] | None = None,
+) -> Scene:
+    """The base model with every part attached in order, compiled."""
+    root = mjcf.from_path(str(model_file(base)))
+    if offscreen is not None:
+        g = getattr(root.visual, "global")
+        g.offwidth, g.offheight = offscreen
+    if timestep is not None:
+        root.option.timestep = timestep
+    for part in parts:
+        child = mjcf.from_path(str(model_file(part.model)))
+        child.model = part.name
+        child.find("body", part.root_body).freejoint.remove()
+        frame = root.attach(child)
+        frame.add("freejoint", name="root")
+        if part.pos is not None:
+            frame.pos = list(part.pos)
+        if part.yaw is not None:
+            frame.quat = yaw_quat(part.yaw)
+    model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+    return Scene(model, [p.name for p in parts], root)
+
+
+class Scene:
+    """A compiled scene: model, data, and per-part handles found by name."""
+
+    def __init__(self, model: mujoco.MjModel, names: list[str], mjcf_model=None):
+        self.model, self.names, self.mjcf_model = model, names, mjcf_model
+        self.data = mujoco.MjData(model)
+        m = model
+        frames = [m.body(f"{n}/").id for n in names]
+        free = [m.body_jntadr[b] for b in frames]
+        self.qpos_adr = np.array([m.jnt_qposadr[j] for j in free], dtype=int)
+        self.qvel_adr = np.array([m.jnt_dofadr[j] for j in free], dtype=int)
+        # Which part each geom belongs to (-1: the base), for contacts between owners.
+        self.geom_owner = np.full(m.ngeom, -1)
+        root_of_geom = m.body_rootid[m.geom_bodyid]
+        for i, b in enumerate(frames):
+            self.geom_owner[root_of_geom == m.body_rootid[b]] = i
+        mujoco.mj_forward(m, self.data)
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def step(self, n: int = 1) -> None:
+        mujoco.mj_step(self.model, self.data, nstep=n)
+
+    def pose(self, i: int) -> np.ndarray:
+        """Part i's (x, y, z, ψ): the position of its frame and its heading."""
+        q = self.data.qpos[self.qpos_adr[i] : self.qpos_adr[i] + 7]
+        return np.array([q[0], q[1], q[2], yaw_of_quat(*q[3:7])])
+
+    def set_pose(self, i: int, x: float, y: float, z: float, yaw: float) -> None:
+        a = self.qpos_adr[i]
+        self.data.qpos[a : a + 7] = (x, y, z, *yaw_quat(yaw))
+
+    def planar_poses(self) -> np.ndarray:
+        """(n, 3) x, y, heading of every part."""
+        return np.array([self.pose(i)[[0, 1, 3]] for i in range(len(self.names))])
+
+    def heights(self) -> np.ndarray:
+        return self.data.qpos[self.qpos_adr + 2].copy()
+
+    def contacts_between_owners(self) -> list[tuple[int, int, int, int]]:
+        """Contacts now between geoms of different owners: (owner1, owner2, geom1, geom2)
+        with owner1 < owner2 (-1: the base model)."""
+        d, own = self.data, self.geom_owner
+        out = []
+        for k in range(d.ncon):
+            g1, g2 = int(d.contact.geom1[k]), int(d.contact.geom2[k])
+            a, b = own[g1], own[g2]
+            if a != b:
+                out.append((a, b, g1, g2) if a < b else (b, a, g2, g1))
+        return out
+
+    def check_warnings(self) -> None:
+        """Raise if MuJoCo flagged an instability (NaN state, bad accelerations)."""
+        for w in (
+            mujoco.mjtWarning.mjWARN_BADQACC,
+            mujoco.mjtWarning.mjWARN_BADQPOS,
+            mujoco.mjtWarning.mjWARN_BADQVEL,
+        ):
+            if self.data.warning[w].number:
+                raise RuntimeError(f"MuJoCo warning {w.name} at t = {self.time:.3f} s")
+
+
+# -- the robot platform and its e-pucks ---------------------------------------------------
 @dataclass(frozen=True)
 class PlatformGeometry:
     """Half extents (m) of the table top and of the search space X, and the camera."""
@@ -82,12 +193,8 @@ def epuck_geometry() -> EpuckGeometry:
     )
 
 
-def yaw_quat(theta: float) -> np.ndarray:
-    return np.array([np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2)])
-
-
-class EpuckWorld:
-    """A compiled platform scene with N e-pucks, and name-resolved indices into it."""
+class EpuckWorld(Scene):
+    """The platform with N e-pucks at planar start poses (x, y, θ), named epuck0…"""
 
     def __init__(
         self,
@@ -96,50 +203,23 @@ class EpuckWorld:
         timestep: float | None = None,
     ):
         starts = np.atleast_2d(np.asarray(starts, dtype=float))
-        root = mjcf.from_path(str(model_file(PLATFORM_XML)))
-        offscreen = getattr(root.visual, "global")
-        offscreen.offwidth, offscreen.offheight = image_size
-        if timestep is not None:
-            root.option.timestep = timestep
-        self.names = [f"epuck{i}" for i in range(len(starts))]
-        for name, (x, y, th) in zip(self.names, starts, strict=True):
-            robot = mjcf.from_path(str(model_file(EPUCK_XML)))
-            robot.model = name
-            robot.find("body", CHASSIS).freejoint.remove()
-            frame = root.attach(robot)
-            frame.add("freejoint", name="root")
-            frame.pos = [x, y, 0.0]
-            frame.quat = yaw_quat(th)
-        self.mjcf_model = root
-        self.model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
-        self.data = mujoco.MjData(self.model)
+        parts = [
+            Part(f"epuck{i}", EPUCK_XML, CHASSIS, (x, y, 0.0), th)
+            for i, (x, y, th) in enumerate(starts)
+        ]
+        s = compose(PLATFORM_XML, parts, timestep, image_size)
+        super().__init__(s.model, s.names, s.mjcf_model)
         m = self.model
         self.n = len(starts)
-        self.chassis_ids = np.array([m.body(f"{n}/{CHASSIS}").id for n in self.names])
-        free = [m.body(f"{n}/").jntadr[0] for n in self.names]
-        self.qpos_adr = np.array([m.jnt_qposadr[j] for j in free])
         self.wheel_actuators = np.array(
             [[m.actuator(f"{n}/{a}").id for a in WHEEL_ACTUATOR] for n in self.names]
         )
         self.camera_id = m.camera(GLOBAL_EYE).id
-        self._body_geom = {m.geom(f"{n}/{BODY_GEOM}").id: i for i, n in enumerate(self.names)}
-        mujoco.mj_forward(m, self.data)
-
-    @property
-    def time(self) -> float:
-        return float(self.data.time)
+        self._body_geoms = {m.geom(f"{n}/{BODY_GEOM}").id for n in self.names}
 
     def poses(self) -> np.ndarray:
         """Ground-truth planar poses (n, 3) of the robots' chassis frames."""
-        q = self.data.qpos
-        out = np.empty((self.n, 3))
-        for i, a in enumerate(self.qpos_adr):
-            w, x, y, z = q[a + 3 : a + 7]
-            out[i] = q[a], q[a + 1], np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-        return out
-
-    def heights(self) -> np.ndarray:
-        return self.data.qpos[self.qpos_adr + 2].copy()
+        return self.planar_poses()
 
     def set_wheel_speeds(self, rad_per_s: np.ndarray) -> None:
         """Command every wheel's speed (n, 2) in rad/s: the steppers' ctrl."""
@@ -147,23 +227,13 @@ class EpuckWorld:
 
     def touching_pairs(self) -> set[tuple[int, int]]:
         """Pairs (i, j), i < j, of robots whose bodies are in contact now."""
-        pairs = set()
-        d, body = self.data, self._body_geom
-        for k in range(d.ncon):
-            a, b = body.get(d.contact.geom1[k]), body.get(d.contact.geom2[k])
-            if a is not None and b is not None:
-                pairs.add((min(a, b), max(a, b)))
-        return pairs
+        return {
+            (a, b)
+            for a, b, g1, g2 in self.contacts_between_owners()
+            if a >= 0 and g1 in self._body_geoms and g2 in self._body_geoms
+        }
 
-    def step(self, n: int = 1) -> None:
-        mujoco.mj_step(self.model, self.data, nstep=n)
 
-    def check_warnings(self) -> None:
-        """Raise if MuJoCo flagged an instability (NaN state, bad accelerations)."""
-        for w in (
-            mujoco.mjtWarning.mjWARN_BADQACC,
-            mujoco.mjtWarning.mjWARN_BADQPOS,
-            mujoco.mjtWarning.mjWARN_BADQVEL,
-        ):
-            if self.data.warning[w].number:
-                raise RuntimeError(f"MuJoCo warning {w.name} at t = {self.time:.3f} s")
+def flight_room(names: tuple[str, ...] = ("mcx2",), timestep: float | None = None) -> Scene:
+    """The flight room with one mCX2 per name attached, elements prefixed "<name>/"."""
+    return compose(ROOM_XML, [Part(n, HELI_XML, HELI_BODY) for n in names], timestep)

@@ -5,7 +5,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before anything imports mujoco
 
 import pytest
 
-from rcsim.scenario import as_config, load_scenario
+from rcsim.config import as_config, load_scenario
 
 
 @pytest.fixture(scope="session")

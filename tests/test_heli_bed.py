@@ -5,8 +5,8 @@ import json
 import pytest
 
 from rcsim.cli import main
+from rcsim.config import ScenarioError, load_scenario, parse_scenario
 from rcsim.record import recorded_entities
-from rcsim.scenario import ScenarioError, load_scenario, parse_scenario
 
 
 def run(tmp_path, name):
@@ -24,7 +24,14 @@ def test_hover_scenario_holds_within_2_cm_and_is_deterministic(tmp_path):
     assert a["timing"]["solver_ms"]["n"] == 600  # a solve per delivered Vicon frame (50 Hz)
     strip = lambda s: {k: v for k, v in s.items() if k != "timing"}  # noqa: E731
     assert strip(a) == strip(b)
-    for e in ("/room/mcx2", "/room/reference", "/room/plan", "/inputs", "/solver_ms"):
+    for e in (
+        "/room/mcx2/body",
+        "/room/mcx2/reference",
+        "/room/mcx2/plan",
+        "/mcx2/inputs/thrust",
+        "/mcx2/error_m/z",
+        "/mcx2/solver_ms",
+    ):
         assert e in recorded_entities(out / "recording.rrd")
 
 
@@ -71,7 +78,7 @@ def test_horizon_sweep_summary_reports_rms_and_solver_time_per_horizon(tmp_path)
         assert 0 < t["mean"] <= t["max"]
     assert s["horizons"]["110"]["controller"].endswith("hpipm")  # auto: the stage-wise form
     assert s["horizons"]["18"]["controller"].endswith("qpoases")
-    assert "/N110/room/mcx2" in recorded_entities(out / "recording.rrd")
+    assert "/N110/room/mcx2/body" in recorded_entities(out / "recording.rrd")
 
 
 def test_a_crash_stops_the_run_with_the_summary_and_recording_kept(tmp_path):
@@ -88,4 +95,4 @@ def test_a_crash_stops_the_run_with_the_summary_and_recording_kept(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "failed" and "HelicopterCrashed: h2 touched" in s["error"], s["error"]
     assert s["sim_time_s"] < 20.0
-    assert "/room/h2" in recorded_entities(out / "recording.rrd")
+    assert "/room/h2/body" in recorded_entities(out / "recording.rrd")

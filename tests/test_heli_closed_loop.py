@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from rcsim.heli_bed import HeliBed
-from rcsim.scenario import load_scenario
+from rcsim.beds.heli import HeliBed
+from rcsim.config import load_scenario
 
 
 def test_lti_mpc_hovers_the_mujoco_helicopter_within_2_cm_rms():
@@ -13,8 +13,8 @@ def test_lti_mpc_hovers_the_mujoco_helicopter_within_2_cm_rms():
     )
     bed = HeliBed(scenario)
     summary = bed.run(20.0, progress=False)
-    assert bed.controller.mpc.failures == 0 and summary["status"] == "completed"
+    assert bed.craft[0].controller.mpc.failures == 0 and summary["status"] == "completed"
     rms = np.array([summary["rms_cm"][a] for a in "xyz"])
     assert np.all(rms < 2.0), rms
     # It did move: the estimate converged from the start to the set point.
-    assert np.allclose(bed.pose()[:3], [0.0, 0.0, 1.0], atol=0.01)
+    assert np.allclose(bed.craft[0].pose()[:3], [0.0, 0.0, 1.0], atol=0.01)

@@ -7,8 +7,8 @@ import pytest
 
 from controllers.heli.formation import FollowReference, omega
 from controllers.heli.model import NX, HeliParams
-from rcsim.heli_bed import HeliBed
-from rcsim.scenario import ScenarioError, load_scenario, parse_scenario
+from rcsim.beds.heli import HeliBed
+from rcsim.config import ScenarioError, load_scenario, parse_scenario
 
 THESIS = HeliParams(kx=-0.5, ky=-0.4, kpsi=-5.0, bx=17.7, by=20.9, bz=17.8, bpsi=111.0)
 
@@ -65,7 +65,7 @@ def test_three_helicopters_hold_their_formation_through_offset_steps():
     # h3 keeps its offset through the leader's step; h2's own 0.3 m step counts as error.
     assert form["h3"]["rms_cm"]["x"] < 3.0 and form["h2"]["rms_cm"]["x"] < 8.0, form
     assert "implied_h2-h3" in form
-    lead, h2pose, h3pose = bed.pose(0), bed.pose(1), bed.pose(2)
+    lead, h2pose, h3pose = bed.craft[0].pose(), bed.craft[1].pose(), bed.craft[2].pose()
     assert np.allclose(lead[:2], [0.3, 0.0], atol=0.03)
     assert abs(lead[2] - 1.2) < 0.08  # the LTV design has no z integrator (Fig. 6.6)
     # Followers track the leader's plan, not its pose: in z the leader sits below its own

@@ -10,9 +10,9 @@ from controllers.heli.ltv import LTVMPC, CondensedLTVMPC, SparseLTIMPC, ltv_conf
 from controllers.heli.model import NX, HeliParams, dynamics
 from controllers.heli.mpc import LTIMPC, MPCConfig
 from controllers.heli.trajectory import periodic
-from rcsim.heli_bed import HeliBed
+from rcsim.beds.heli import HeliBed
+from rcsim.config import load_scenario
 from rcsim.paths import scenarios_dir
-from rcsim.scenario import load_scenario
 
 
 def identified() -> HeliParams:
@@ -119,7 +119,7 @@ def switch_run(blend: float) -> tuple[np.ndarray, np.ndarray, HeliBed]:
     s = s.model_copy(update={"duration": 8.0, "controller": ctrl})
     bed = HeliBed(s)
     bed.run(progress=False)
-    step = np.abs(np.diff(np.array(bed.commands), axis=0))
+    step = np.abs(np.diff(np.array(bed.craft[0].commands), axis=0))
     k = round(6.0 / 0.02)  # the command computed at the switch
     return step[k - 2 : k + 30].max(axis=0), step[: k - 2].max(axis=0), bed
 
@@ -127,7 +127,7 @@ def switch_run(blend: float) -> tuple[np.ndarray, np.ndarray, HeliBed]:
 def test_switching_lti_to_ltv_mid_flight_blends_the_inputs():
     around, before, bed = switch_run(1.0)
     hard, _, _ = switch_run(0.0)
-    assert bed.controller.switches == 1 and bed.controller.kind == "ltv"
+    assert bed.craft[0].controller.switches == 1 and bed.craft[0].controller.kind == "ltv"
     assert sum(m.failures for m in bed.mpcs()) == 0
     # Blended, the cyclic moves no more a frame around the switch than it did under the
     # LTI alone; switched hard, it jumps twice as far.

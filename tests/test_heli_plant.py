@@ -6,10 +6,17 @@ import mujoco
 import numpy as np
 import pytest
 
+from rcsim.config import as_config
+from rcsim.config.heli import LinkSection, ViconSection
 from rcsim.devices.helicopter import HelicopterPlant
 from rcsim.devices.links import Dsm2Config, Dsm2Link, Vicon, ViconConfig
 from rcsim.identify import identify
 from rcsim.paths import model_file
+
+
+def link_config(cls, section, exclude=()):
+    """A device config from a scenario section: the scenario holds the values."""
+    return as_config(section, cls, exclude)
 
 
 def hovering(z=1.2):
@@ -66,7 +73,10 @@ def test_identification_recovers_the_plant_gains_within_10_percent():
 
 
 def test_dsm2_quantises_holds_on_drops_and_clips():
-    link = Dsm2Link(Dsm2Config(drop_probability=0.5), np.random.default_rng(0))
+    link = Dsm2Link(
+        link_config(Dsm2Config, LinkSection(drop_probability=0.5), ("phase",)),
+        np.random.default_rng(0),
+    )
     u = np.array([0.1234567, -2.0, 0.551, 0.39])
     got = [link.send(u) for _ in range(200)]
     assert 60 < link.dropped < 140
@@ -76,7 +86,7 @@ def test_dsm2_quantises_holds_on_drops_and_clips():
 
 
 def test_vicon_delivers_noisy_poses_after_its_latency():
-    vicon = Vicon(ViconConfig(latency=0.02), np.random.default_rng(1))
+    vicon = Vicon(link_config(ViconConfig, ViconSection(latency=0.02)), np.random.default_rng(1))
     assert vicon.receive(0.0) is None
     poses = []
     for k in range(500):
@@ -91,4 +101,6 @@ def test_vicon_delivers_noisy_poses_after_its_latency():
     assert np.std(poses[:, 0]) == pytest.approx(0.0005, rel=0.15)
     assert np.mean(poses[:, 3]) == pytest.approx(0.5, abs=1e-3)
     with pytest.raises(ValueError, match="240"):
-        Vicon(ViconConfig(rate=500.0), np.random.default_rng(0))
+        Vicon(
+            ViconConfig(**{**ViconSection().model_dump(), "rate": 500.0}), np.random.default_rng(0)
+        )

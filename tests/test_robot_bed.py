@@ -5,13 +5,14 @@ import json
 import numpy as np
 import pytest
 import yaml
+from rerun.chunk import RrdReader
 
 from controllers.epuck.dubins import shortest_path
+from rcsim.beds.robot import RobotBed, RobotLeftPlatform
 from rcsim.cli import main
+from rcsim.config import load_scenario
 from rcsim.record import Recorder, recorded_entities
-from rcsim.robot_bed import RobotBed, RobotLeftPlatform
 from rcsim.runner import Task
-from rcsim.scenario import load_scenario
 
 DURATION = "20"
 
@@ -46,15 +47,13 @@ def test_default_scenario_runs_records_and_reports(tmp_path):
     images = sorted((tmp_path / "a" / "images" / "global_eye").glob("*.png"))
     assert len(images) == p["frames"]
     entities = recorded_entities(tmp_path / "a" / "recording.rrd")
-    for e in (
-        "/world/robots/truth",
-        "/world/robots/estimate",
-        "/world/references",
-        "/world/dubins_paths",
-        "/world/global_eye",
-        "/world/search_space",
-    ):
-        assert e in entities
+    for robot in range(6):  # one entity per robot, so one can be selected and hidden
+        for part in ("truth", "estimate", "reference", "path"):
+            assert f"/world/robots/epuck{robot}/{part}" in entities
+        assert f"/errors/estimate_cm/epuck{robot}" in entities
+    assert "/world/global_eye" in entities and "/world/search_space" in entities
+    # The bed's blueprint travels with the recording.
+    assert RrdReader(str(tmp_path / "a" / "recording.rrd")).blueprints()
 
 
 def test_same_seed_gives_an_identical_summary_and_another_seed_does_not(tmp_path):
@@ -87,7 +86,7 @@ def test_a_robot_leaving_the_platform_stops_the_run_with_the_recording_kept(tmp_
         bed.recorder.close()
     summary = bed.summary()
     assert summary["status"] == "failed" and "RobotLeftPlatform" in summary["error"]
-    assert "/world/robots/truth" in recorded_entities(tmp_path / "recording.rrd")
+    assert "/world/robots/epuck0/truth" in recorded_entities(tmp_path / "recording.rrd")
 
 
 def test_an_interrupted_run_reports_so_and_keeps_what_it_recorded(tmp_path):
@@ -101,7 +100,7 @@ def test_an_interrupted_run_reports_so_and_keeps_what_it_recorded(tmp_path):
     summary = bed.run(progress=False)
     bed.recorder.close()
     assert summary["status"] == "interrupted" and summary["sim_time_s"] == pytest.approx(2.0)
-    assert "/world/robots/truth" in recorded_entities(tmp_path / "recording.rrd")
+    assert "/world/robots/epuck0/truth" in recorded_entities(tmp_path / "recording.rrd")
 
 
 def test_physics_only_mode_renders_nothing_and_still_tracks(tmp_path):

@@ -3,7 +3,7 @@
 import pytest
 import yaml
 
-from rcsim.scenario import (
+from rcsim.config import (
     ScenarioError,
     load_scenario,
     parse_scenario,
@@ -65,7 +65,7 @@ def with_change(path: str, value) -> dict:
         (
             "detector.blue_upper",
             [0, 0, 300],
-            r"detector\.blue_upper: channels must lie in 0\.\.255",
+                r"detector\.blue_upper\[2\]: Input should be less than or equal to 255",
         ),
     ],
 )

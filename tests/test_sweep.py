@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from rcsim.cli import main
+from rcsim.config import ScenarioError
 from rcsim.record import recorded_entities
-from rcsim.scenario import ScenarioError
 from rcsim.study import StudySpec, load_study
 from rcsim.sweep import load_runs, run_study
 

@@ -32,9 +32,9 @@ from controllers.heli.ltv import LTVMPC, CondensedLTVMPC, SparseLTIMPC, ltv_conf
 from controllers.heli.model import NX, HeliParams, dynamics, euler, hover_linearisation
 from controllers.heli.mpc import LTIMPC, MPCConfig
 from controllers.heli.trajectory import periodic
-from rcsim.heli_bed import HeliBed
+from rcsim.beds.heli import HeliBed
+from rcsim.config import load_scenario
 from rcsim.paths import scenarios_dir
-from rcsim.scenario import load_scenario
 
 CONDENSED = ("qpoases", "daqp", "proxqp", "osqp")
 STAGE_WISE = ("hpipm", "osqp")
@@ -81,7 +81,7 @@ def hover_rtf(seconds: float, with_mpc: bool) -> float:
     s = load_scenario("heli_hover_lti")
     bed = HeliBed(s)
     if not with_mpc:
-        bed.controller.step = lambda pose, t: bed.u  # the hover input held
+        bed.craft[0].controller.step = lambda pose, t: bed.craft[0].u  # the hover input held
     t0 = time.perf_counter()
     bed.loop.run(seconds, False)
     return seconds / (time.perf_counter() - t0)

@@ -18,9 +18,9 @@ import time
 import numpy as np
 
 import rcsim  # noqa: F401  (sets MUJOCO_GL before mujoco loads)
+from rcsim.beds.robot import RobotBed
+from rcsim.config import load_scenario
 from rcsim.devices.camera import RenderedCamera
-from rcsim.robot_bed import RobotBed
-from rcsim.scenario import load_scenario
 from rcsim.world import GLOBAL_EYE
 
 

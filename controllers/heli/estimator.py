@@ -14,12 +14,17 @@ import numpy as np
 from controllers.common.angles import wrap
 from controllers.heli.model import NX
 
+# White-acceleration noise of the constant-velocity models (m/s², rad/s²): manoeuvres of
+# the mCX2 reach a few m/s² (§6.5.4's trajectories); Vicon's noise (m, rad) per axis.
+ACCEL_NOISE = (3.0, 3.0, 3.0, 30.0)
+MEAS_NOISE = (0.0005, 0.0005, 0.0005, 0.002)
+
 
 @dataclass(frozen=True)
 class EstimatorConfig:
     period: float = 0.02  # s, the Vicon rate of the lab
-    accel_noise: tuple[float, float, float, float] = (3.0, 3.0, 3.0, 30.0)  # per axis, /s²
-    meas_noise: tuple[float, float, float, float] = (0.0005, 0.0005, 0.0005, 0.002)
+    accel_noise: tuple[float, float, float, float] = ACCEL_NOISE
+    meas_noise: tuple[float, float, float, float] = MEAS_NOISE
 
 
 class PoseVelocityKF:

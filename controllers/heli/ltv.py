@@ -48,8 +48,8 @@ from controllers.heli.model import (
 from controllers.heli.mpc import MPCBase, MPCConfig
 
 # The thesis' LTV weights (§6.5.4): integrators for x and y only, no terminal cost (P = Q).
-LTV_Q = (50, 50, 5, 10, 3, 3, 1, 2, 15, 15, 0)
-LTV_R = (2, 2, 2, 2)
+LTV_Q = (50.0, 50.0, 5.0, 10.0, 3.0, 3.0, 1.0, 2.0, 15.0, 15.0, 0.0)
+LTV_R = (2.0, 2.0, 2.0, 2.0)
 NS = 1  # slacks a stage
 NV = NU + NS  # a stage's "inputs" for the solver: the sticks and the slack
 

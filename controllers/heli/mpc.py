@@ -42,14 +42,22 @@ from controllers.heli.model import (
 log = logging.getLogger(__name__)
 
 
+# The LTI weights on the scaled state and input (SPEC §4), and the soft boxes' penalties:
+# ρ (quadratic) stiff, σ (linear) so a small violation already costs.
+LTI_Q = (8.0, 8.0, 8.0, 4.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+LTI_R = (5.0, 5.0, 5.0, 1.0)
+SLACK_QUADRATIC = 1e5
+SLACK_LINEAR = 1e4
+
+
 @dataclass(frozen=True)
 class MPCConfig:
     horizon: int = 18  # N (thesis)
     period: float = 0.02  # T_s, s (50 Hz)
-    Q: tuple[float, ...] = (8, 8, 8, 4, 1, 1, 1, 1, 1, 1, 1)  # LTI weights (SPEC §4)
-    R: tuple[float, ...] = (5, 5, 5, 1)
-    slack_quadratic: float = 1e5  # ρ: a soft box, but a stiff one
-    slack_linear: float = 1e4  # σ
+    Q: tuple[float, ...] = LTI_Q
+    R: tuple[float, ...] = LTI_R
+    slack_quadratic: float = SLACK_QUADRATIC  # ρ
+    slack_linear: float = SLACK_LINEAR  # σ
     solver: str = "qpoases"
     solver_options: dict = field(default_factory=dict)
 

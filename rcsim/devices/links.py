@@ -12,9 +12,11 @@ from rcsim.devices.helicopter import INPUT_HIGH, INPUT_LOW
 
 @dataclass(frozen=True)
 class Dsm2Config:
-    rate: float = 50.0  # Hz: a frame every 20 ms (thesis §6.2)
-    resolution: int = 1024  # steps per channel over its range (DSM2: 10 bit)
-    drop_probability: float = 0.0  # frames lost; the receiver holds the last one
+    """The link's settings (values: the scenario's `dsm2` section)."""
+
+    rate: float  # Hz: a frame every 20 ms (thesis §6.2)
+    resolution: int  # steps per channel over its range (DSM2: 10 bit)
+    drop_probability: float  # frames lost; the receiver holds the last one
 
 
 class Dsm2Link:
@@ -44,10 +46,12 @@ class Dsm2Link:
 
 @dataclass(frozen=True)
 class ViconConfig:
-    rate: float = 50.0  # Hz (the system gives up to 240 Hz; the lab used 50, §6.2)
-    position_noise: float = 0.0005  # m, std
-    yaw_noise: float = 0.002  # rad, std
-    latency: float = 0.01  # s, from exposure to the controller
+    """Vicon's settings (values: the scenario's `vicon` section)."""
+
+    rate: float  # Hz (the system gives up to 240 Hz; the lab used 50, §6.2)
+    position_noise: float  # m, std
+    yaw_noise: float  # rad, std
+    latency: float  # s, from exposure to the controller
 
 
 class Vicon:

@@ -2,18 +2,15 @@
 
 MuJoCo state → global-eye render → blob detector → association + EKF → high-level
 planner (every T_nav) → onboard Dubins follower → stepper device → MuJoCo actuators.
-Ground truth goes only to the metrics and the recording.
+Ground truth goes only to the metrics (robot_metrics.py) and the recording.
 """
 
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass, field
-
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 
-from controllers.common.angles import wrap_angle
 from controllers.epuck.association import MultiRobotTracker, TrackerConfig
 from controllers.epuck.ekf import EKFConfig
 from controllers.epuck.navigation import DubinsFollower, NavigationConfig
@@ -26,15 +23,17 @@ from controllers.epuck.random_walk import (
 from controllers.epuck.wheels import DiffDriveGeometry
 from controllers.perception.blobs import BlobDetector, BlobDetectorConfig
 from controllers.perception.pinhole import PinholeCamera
+from rcsim.bed import Bed
+from rcsim.beds.robot_metrics import THESIS_FIG_4_12, Metrics
+from rcsim.config import as_config
+from rcsim.config.robot import RobotScenario
 from rcsim.devices.camera import RenderedCamera
 from rcsim.devices.stepper import StepperConfig, StepperWheels
-from rcsim.record import Recorder, stats
+from rcsim.record import Recorder, planar_arrows
 from rcsim.runner import MultiRateLoop, Task
-from rcsim.scenario import RobotScenario, as_config
 from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometry
 
-# Thesis Fig. 4.12 (hardware, 6 robots, 80 min): mean errors between reference and measurement.
-THESIS_FIG_4_12 = {"mean_position_error_cm": 1.7, "mean_heading_error_deg": 5.4}
+__all__ = ["THESIS_FIG_4_12", "RobotBed", "RobotLeftPlatform", "random_starts"]
 
 
 class RobotLeftPlatform(RuntimeError):
@@ -54,30 +53,14 @@ def random_starts(rng: np.random.Generator, n: int, bounds, min_sep: float) -> n
     raise ValueError(f"could not place {n} robots {min_sep} m apart; lower robots.count")
 
 
-@dataclass
-class Metrics:
-    """What the summary reports, gathered while the run goes."""
-
-    ref_pos_err: list[float] = field(default_factory=list)  # m, measured vs reference
-    ref_head_err: list[float] = field(default_factory=list)  # rad
-    ref_pos_err_true: list[float] = field(default_factory=list)  # m, ground truth vs reference
-    ref_head_err_true: list[float] = field(default_factory=list)
-    est_pos_err: list[float] = field(default_factory=list)  # m, estimate vs ground truth
-    est_head_err: list[float] = field(default_factory=list)
-    det_pos_err: list[float] = field(default_factory=list)  # m, raw detection vs ground truth
-    det_head_err: list[float] = field(default_factory=list)
-    contacts: int = 0  # robot-robot contacts begun (bodies touching), seen at camera rate
-    frames: int = 0
-    missed: int = 0  # robot-frames without an associated detection
-    swaps: int = 0
-
-
-class RobotBed:
+class RobotBed(Bed):
     """Builds the world, devices and controllers of a robot-bed scenario and runs it."""
 
+    testbed = "robot"
+
     def __init__(self, scenario: RobotScenario, recorder: Recorder | None = None):
-        s = self.scenario = scenario
-        self.recorder = recorder
+        super().__init__(scenario, recorder)
+        s = scenario
         self.rng = np.random.default_rng(s.seed)
         self.plat, self.robot = platform_geometry(), epuck_geometry()
         bounds = self.plat.search_bounds
@@ -130,24 +113,24 @@ class RobotBed:
             )
         self.references = np.full((self.n, 3), np.nan)
         self.commands = np.zeros((self.n, 2), dtype=np.int64)
-        self.metrics = Metrics()
-        self._swapped = np.zeros(self.n, dtype=bool)
-        self._touching: set[tuple[int, int]] = set()
+        self.metrics = Metrics(self.n)
         self._predicted_to = 0.0
         self._last_image_log = -np.inf
         self._control_dt = 1.0 / s.stepper.control_rate
+        frame = 1.0 / s.camera.fps
         self.loop = MultiRateLoop(
             self.world.step,
             self.dt,
             [
                 Task("predict", self._control_dt, self._predict_task),
-                Task("camera", 1.0 / s.camera.fps, self._camera_task),
+                Task("camera", frame, self._camera_task),
+                Task("contacts", frame, self._contacts_task),
                 Task("planner", s.navigation.T_nav, self._planner_task),
                 Task("control", self._control_dt, self._control_task),
+                Task("health", s.recording.pose_period, self._health_task),
                 Task("record", s.recording.pose_period, self._record_task),
             ],
         )
-        self.wall_time = 0.0
 
     # -- tasks -------------------------------------------------------------------------
     def _measured_poses(self) -> np.ndarray:
@@ -163,61 +146,24 @@ class RobotBed:
             self._predicted_to = t
 
     def _camera_task(self, t: float) -> None:
+        """The PC's perception: a frame, its detections, the tracker's update."""
         if self.camera is None:
             return
         self._predict_task(t)
         image = self.camera.capture(self.world.data)
         detections = self.detector.detect(image)
         used = self.tracker.update(detections)
-        truth = self.world.poses()
-        m = self.metrics
-        m.frames += 1
-        m.missed += self.n - len(used)
-        est = self.tracker.poses
-        m.est_pos_err.extend(np.hypot(*(est[:, :2] - truth[:, :2]).T))
-        m.est_head_err.extend(np.abs(wrap_angle(est[:, 2] - truth[:, 2])))
-        if detections:
-            z = np.array([(d.x, d.y, d.theta) for d in detections])
-            dist = np.hypot(z[:, None, 0] - truth[None, :, 0], z[:, None, 1] - truth[None, :, 1])
-            j = np.argmin(dist, axis=1)
-            m.det_pos_err.extend(dist[np.arange(len(z)), j])
-            m.det_head_err.extend(np.abs(wrap_angle(z[:, 2] - truth[j, 2])))
-        # A swap: a track's estimate is nearer another robot than its own.
-        gaps = np.hypot(est[:, None, 0] - truth[None, :, 0], est[:, None, 1] - truth[None, :, 1])
-        swapped = np.argmin(gaps, axis=1) != np.arange(self.n)
-        m.swaps += int(np.sum(swapped & ~self._swapped))
-        self._swapped = swapped
-        touching = self.world.touching_pairs()
-        m.contacts += len(touching - self._touching)
-        self._touching = touching
-        rec = self.recorder
-        if rec is not None:
-            rec.save_frame(GLOBAL_EYE, self.camera.frames, image)
-            if t - self._last_image_log >= self.scenario.recording.image_period:
-                rec.set_time(t)
-                rec.image(f"world/{GLOBAL_EYE}", image)
-                self._last_image_log = t
-            if detections:
-                rec.set_time(t)
-                rec.log(
-                    "world/detections",
-                    rr.Points3D(
-                        [[d.x, d.y, self.robot.marker_height] for d in detections],
-                        radii=0.008,
-                        colors=[255, 200, 0],
-                    ),
-                )
+        self.metrics.frame(detections, len(used), self.tracker.poses, self.world.poses())
+        if self.recorder is not None:
+            self._record_frame(t, image, detections)
+
+    def _contacts_task(self, t: float) -> None:
+        self.metrics.touching(self.world.touching_pairs())
 
     def _planner_task(self, t: float) -> None:
         measured = self._measured_poses()
-        truth = self.world.poses()
-        m = self.metrics
         if not np.isnan(self.references).any():
-            for ref, meas, true in zip(self.references, measured, truth, strict=True):
-                m.ref_pos_err.append(float(np.hypot(*(meas[:2] - ref[:2]))))
-                m.ref_head_err.append(float(abs(wrap_angle(meas[2] - ref[2]))))
-                m.ref_pos_err_true.append(float(np.hypot(*(true[:2] - ref[:2]))))
-                m.ref_head_err_true.append(float(abs(wrap_angle(true[2] - ref[2]))))
+            self.metrics.references(self.references, measured, self.world.poses())
         paths = []
         # Robots not yet replanned this period stand where they are; those replanned drive
         # their new paths: each new path must keep clear of both.
@@ -231,30 +177,7 @@ class RobotBed:
             tracks[i] = positions_over_period(path)
             paths.append(path.sample(0.01)[:, :2])
         if self.recorder is not None:
-            rec = self.recorder
-            rec.set_time(t)
-            h = np.full((self.n, 1), 0.002)
-            rec.log(
-                "world/references",
-                rr.Arrows3D(
-                    origins=np.hstack([self.references[:, :2], h]),
-                    vectors=np.c_[
-                        0.06 * np.cos(self.references[:, 2]),
-                        0.06 * np.sin(self.references[:, 2]),
-                        np.zeros(self.n),
-                    ],
-                    colors=[220, 40, 40],
-                    labels=self.world.names,
-                ),
-            )
-            rec.log(
-                "world/dubins_paths",
-                rr.LineStrips3D(
-                    [np.c_[p, np.full(len(p), 0.001)] for p in paths],
-                    colors=[220, 40, 40],
-                    radii=0.002,
-                ),
-            )
+            self._record_plans(t, paths)
 
     def _control_task(self, t: float) -> None:
         executed = self.steppers.executed.tolist()
@@ -265,7 +188,8 @@ class RobotBed:
         self.commands = self.steppers.commanded.copy()
         self.world.set_wheel_speeds(self.steppers.update(dt))
 
-    def _record_task(self, t: float) -> None:
+    def _health_task(self, t: float) -> None:
+        """A robot off the table top, or an unstable simulation, ends the run."""
         truth = self.world.poses()
         hx, hy = self.plat.half_size
         off = (
@@ -278,35 +202,61 @@ class RobotBed:
                 f"at ({truth[i, 0]:.3f}, {truth[i, 1]:.3f}) m"
             )
         self.world.check_warnings()
+
+    # -- recording ---------------------------------------------------------------------
+    def _robot(self, i: int) -> str:
+        return f"world/robots/{self.world.names[i]}"
+
+    def _record_task(self, t: float) -> None:
         rec = self.recorder
         if rec is None:
             return
         rec.set_time(t)
         z = self.robot.marker_height
-        est = self._measured_poses()
-        for name, poses, colour in (
-            ("truth", truth, [40, 160, 40]),
-            ("estimate", est, [40, 80, 230]),
-        ):
+        truth, est = self.world.poses(), self._measured_poses()
+        err = np.hypot(*(est[:, :2] - truth[:, :2]).T)
+        for i, name in enumerate(self.world.names):
+            rec.log(f"{self._robot(i)}/truth", planar_arrows(truth[i : i + 1], z, 0.05))
+            rec.log(f"{self._robot(i)}/estimate", planar_arrows(est[i : i + 1], z, 0.05))
+            rec.log(f"errors/estimate_cm/{name}", rr.Scalars(100.0 * err[i]))
+
+    def _record_frame(self, t: float, image: np.ndarray, detections: list) -> None:
+        rec = self.recorder
+        rec.save_frame(GLOBAL_EYE, self.camera.frames, image)
+        rec.set_time(t)
+        if t - self._last_image_log >= self.scenario.recording.image_period:
+            rec.image(f"world/{GLOBAL_EYE}", image)
+            self._last_image_log = t
+        if detections:
             rec.log(
-                f"world/robots/{name}",
-                rr.Arrows3D(
-                    origins=np.c_[poses[:, :2], np.full(self.n, z)],
-                    vectors=np.c_[
-                        0.05 * np.cos(poses[:, 2]), 0.05 * np.sin(poses[:, 2]), np.zeros(self.n)
-                    ],
-                    colors=colour,
-                    labels=self.world.names,
+                "world/detections",
+                rr.Points3D(
+                    [[d.x, d.y, self.robot.marker_height] for d in detections],
+                    radii=0.008,
+                    colors=[255, 200, 0],
                 ),
             )
-        err = np.hypot(*(est[:, :2] - truth[:, :2]).T)
-        rec.log("errors/estimate_cm", rr.Scalars(100.0 * err))
 
-    # -- running -----------------------------------------------------------------------
+    def _record_plans(self, t: float, paths: list[np.ndarray]) -> None:
+        rec = self.recorder
+        rec.set_time(t)
+        for i, path in enumerate(paths):
+            rec.log(
+                f"{self._robot(i)}/reference",
+                planar_arrows(self.references[i : i + 1], 0.002, 0.06, colours=[220, 40, 40]),
+            )
+            rec.log(
+                f"{self._robot(i)}/path",
+                rr.LineStrips3D(
+                    [np.c_[path, np.full(len(path), 0.001)]], colors=[220, 40, 40], radii=0.002
+                ),
+            )
+
     def log_static(self) -> None:
         rec = self.recorder
         if rec is None:
             return
+        rec.send_blueprint(self.blueprint())
         hx, hy = self.plat.half_size
         sx, sy = self.plat.search_half_size
         rec.log(
@@ -314,23 +264,20 @@ class RobotBed:
             rr.Boxes3D(half_sizes=[hx, hy, 0.005], centers=[0, 0, -0.005], colors=[200, 200, 190]),
             static=True,
         )
+        corners = [[-sx, -sy], [sx, -sy], [sx, sy], [-sx, sy], [-sx, -sy]]
         rec.log(
             "world/search_space",
             rr.LineStrips3D(
-                [
-                    [
-                        [-sx, -sy, 0.001],
-                        [sx, -sy, 0.001],
-                        [sx, sy, 0.001],
-                        [-sx, sy, 0.001],
-                        [-sx, -sy, 0.001],
-                    ]
-                ],
-                colors=[90, 90, 90],
-                radii=0.004,
+                [[[x, y, 0.001] for x, y in corners]], colors=[90, 90, 90], radii=0.004
             ),
             static=True,
         )
+        for i, name in enumerate(self.world.names):
+            rec.log(f"{self._robot(i)}/truth", rr.Arrows3D.from_fields(colors=[40, 160, 40],
+                    labels=[name]), static=True)  # fmt: skip
+            rec.log(f"{self._robot(i)}/estimate", rr.Arrows3D.from_fields(colors=[40, 80, 230]),
+                    static=True)  # fmt: skip
+            rec.log(f"errors/estimate_cm/{name}", rr.SeriesLines(names=[name]), static=True)
         if self.camera is not None:
             c = self.scenario.camera
             cal = self.detector.camera
@@ -354,73 +301,38 @@ class RobotBed:
                 static=True,
             )
 
-    def run(self, duration: float | None = None, progress: bool | None = None) -> dict:
-        """Run the scenario; returns the summary (also when interrupted, with a status)."""
-        duration = self.scenario.duration if duration is None else duration
-        self.log_static()
-        start = time.perf_counter()
-        status, error = "completed", None
-        try:
-            self.loop.run(duration, progress)
-        except KeyboardInterrupt:
-            status = "interrupted"
-        except Exception as e:
-            status, error = "failed", f"{type(e).__name__}: {e}"
-            raise
-        finally:
-            self.wall_time = time.perf_counter() - start
-            self.status, self.error = status, error
-            if self.camera is not None:
-                self.camera.close()
-        return self.summary()
-
-    def headline(self) -> str:
-        s = self.summary()
-        t = s["tracking"]
-        return (
-            f"{s['scenario']}: {s['sim_time_s']:.0f} s simulated, real-time factor "
-            f"{s['timing']['real_time_factor']}; reference error mean "
-            f"{t['position_error_cm']['mean']} cm / {t['heading_error_deg']['mean']} deg "
-            f"(thesis: 1.7 cm / 5.4 deg); identity swaps {s['identity_swaps']}"
+    def blueprint(self) -> rrb.Blueprint:
+        """The platform in 3-D, the global eye's image, the estimate error per robot."""
+        return rrb.Blueprint(
+            rrb.Horizontal(
+                rrb.Spatial3DView(origin="world", name="platform"),
+                rrb.Vertical(
+                    rrb.Spatial2DView(origin=f"world/{GLOBAL_EYE}", name="global eye"),
+                    rrb.TimeSeriesView(origin="errors/estimate_cm", name="estimate error (cm)"),
+                ),
+                column_shares=[2, 1],
+            ),
+            collapse_panels=True,
         )
 
-    def summary(self) -> dict:
-        m, s = self.metrics, self.scenario
-        cm = lambda v: [100.0 * x for x in v]  # noqa: E731
-        deg = lambda v: list(np.rad2deg(v))  # noqa: E731
-        sim_time = self.loop.time
+    # -- results -----------------------------------------------------------------------
+    def close(self) -> None:
+        if self.camera is not None:
+            self.camera.close()
+
+    def results(self) -> dict:
+        s = self.scenario
         return {
-            "scenario": s.name,
-            "seed": s.seed,
-            "status": getattr(self, "status", "not run"),
-            "error": getattr(self, "error", None),
-            "sim_time_s": round(sim_time, 6),
             "robots": self.n,
             "perception_in_loop": s.perception,
-            "tracking": {
-                "about": "reference pose vs measured pose when the next reference is issued "
-                "(thesis Fig. 4.12)",
-                "position_error_cm": stats(cm(m.ref_pos_err)),
-                "heading_error_deg": stats(deg(m.ref_head_err)),
-                "ground_truth_position_error_cm": stats(cm(m.ref_pos_err_true)),
-                "ground_truth_heading_error_deg": stats(deg(m.ref_head_err_true)),
-                "thesis_fig_4_12": THESIS_FIG_4_12,
-            },
-            "perception": {
-                "frames": m.frames,
-                "missed_detections": m.missed,
-                "estimate_position_error_cm": stats(cm(m.est_pos_err)),
-                "estimate_heading_error_deg": stats(deg(m.est_head_err)),
-                "detection_position_error_cm": stats(cm(m.det_pos_err)),
-                "detection_heading_error_deg": stats(deg(m.det_head_err)),
-            },
-            "identity_swaps": m.swaps,
-            "robot_contacts": m.contacts,
+            **self.metrics.report(),
             "planner_stops": self.planner.stops,
-            "timing": {
-                "about": "wall-clock figures: the only part of a summary that varies between "
-                "runs of the same seed",
-                "wall_time_s": round(self.wall_time, 3),
-                "real_time_factor": round(sim_time / self.wall_time, 2) if self.wall_time else None,
-            },
         }
+
+    def headline_figures(self, s: dict) -> str:
+        t = s["tracking"]
+        return (
+            f"reference error mean {t['position_error_cm']['mean']} cm / "
+            f"{t['heading_error_deg']['mean']} deg (thesis: 1.7 cm / 5.4 deg); "
+            f"identity swaps {s['identity_swaps']}"
+        )

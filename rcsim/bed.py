@@ -1,0 +1,142 @@
+"""What every test bed shares: the run guard, the summary header, the headline.
+
+A bed (robot bed, RCopterX, …) supplies its scene, its tasks on the multi-rate loop, its
+results, its static recording and its blueprint; `Bed.run` owns the rest. A run ends in
+one of three ways, each with a summary and a recording that opens:
+
+- `completed`: the duration ran out;
+- `interrupted`: Ctrl-C (SIGINT) or SIGTERM — what `timeout`, a CI cancel, `docker stop`
+  and Slurm send — with `error` naming the signal;
+- `failed`: an exception (a robot off the table, a crash, a NaN state), `error` naming
+  it; the exception propagates after the summary is complete.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+import time
+from typing import Any, ClassVar
+
+from rcsim.record import Recorder
+from rcsim.runner import MultiRateLoop
+
+SCHEMA_VERSION = 2  # of summary.json: 2 added testbed, description and schema_version
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so a run ends as Ctrl-C does."""
+
+
+def _raise_terminated(signum, frame) -> None:
+    raise Terminated(f"signal {signal.Signals(signum).name}")
+
+
+@contextlib.contextmanager
+def sigterm_as_interrupt():
+    """Within the block, SIGTERM raises `Terminated` (main thread only; elsewhere a no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def interruption(e: KeyboardInterrupt) -> str:
+    """The `error` of an interrupted run: which signal ended it."""
+    return "SIGTERM" if isinstance(e, Terminated) else "SIGINT (Ctrl-C)"
+
+
+class Bed:
+    """A test bed's run: the loop, the guard, the summary. Subclasses set `testbed` and
+    `self.loop` and supply `results`; the rest has defaults."""
+
+    testbed: ClassVar[str]
+
+    def __init__(self, scenario: Any, recorder: Recorder | None = None):
+        self.scenario, self.recorder = scenario, recorder
+        self.status: str = "not run"
+        self.error: str | None = None
+        self.wall_time = 0.0
+        self.loop: MultiRateLoop | None = None
+
+    # -- what a bed supplies ------------------------------------------------------------
+    def results(self) -> dict:
+        """The figures of the run that do not depend on the wall clock."""
+        raise NotImplementedError
+
+    def timing(self) -> dict:
+        """Wall-clock figures beyond the wall time and the real-time factor."""
+        return {}
+
+    def headline_figures(self, summary: dict) -> str:
+        """The few figures of the summary a person reads first."""
+        return ""
+
+    def log_static(self) -> None:
+        """The recording's static part (geometry, blueprint), logged before the run."""
+
+    def close(self) -> None:
+        """Release what the run holds (renderers)."""
+
+    @property
+    def sim_time(self) -> float:
+        return self.loop.time if self.loop is not None else 0.0
+
+    def advance(self, duration: float, progress: bool | None) -> None:
+        self.loop.run(duration, progress)
+
+    # -- what every bed shares -----------------------------------------------------------
+    def run(self, duration: float | None = None, progress: bool | None = None) -> dict:
+        """Run the scenario; returns the summary (also when interrupted, with a status).
+        A failure propagates after status and error are set."""
+        duration = self.scenario.duration if duration is None else duration
+        start = time.perf_counter()
+        self.status, self.error = "completed", None
+        try:
+            with sigterm_as_interrupt():
+                self.log_static()
+                self.advance(duration, progress)
+        except KeyboardInterrupt as e:
+            self.status, self.error = "interrupted", interruption(e)
+        except Exception as e:
+            self.status, self.error = "failed", f"{type(e).__name__}: {e}"
+            raise
+        finally:
+            self.wall_time = time.perf_counter() - start
+            self.close()
+        return self.summary()
+
+    def summary(self) -> dict:
+        s, sim = self.scenario, self.sim_time
+        timing = {
+            "about": "wall-clock figures: the only part of a summary that varies between "
+            "runs of the same seed",
+            "wall_time_s": round(self.wall_time, 3),
+            "real_time_factor": round(sim / self.wall_time, 2) if self.wall_time else None,
+            **self.timing(),
+        }
+        return {
+            "schema_version": SCHEMA_VERSION,
+            "testbed": self.testbed,
+            "scenario": s.name,
+            "description": s.description,
+            "seed": s.seed,
+            "status": self.status,
+            "error": self.error,
+            "sim_time_s": round(sim, 6),
+            **self.results(),
+            "timing": timing,
+        }
+
+    def headline(self) -> str:
+        s = self.summary()
+        rtf = s["timing"]["real_time_factor"]
+        head = f"{s['scenario']}: {s['status']}, {s['sim_time_s']:.0f} s simulated"
+        head += f", real-time factor {rtf}" if rtf is not None else ""
+        figures = self.headline_figures(s)
+        return f"{head}; {figures}" if figures else head

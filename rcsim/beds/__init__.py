@@ -1,0 +1,48 @@
+"""The test beds, and the registry from a scenario's `testbed:` to its schema and bed.
+
+`rcsim run/list/show`, the sweeps and the tests reach every bed through `BEDS`; a new
+bed adds its schema (rcsim/config/) and one entry here.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+from rcsim.config import SCHEMAS
+
+
+@dataclass(frozen=True)
+class BedEntry:
+    """A test bed: its scenario schema, and where its bed class lives (imported when a
+    scenario of it runs, so listing scenarios needs no MuJoCo)."""
+
+    testbed: str
+    schema: type
+    bed: str  # "module:Class"
+    about: str
+
+    def build(self, scenario, recorder=None):
+        module, cls = self.bed.split(":")
+        return getattr(importlib.import_module(module), cls)(scenario, recorder)
+
+
+BEDS = {
+    "robot": BedEntry(
+        "robot", SCHEMAS["robot"], "rcsim.beds.robot:RobotBed", "e-pucks on the platform (§4.5)"
+    ),
+    "heli": BedEntry("heli", SCHEMAS["heli"], "rcsim.beds:build_heli", "RCopterX mCX2s (Ch. 6)"),
+}
+
+
+def build_heli(scenario, recorder=None):
+    """One flight, or the horizon study when the scenario has a `sweep` section."""
+    from rcsim.beds.heli import HeliBed
+    from rcsim.beds.heli_horizon import HeliHorizonSweep
+
+    return (HeliHorizonSweep if scenario.sweep else HeliBed)(scenario, recorder)
+
+
+def build_bed(scenario, recorder=None):
+    """The bed a scenario names, built (scene compiled, controllers made)."""
+    return BEDS[scenario.testbed].build(scenario, recorder)

@@ -1,0 +1,341 @@
+"""The RCopterX test bed in closed loop: mCX2s under LTI/LTV MPC (thesis Ch. 6).
+
+MuJoCo state → Vicon (rate, noise, latency) → Kalman filter + integrators + MPC on the
+lab PC (at the Vicon rate) → DSM2 frames (50 Hz, quantised, maybe lost) → helicopter
+plant (rotors, flybar, drag, gyro, gusts) → MuJoCo. Ground truth reaches only the summary
+and the recording. One helicopter, or with `formation` a leader (h1) and followers that
+track its plan (6.41)–(6.43).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import mujoco
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from controllers.common.angles import wrap
+from controllers.heli.estimator import EstimatorConfig
+from controllers.heli.flight import FlightController
+from controllers.heli.formation import FollowReference
+from controllers.heli.model import HeliParams
+from rcsim.bed import Bed
+from rcsim.beds.heli_craft import Craft
+from rcsim.beds.heli_reference import mpc_factories, reference_trajectory
+from rcsim.config import as_config
+from rcsim.config.heli import HeliScenario
+from rcsim.devices.helicopter import Gusts, HelicopterPlant
+from rcsim.devices.links import Dsm2Config, Dsm2Link, Vicon, ViconConfig
+from rcsim.paths import scenarios_dir
+from rcsim.record import Recorder, stats
+from rcsim.runner import MultiRateLoop, Task
+from rcsim.world import flight_room
+
+INPUTS = ("roll u_x", "pitch u_y", "thrust u_z", "yaw u_psi")  # the sticks, [-1, 1] / [0, 1]
+AXES = ("x", "y", "z")
+
+
+class HelicopterCrashed(RuntimeError):
+    """A helicopter touched the floor, a wall or another helicopter: the run stops there
+    (summary `status: failed`, the recording kept)."""
+
+
+def _cm(v) -> float | None:
+    return None if v is None else round(100 * float(v), 4)
+
+
+class HeliBed(Bed):
+    """Builds the room, the plants, the links and the controllers of a scenario; runs it."""
+
+    testbed = "heli"
+
+    def __init__(self, scenario: HeliScenario, recorder: Recorder | None = None, prefix: str = ""):
+        super().__init__(scenario, recorder)
+        s = scenario
+        self.prefix = prefix
+        followers = s.formation.followers if s.formation else []
+        names = ("h1", *(f.name for f in followers)) if s.formation else ("mcx2",)
+        self.scene = flight_room(names, s.physics.timestep)
+        self.model, self.data = self.scene.model, self.scene.data
+        params = HeliParams.from_mapping(
+            json.loads((scenarios_dir() / s.controller.model).read_text())
+        )
+        hover = np.array([0.0, 0.0, params.hover_uz, 0.0])
+        d = s.disturbance
+        starts = [s.start, *(f.start for f in followers)]
+        self.craft: list[Craft] = []
+        for i, (name, start) in enumerate(zip(names, starts, strict=True)):
+            # Streams per helicopter: the leader's are the single-helicopter bed's.
+            rng = np.random.default_rng(s.seed if i == 0 else [s.seed, 10 + i])
+            gusts = (
+                Gusts(
+                    d.force_std,
+                    d.torque_std,
+                    d.correlation_time,
+                    np.random.default_rng([s.seed, 1] if i == 0 else [s.seed, 1, i]),
+                )
+                if d.enabled
+                else None
+            )
+            plant = HelicopterPlant(self.model, f"{name}/", gusts)
+            link = Dsm2Link(as_config(s.dsm2, Dsm2Config, exclude=("phase",)), rng)
+            vicon = Vicon(as_config(s.vicon, ViconConfig), rng)
+            self.craft.append(Craft(name, i, plant, self.scene, start, link, vicon, hover))
+        mujoco.mj_forward(self.model, self.data)
+        c = s.controller
+        period = 1.0 / s.vicon.rate
+        self.trajectory = reference_trajectory(s.reference, s.duration, period)
+        delay = s.dsm2.phase if c.predict_delay else 0.0
+        make_lti, make_ltv = mpc_factories(c, params, period)
+        estimator = EstimatorConfig(period=period, **s.estimator.model_dump())
+        lead = self.craft[0]
+        lead.controller = FlightController(
+            params,
+            self.trajectory,
+            make_lti,
+            make_ltv,
+            estimator,
+            np.array(s.start),
+            [(0.0, c.kind), *c.switches],
+            c.blend,
+            delay=delay,
+        )
+        for craft, f in zip(self.craft[1:], followers, strict=True):
+            craft.controller = FlightController(
+                params,
+                FollowReference(lead.controller, f.offsets, params),
+                make_lti,
+                lambda: make_ltv(s.formation.horizon),
+                estimator,
+                np.array(f.start),
+                [(0.0, "ltv")],
+                delay=delay,
+            )
+        self.dt = float(self.model.opt.timestep)
+        v = s.vicon
+        self.loop = MultiRateLoop(
+            self._physics,
+            self.dt,
+            [
+                Task("vicon", 1.0 / v.rate, self._vicon_task),
+                Task("lab_pc", 1.0 / v.rate, self._lab_pc_task, offset=v.latency),
+                Task("dsm2", 1.0 / s.dsm2.rate, self._dsm2_task, offset=s.dsm2.phase),
+                Task("health", s.recording.pose_period, self._health_task),
+                Task("metrics", s.recording.pose_period, self._metrics_task),
+                Task("record", s.recording.pose_period, self._record_task),
+            ],
+        )
+
+    # -- the loop ----------------------------------------------------------------------
+    def _physics(self, n: int) -> None:
+        for _ in range(n):  # the plants act every physics step (motor lag, flybar)
+            for craft in self.craft:
+                craft.plant.apply(self.data, craft.received, self.dt)
+            mujoco.mj_step(self.model, self.data)
+
+    def _vicon_task(self, t: float) -> None:
+        for craft in self.craft:
+            craft.vicon.capture(t, craft.pose())
+
+    def _lab_pc_task(self, t: float) -> None:
+        for craft in self.craft:  # the leader first: its plan is the followers' reference
+            pose = craft.vicon.receive(t)
+            if pose is None:
+                continue
+            t0 = time.perf_counter()
+            craft.u = craft.controller.step(pose, t)
+            craft.solve_ms.append(1e3 * (time.perf_counter() - t0))
+            craft.commands.append(craft.u)
+
+    def _dsm2_task(self, t: float) -> None:
+        for craft in self.craft:
+            craft.received = craft.link.send(craft.u)
+
+    def _health_task(self, t: float) -> None:
+        """A non-finite state or a touch of the floor, a wall or another helicopter ends
+        the run."""
+        for craft in self.craft:
+            if not np.all(np.isfinite(craft.pose())):
+                raise RuntimeError(f"{craft.name}'s state is not finite at t = {t:.2f} s")
+        for _, b, g1, _ in self.scene.contacts_between_owners():
+            other = self.model.geom(g1).name or "another helicopter"
+            raise HelicopterCrashed(f"{self.craft[b].name} touched {other} at t = {t:.2f} s")
+
+    def references(self, t: float, truths: list[np.ndarray]) -> list[np.ndarray]:
+        """Each helicopter's reference pose now; a follower's is the leader's pose + d (6.41)."""
+        refs = [self.trajectory.setpoint(t)]
+        for craft in self.craft[1:]:
+            refs.append(truths[0] + craft.controller.trajectory.offset(t))
+        return refs
+
+    def _metrics_task(self, t: float) -> None:
+        truths = [craft.pose() for craft in self.craft]
+        for craft, truth, ref in zip(self.craft, truths, self.references(t, truths), strict=True):
+            if t >= self.scenario.settle:
+                err = truth - ref
+                err[3] = wrap(err[3])
+                craft.errors.append(err)
+            craft.check_box(truth)
+
+    # -- recording ---------------------------------------------------------------------
+    def _entity(self, craft: Craft) -> tuple[str, str]:
+        """(the 3-D entity of a helicopter, the prefix of its time series)."""
+        return f"{self.prefix}room/{craft.name}", f"{self.prefix}{craft.name}"
+
+    def _record_task(self, t: float) -> None:
+        rec = self.recorder
+        if rec is None:
+            return
+        rec.set_time(t)
+        truths = [craft.pose() for craft in self.craft]
+        for craft, truth, ref in zip(self.craft, truths, self.references(t, truths), strict=True):
+            body, series = self._entity(craft)
+            a = self.scene.qpos_adr[craft.index]
+            q = self.data.qpos[a : a + 7]
+            rec.log(
+                f"{body}/body",
+                rr.Transform3D(
+                    translation=q[:3], quaternion=rr.Quaternion(xyzw=np.roll(q[3:], -1))
+                ),
+            )
+            rec.log(f"{body}/reference", rr.Points3D([ref[:3]], radii=0.02, colors=[220, 40, 40]))
+            plan = craft.controller.mpc.plan_x
+            if plan is not None:
+                rec.log(
+                    f"{body}/plan",
+                    rr.LineStrips3D([plan[:, :3]], colors=[40, 80, 230], radii=0.004),
+                )
+            for k, name in enumerate(INPUTS):
+                rec.log(f"{series}/inputs/{name.split()[0]}", rr.Scalars(craft.received[k]))
+            for k, axis in enumerate(AXES):
+                rec.log(f"{series}/error_m/{axis}", rr.Scalars(truth[k] - ref[k]))
+            if craft.solve_ms:
+                rec.log(f"{series}/solver_ms", rr.Scalars(craft.solve_ms[-1]))
+            kind = craft.controller.kind
+            if kind != getattr(craft, "_recorded_kind", None):  # on a change, not every tick
+                rec.log(f"{series}/controller", rr.TextLog(kind))
+                craft._recorded_kind = kind
+
+    def log_static(self) -> None:
+        rec = self.recorder
+        if rec is None:
+            return
+        if not self.prefix:
+            rec.send_blueprint(self.blueprint())
+        p = self.prefix
+        rec.log(
+            f"{p}room/flyable_volume",
+            rr.Boxes3D(half_sizes=[1.0, 1.0, 1.25], centers=[0, 0, 1.25], colors=[40, 160, 40]),
+            static=True,
+        )
+        for craft in self.craft:
+            body, series = self._entity(craft)
+            rec.log(
+                f"{body}/body",
+                rr.Boxes3D(half_sizes=[0.1, 0.012, 0.02], colors=[200, 30, 30]),
+                static=True,
+            )
+            for name in INPUTS:
+                rec.log(
+                    f"{series}/inputs/{name.split()[0]}", rr.SeriesLines(names=[name]), static=True
+                )
+            for axis in AXES:
+                rec.log(
+                    f"{series}/error_m/{axis}", rr.SeriesLines(names=[f"{axis} (m)"]), static=True
+                )
+            rec.log(f"{series}/solver_ms", rr.SeriesLines(names=["solve (ms)"]), static=True)
+        rec.log(
+            f"{p}room/trajectory",
+            rr.LineStrips3D([self.trajectory.w[::5, :3]], colors=[220, 120, 40], radii=0.002),
+            static=True,
+        )
+
+    def blueprint(self) -> rrb.Blueprint:
+        """The room in 3-D; per helicopter its error, inputs and solve time."""
+        tabs = [
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin=f"{series}/error_m", name=f"{c.name} error (m)"),
+                rrb.TimeSeriesView(origin=f"{series}/inputs", name=f"{c.name} inputs"),
+                rrb.TimeSeriesView(origin=f"{series}/solver_ms", name=f"{c.name} MPC solve (ms)"),
+                name=c.name,
+            )
+            for c in self.craft
+            for _, series in [self._entity(c)]
+        ]
+        return rrb.Blueprint(
+            rrb.Horizontal(
+                rrb.Spatial3DView(origin=f"{self.prefix}room", name="flight room"),
+                rrb.Tabs(*tabs) if len(tabs) > 1 else tabs[0],
+                column_shares=[3, 2],
+            ),
+            collapse_panels=True,
+        )
+
+    # -- results -----------------------------------------------------------------------
+    def mpcs(self, i: int = 0) -> list:
+        fc = self.craft[i].controller
+        return [*fc.lti.values(), *([fc.ltv] if fc.ltv is not None else [])]
+
+    def craft_results(self, i: int = 0) -> dict:
+        """The figures of helicopter i that do not depend on the wall clock (a follower's
+        errors are to its place in the formation)."""
+        craft = self.craft[i]
+        err = np.array(craft.errors) if craft.errors else np.zeros((0, 4))
+        rms = np.sqrt(np.mean(err**2, axis=0)) if len(err) else [None] * 4
+        mx = np.abs(err).max(axis=0) if len(err) else [None] * 4
+        u = np.array(craft.commands) if craft.commands else np.zeros((0, 4))
+        jump = np.abs(np.diff(u, axis=0)).max(axis=0) if len(u) > 1 else np.zeros(4)
+        return {
+            "rms_cm": {a: _cm(v) for a, v in zip("xyz", rms[:3], strict=True)},
+            "rms_yaw_rad": None if rms[3] is None else round(float(rms[3]), 5),
+            "max_error_cm": {a: _cm(v) for a, v in zip("xyz", mx[:3], strict=True)},
+            "constraint_violations": craft.violations,
+            "solver_fallbacks": sum(m.failures for m in self.mpcs(i)),
+            "controller_switches": craft.controller.switches,
+            "max_input_step": [round(float(j), 5) for j in jump],
+            "dsm2_dropped_frames": craft.link.dropped,
+        }
+
+    def formation_results(self) -> dict | None:
+        """Per follower its results; and for two followers of one leader the implied
+        offset between them (d23 = d13 − d12, only implicitly controlled: Fig. 6.8)."""
+        if len(self.craft) == 1:
+            return None
+        out = {c.name: self.craft_results(i) for i, c in enumerate(self.craft) if i}
+        if len(self.craft) == 3:
+            e = np.array(self.craft[2].errors) - np.array(self.craft[1].errors)
+            if len(e):
+                rms = np.sqrt(np.mean(e[:, :3] ** 2, axis=0))
+                name = f"{self.craft[1].name}-{self.craft[2].name}"
+                out[f"implied_{name}"] = {
+                    "rms_cm": {a: _cm(v) for a, v in zip("xyz", rms, strict=True)}
+                }
+        return out
+
+    def controller_label(self) -> str:
+        c = self.scenario.controller
+        kinds = [c.kind, *(k for _, k in c.switches)]
+        return " -> ".join(f"{k} N={c.horizon} {c.qp_solver}" for k in kinds)
+
+    def results(self) -> dict:
+        s = self.scenario
+        return {
+            "reference": s.reference.kind,
+            "controller": self.controller_label(),
+            "disturbance": s.disturbance.enabled,
+            **self.craft_results(),
+            **({"formation": f} if (f := self.formation_results()) else {}),
+        }
+
+    def timing(self) -> dict:
+        return {"solver_ms": stats(self.craft[0].solve_ms)}
+
+    def headline_figures(self, s: dict) -> str:
+        r, t = s["rms_cm"], s["timing"]["solver_ms"]
+        return (
+            f"RMS x {r['x']} / y {r['y']} / z {r['z']} cm; "
+            f"MPC {t['mean']} ms mean, {t['max']} ms max"
+        )

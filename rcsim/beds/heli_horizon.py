@@ -1,0 +1,61 @@
+"""The horizon study of thesis Fig. 6.7: one heli scenario flown once per horizon N."""
+
+from __future__ import annotations
+
+from rcsim.bed import Bed
+from rcsim.beds.heli import HeliBed
+from rcsim.config.heli import HeliScenario
+from rcsim.record import Recorder, stats
+
+
+class HeliHorizonSweep(Bed):
+    """The scenario flown once per horizon N of `sweep.horizons`: RMS per axis and solver
+    time per N in one summary, each flight recorded under `N<n>/`."""
+
+    testbed = "heli"
+
+    def __init__(self, scenario: HeliScenario, recorder: Recorder | None = None):
+        if scenario.sweep is None:
+            raise ValueError("a horizon sweep needs the scenario's `sweep` section")
+        super().__init__(scenario, recorder)
+        self.runs: dict[int, HeliBed] = {}
+
+    @property
+    def sim_time(self) -> float:
+        return sum(bed.sim_time for bed in self.runs.values())
+
+    def advance(self, duration: float, progress: bool | None) -> None:
+        s = self.scenario
+        for n in s.sweep.horizons:
+            ctrl = s.controller.model_copy(update={"horizon": n})
+            bed = HeliBed(s.model_copy(update={"controller": ctrl}), self.recorder, f"N{n}/")
+            self.runs[n] = bed
+            bed.log_static()
+            bed.advance(duration, progress)
+
+    def results(self) -> dict:
+        per_n = {}
+        for n, bed in self.runs.items():
+            r = bed.craft_results()
+            per_n[str(n)] = {
+                "controller": bed.controller_label(),
+                "rms_cm": r["rms_cm"],
+                "solver_fallbacks": r["solver_fallbacks"],
+                "constraint_violations": r["constraint_violations"],
+            }
+        return {"reference": self.scenario.reference.kind, "horizons": per_n}
+
+    def timing(self) -> dict:
+        solver_ms = {}
+        for n, bed in self.runs.items():
+            t = stats(bed.craft[0].solve_ms)
+            solver_ms[str(n)] = {"mean": t["mean"], "max": t["max"], "p95": t["p95"]}
+        return {"solver_ms": solver_ms}
+
+    def headline_figures(self, s: dict) -> str:
+        t = s["timing"]["solver_ms"]
+        return "; ".join(
+            f"N={n}: RMS x {d['rms_cm']['x']} y {d['rms_cm']['y']} z {d['rms_cm']['z']} cm, "
+            f"{t[n]['mean']} ms mean / {t[n]['max']} max"
+            for n, d in s["horizons"].items()
+        )

@@ -1,0 +1,95 @@
+"""What the robot bed measures of a run against ground truth (never fed back).
+
+The reference-vs-measured pose errors when each next reference is issued (thesis
+Fig. 4.12), the perception errors per frame, identity swaps and robot contacts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from controllers.common.angles import wrap_angle
+from rcsim.record import stats
+
+# Thesis Fig. 4.12 (hardware, 6 robots, 80 min): mean errors between reference and measurement.
+THESIS_FIG_4_12 = {"mean_position_error_cm": 1.7, "mean_heading_error_deg": 5.4}
+
+
+@dataclass
+class Metrics:
+    """What the summary reports, gathered while the run goes."""
+
+    n: int
+    ref_pos_err: list[float] = field(default_factory=list)  # m, measured vs reference
+    ref_head_err: list[float] = field(default_factory=list)  # rad
+    ref_pos_err_true: list[float] = field(default_factory=list)  # m, ground truth vs reference
+    ref_head_err_true: list[float] = field(default_factory=list)
+    est_pos_err: list[float] = field(default_factory=list)  # m, estimate vs ground truth
+    est_head_err: list[float] = field(default_factory=list)
+    det_pos_err: list[float] = field(default_factory=list)  # m, raw detection vs ground truth
+    det_head_err: list[float] = field(default_factory=list)
+    contacts: int = 0  # robot-robot contacts begun (bodies touching), seen at camera rate
+    frames: int = 0
+    missed: int = 0  # robot-frames without an associated detection
+    swaps: int = 0
+    _swapped: np.ndarray | None = None
+    _touching: set = field(default_factory=set)
+
+    def frame(self, detections: list, used: int, est: np.ndarray, truth: np.ndarray) -> None:
+        """One camera frame: detections and the tracker's estimates against the truth."""
+        self.frames += 1
+        self.missed += self.n - used
+        self.est_pos_err.extend(np.hypot(*(est[:, :2] - truth[:, :2]).T))
+        self.est_head_err.extend(np.abs(wrap_angle(est[:, 2] - truth[:, 2])))
+        if detections:
+            z = np.array([(d.x, d.y, d.theta) for d in detections])
+            dist = np.hypot(z[:, None, 0] - truth[None, :, 0], z[:, None, 1] - truth[None, :, 1])
+            j = np.argmin(dist, axis=1)
+            self.det_pos_err.extend(dist[np.arange(len(z)), j])
+            self.det_head_err.extend(np.abs(wrap_angle(z[:, 2] - truth[j, 2])))
+        # A swap: a track's estimate is nearer another robot than its own.
+        gaps = np.hypot(est[:, None, 0] - truth[None, :, 0], est[:, None, 1] - truth[None, :, 1])
+        swapped = np.argmin(gaps, axis=1) != np.arange(self.n)
+        before = self._swapped if self._swapped is not None else np.zeros(self.n, dtype=bool)
+        self.swaps += int(np.sum(swapped & ~before))
+        self._swapped = swapped
+
+    def touching(self, pairs: set[tuple[int, int]]) -> None:
+        """Count the contacts that began since the last look."""
+        self.contacts += len(pairs - self._touching)
+        self._touching = pairs
+
+    def references(self, refs: np.ndarray, measured: np.ndarray, truth: np.ndarray) -> None:
+        """When the next references are issued: how far each robot is from its last one."""
+        for ref, meas, true in zip(refs, measured, truth, strict=True):
+            self.ref_pos_err.append(float(np.hypot(*(meas[:2] - ref[:2]))))
+            self.ref_head_err.append(float(abs(wrap_angle(meas[2] - ref[2]))))
+            self.ref_pos_err_true.append(float(np.hypot(*(true[:2] - ref[:2]))))
+            self.ref_head_err_true.append(float(abs(wrap_angle(true[2] - ref[2]))))
+
+    def report(self) -> dict:
+        cm = lambda v: [100.0 * x for x in v]  # noqa: E731
+        deg = lambda v: list(np.rad2deg(v))  # noqa: E731
+        return {
+            "tracking": {
+                "about": "reference pose vs measured pose when the next reference is issued "
+                "(thesis Fig. 4.12)",
+                "position_error_cm": stats(cm(self.ref_pos_err)),
+                "heading_error_deg": stats(deg(self.ref_head_err)),
+                "ground_truth_position_error_cm": stats(cm(self.ref_pos_err_true)),
+                "ground_truth_heading_error_deg": stats(deg(self.ref_head_err_true)),
+                "thesis_fig_4_12": THESIS_FIG_4_12,
+            },
+            "perception": {
+                "frames": self.frames,
+                "missed_detections": self.missed,
+                "estimate_position_error_cm": stats(cm(self.est_pos_err)),
+                "estimate_heading_error_deg": stats(deg(self.est_head_err)),
+                "detection_position_error_cm": stats(cm(self.det_pos_err)),
+                "detection_heading_error_deg": stats(deg(self.det_head_err)),
+            },
+            "identity_swaps": self.swaps,
+            "robot_contacts": self.contacts,
+        }

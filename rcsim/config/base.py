@@ -1,0 +1,153 @@
+"""What every scenario and study file shares: the strict base, the loader, `extends:`.
+
+Values are validated strictly, as JSON: an integer field refuses `true`, `"18"` and
+`18.0`; a float refuses `inf` and `nan`; unknown keys are refused. Every message names
+the field it is about.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Annotated
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from rcsim.paths import scenarios_dir
+
+PositiveFloat = Annotated[float, Field(gt=0)]
+NonNegFloat = Annotated[float, Field(ge=0)]
+Seed = Annotated[int, Field(ge=0, lt=2**63)]  # numpy's generators take non-negative seeds
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be run; the message names the offending field."""
+
+
+class Strict(BaseModel):
+    """A section of a scenario or study: unknown keys, loose types, inf and nan refused."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+
+class PhysicsConfig(Strict):
+    timestep: PositiveFloat | None = None  # s; None keeps the model file's
+
+
+class RecordingSection(Strict):
+    image_period: PositiveFloat = 10.0  # s between camera images logged to Rerun
+    pose_period: PositiveFloat = 0.1  # s between pose and metric logs
+
+
+class ScenarioBase(Strict):
+    """The header every scenario has."""
+
+    testbed: str
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")]
+    description: str = ""
+    seed: Seed = 0
+    duration: PositiveFloat  # s
+
+    def check(self, source: str) -> None:
+        """Physical checks beyond types (rates, fits, poses); raise ScenarioError."""
+
+
+def field_path(loc: tuple) -> str:
+    """A pydantic error location as a reader writes it: `robots.start[2]`."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "<root>"
+
+
+def validate(schema: type[BaseModel], data: dict, source: str, skip: tuple[str, ...] = ()):
+    """`data` as `schema`, strictly (JSON semantics), or a ScenarioError naming each field.
+
+    `skip` drops location parts that add nothing for a reader (a union's tag).
+    """
+    try:
+        text = json.dumps(data, allow_nan=True)
+    except (TypeError, ValueError) as e:
+        raise ScenarioError(f"{source}: a value is not plain data ({e})") from None
+    try:
+        return schema.model_validate_json(text)
+    except ValidationError as e:
+        lines = [
+            f"{field_path(tuple(p for p in err['loc'] if p not in skip))}: {err['msg']}"
+            for err in e.errors()
+        ]
+        raise ScenarioError(f"{source}: " + "; ".join(lines)) from None
+
+
+def merged(base: dict, over: dict) -> dict:
+    """`over` on top of `base`, mappings merged key by key (lists and values replaced)."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def read_yaml(
+    name_or_path: str | Path, overrides: dict | None = None, _seen: tuple = ()
+) -> tuple[Path, dict]:
+    """A scenario or study file's mapping, with top-level overrides (None values ignored).
+
+    `extends: NAME` takes another scenario's mapping as the base, so a variant names only
+    what it changes; its description is its own (empty unless it says one).
+    """
+    path = resolve(name_or_path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"{path}: not valid YAML: {e}") from None
+    except OSError as e:
+        raise ScenarioError(f"{path}: cannot be read: {e.strerror}") from None
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{path}: a scenario is a mapping, got {type(data).__name__}")
+    if "extends" in data:
+        parent = data.pop("extends")
+        if not isinstance(parent, str) or resolve(parent) in (*_seen, path):
+            raise ScenarioError(f"{path}: extends: {parent!r} is not a scenario to extend")
+        _, base = read_yaml(parent, None, (*_seen, path))
+        base.pop("description", None)
+        data = merged(base, data)
+    if overrides:
+        data = {**data, **{k: v for k, v in overrides.items() if v is not None}}
+    return path, data
+
+
+def looks_like_path(name_or_path: str | Path) -> bool:
+    """A path names a file (a separator or a YAML suffix); anything else is a name."""
+    s = str(name_or_path)
+    return os.sep in s or "/" in s or s.endswith((".yaml", ".yml"))
+
+
+def resolve(name_or_path: str | Path) -> Path:
+    """A path against the working directory (it must exist), or a shipped name."""
+    if looks_like_path(name_or_path):
+        p = Path(name_or_path).expanduser()
+        if not p.is_file():
+            raise ScenarioError(f"no scenario file {str(name_or_path)!r}")
+        return p.resolve()
+    candidate = scenarios_dir() / f"{name_or_path}.yaml"
+    if candidate.is_file():
+        return candidate
+    raise ScenarioError(
+        f"no scenario {str(name_or_path)!r}: not a file, and not one of {registry()}"
+    )
+
+
+def registry() -> list[str]:
+    """Names of the shipped scenarios and studies."""
+    return sorted(p.stem for p in scenarios_dir().glob("*.yaml"))
+
+
+def as_config(section: BaseModel, cls: type, exclude: tuple[str, ...] = ()):
+    """A controller's or device's config dataclass filled by name from the scenario
+    section of the same field names (the scenario is the one source of the values)."""
+    return cls(**section.model_dump(exclude=set(exclude)))

@@ -1,0 +1,230 @@
+"""The RCopterX scenario schema (thesis Ch. 6) and its checks."""
+
+from __future__ import annotations
+
+import itertools
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from controllers.heli.estimator import ACCEL_NOISE, MEAS_NOISE
+from controllers.heli.ltv import LTV_Q, LTV_R
+from controllers.heli.mpc import LTI_Q, LTI_R, SLACK_LINEAR, SLACK_QUADRATIC
+from rcsim.config.base import (
+    NonNegFloat,
+    PhysicsConfig,
+    PositiveFloat,
+    RecordingSection,
+    ScenarioBase,
+    Strict,
+)
+
+Vec4 = tuple[float, float, float, float]
+Weights11 = tuple[
+    NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat,
+    NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat, NonNegFloat,
+]  # fmt: skip
+Weights4 = tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat]
+
+
+class WeightsSection(Strict):
+    """An MPC's weights on the scaled state (x, y, z, ψ, ẋ_B, ẏ_B, ż, ψ̇, ∫x, ∫y, ∫z) and
+    input (u_x, u_y, u_z, u_ψ) (6.21), and its soft-box penalties ρ, σ."""
+
+    Q: Weights11
+    R: Weights4
+    slack_quadratic: PositiveFloat = SLACK_QUADRATIC
+    slack_linear: PositiveFloat = SLACK_LINEAR
+
+
+class EstimatorSection(Strict):
+    """The lab PC's velocity filter (controllers/heli/estimator.py), per axis x, y, z, ψ."""
+
+    accel_noise: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = ACCEL_NOISE
+    meas_noise: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = MEAS_NOISE
+
+
+class LinkSection(Strict):
+    rate: Annotated[float, Field(gt=0, le=240)] = 50.0  # Hz
+    resolution: Annotated[int, Field(ge=2)] = 1024  # DSM2 steps a channel
+    drop_probability: Annotated[float, Field(ge=0, lt=1)] = 0.0
+    # s after a Vicon exposure that a DSM2 frame leaves: after the pose's latency (10 ms)
+    # and the solve (~1 ms), so each frame carries the newest command.
+    phase: NonNegFloat = 0.012
+
+
+class ViconSection(Strict):
+    rate: Annotated[float, Field(gt=0, le=240)] = 50.0  # Hz (§6.2)
+    position_noise: NonNegFloat = 0.0005  # m
+    yaw_noise: NonNegFloat = 0.002  # rad
+    latency: NonNegFloat = 0.01  # s
+
+
+LTI_SOLVERS = ("qpoases", "daqp", "proxqp", "osqp", "hpipm")
+LTV_SOLVERS = ("hpipm", "osqp", "qpoases")  # qpoases: condensed each step
+
+
+class HeliControllerSection(Strict):
+    kind: Literal["lti", "ltv"] = "lti"  # the controller flying from t = 0
+    horizon: Annotated[int, Field(ge=1, le=200)] = 18  # N (thesis)
+    # auto: qpOASES on the condensed problem up to N = 30, HPIPM on the stage-wise one
+    # beyond, for the LTI and the LTV alike. The figures behind it: tools/bench_heli_mpc.py.
+    solver: Literal["auto", "qpoases", "daqp", "proxqp", "osqp", "hpipm"] = "auto"
+    model: str = "mcx2_identified.json"  # gains of (6.5), written by tools/identify_heli.py
+    # Mid-flight switches (t, kind), t ascending and > 0; the inputs blend over `blend` s.
+    switches: list[tuple[PositiveFloat, Literal["lti", "ltv"]]] = []
+    blend: NonNegFloat = 1.0  # s
+    # Predict the pose over the known delay from exposure to the DSM2 frame (dsm2.phase)
+    # with the model (6.5) and the command in flight, before solving.
+    predict_delay: bool = True
+    lti_weights: WeightsSection = WeightsSection(Q=LTI_Q, R=LTI_R)  # SPEC §4
+    ltv_weights: WeightsSection = WeightsSection(Q=LTV_Q, R=LTV_R)  # §6.5.4
+
+    @model_validator(mode="after")
+    def _check(self) -> HeliControllerSection:
+        t = [s[0] for s in self.switches]
+        if any(b <= a for a, b in itertools.pairwise(t)):
+            raise ValueError("switches: times must increase")
+        kinds = {self.kind, *(k for _, k in self.switches)}
+        if self.solver != "auto":
+            if "ltv" in kinds and self.solver not in LTV_SOLVERS:
+                raise ValueError(
+                    f"solver: the LTV MPC runs on {' or '.join(LTV_SOLVERS)}, not {self.solver}"
+                )
+        return self
+
+    @property
+    def qp_solver(self) -> str:
+        """The solver `auto` resolves to (the same rule for LTI and LTV)."""
+        if self.solver != "auto":
+            return self.solver
+        return "qpoases" if self.horizon <= 30 else "hpipm"
+
+
+class LimitsSection(Strict):
+    """Per flat output (x, y, z, ψ): the limits of Ruckig's moves."""
+
+    velocity: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = (
+        0.5,
+        0.5,
+        0.5,
+        3.0,
+    )  # m/s, rad/s: within (6.39)'s 3 m/s, 2 m/s, 25 rad/s
+    acceleration: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = (
+        1.0,
+        1.0,
+        1.0,
+        6.0,
+    )
+    jerk: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = (
+        5.0,
+        5.0,
+        5.0,
+        30.0,
+    )
+
+
+class ReferenceSection(Strict):
+    """What the helicopter is to fly (thesis §6.5.3–6.5.4).
+
+    setpoints: `points` (t, x, y, z, ψ), each held from its time (steps); moves: the same
+    points joined by Ruckig's jerk-limited moves within `limits`; circle, pirouette,
+    ferris_wheel: `laps` laps of `lap_time` s on a circle of `radius` about `centre`
+    (pirouette: the heading turns `yaw_turns_per_lap` a lap; ferris_wheel: in the x–z
+    plane), starting at `start_time` with `ramp` s smooth start and stop.
+    """
+
+    kind: Literal["setpoints", "moves", "circle", "pirouette", "ferris_wheel"] = "setpoints"
+    points: list[tuple[float, float, float, float, float]] = [(0.0, 0.0, 0.0, 1.0, 0.0)]
+    limits: LimitsSection = LimitsSection()
+    centre: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    radius: PositiveFloat = 0.5  # m
+    lap_time: PositiveFloat = 8.0  # s
+    laps: PositiveFloat = 2.0
+    ramp: PositiveFloat = 2.0  # s
+    start_time: NonNegFloat = 2.0  # s
+    yaw: float = 0.0  # rad, the heading (circle, Ferris wheel) or the first one (pirouette)
+    yaw_turns_per_lap: float = 2.0
+
+    @model_validator(mode="after")
+    def _check(self) -> ReferenceSection:
+        t = [r[0] for r in self.points]
+        if not t or t[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(t)):
+            raise ValueError("points: times must start at 0 and increase")
+        if self.kind in ("circle", "pirouette", "ferris_wheel"):
+            if self.laps * self.lap_time < self.ramp:
+                raise ValueError("laps: the trajectory must last at least its two ramps")
+        return self
+
+
+class DisturbanceSection(Strict):
+    """Gusts: a force on the body (world x, y, z) and a yaw torque, each an Ornstein–
+    Uhlenbeck process of the given standard deviation and correlation time."""
+
+    enabled: bool = True
+    force_std: NonNegFloat = 0.003  # N per axis (≈ 1 % of the mCX2's weight)
+    torque_std: NonNegFloat = 2e-6  # N m about z
+    correlation_time: PositiveFloat = 0.5  # s
+
+
+class FollowerSection(Strict):
+    """A follower of the leader (the scenario's helicopter) in a formation (§6.6.1)."""
+
+    name: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]
+    start: tuple[float, float, float, float]  # x, y, z, ψ in the air
+    # Offsets d (t, dx, dy, dz, dψ) from the leader, each held from its time (6.41).
+    offsets: list[tuple[float, float, float, float, float]] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _check(self) -> FollowerSection:
+        t = [o[0] for o in self.offsets]
+        if t[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(t)):
+            raise ValueError("offsets: times must start at 0 and increase")
+        return self
+
+
+class FormationSection(Strict):
+    """Leader-follower formation (6.41)–(6.43): each follower's LTV MPC tracks the
+    leader's plan, rotated and offset."""
+
+    horizon: Annotated[int, Field(ge=1, le=200)] = 10  # the thesis' N in formation
+    followers: list[FollowerSection] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _names(self) -> FormationSection:
+        names = [f.name for f in self.followers]
+        if len(set(names)) != len(names) or "h1" in names:
+            raise ValueError("followers: names must differ, and h1 is the leader's")
+        return self
+
+
+class SweepSection(Strict):
+    """Run the scenario once per horizon N (thesis Fig. 6.7)."""
+
+    horizons: list[Annotated[int, Field(ge=1, le=200)]] = Field(min_length=1)
+
+
+class HeliScenario(ScenarioBase):
+    """RCopterX (thesis Ch. 6): one mCX2 in the flight room under MPC at 50 Hz."""
+
+    testbed: Literal["heli"]
+    start: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 0.0)  # x, y, z, ψ in the air
+    reference: ReferenceSection = ReferenceSection()
+    settle: NonNegFloat = 5.0  # s left out of the RMS figures (the approach)
+    physics: PhysicsConfig = PhysicsConfig()
+    controller: HeliControllerSection = HeliControllerSection()
+    disturbance: DisturbanceSection = DisturbanceSection()
+    dsm2: LinkSection = LinkSection()
+    vicon: ViconSection = ViconSection()
+    estimator: EstimatorSection = EstimatorSection()
+    recording: RecordingSection = RecordingSection(pose_period=0.02)
+    sweep: SweepSection | None = None
+    formation: FormationSection | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> HeliScenario:
+        if self.formation is not None and self.sweep is not None:
+            raise ValueError("formation: a horizon sweep flies one helicopter")
+        if any(t >= self.duration for t, _ in self.controller.switches):
+            raise ValueError("controller.switches: a switch after the end of the run")
+        return self
