@@ -127,12 +127,13 @@ def _engine_error(e: RuntimeError) -> int:
 
 
 def _sweep_scenario(args: argparse.Namespace) -> int:
-    from rcsim.scenario_sweep import LocalRuns, RayRuns, parse_grid, sweep_scenario
+    from rcsim.engines import engine as make_engine
+    from rcsim.scenario_sweep import parse_grid, run_one, sweep_scenario
 
     name = Path(args.target).stem
     try:
         grid = parse_grid(args.set or [])
-        engine = RayRuns(args.address) if args.engine == "ray" else LocalRuns()
+        engine = make_engine(args.engine, run_one, args.address)
     except ScenarioError as e:
         return _fail(str(e))
     except RuntimeError as e:
@@ -154,14 +155,15 @@ def _sweep_scenario(args: argparse.Namespace) -> int:
 
 
 def _sweep_study(args: argparse.Namespace) -> int:
+    from rcsim.engines import engine as make_engine
     from rcsim.study import load_study
-    from rcsim.sweep import LocalEngine, RayEngine, run_study
+    from rcsim.sweep import compute_batch, run_study
 
     if args.set or args.duration is not None:
         return _fail("--set and --duration are for scenarios; a study lists its settings")
     try:
         study = load_study(args.target, {"runs": args.runs, "seed": args.seed})
-        engine = RayEngine(args.address) if args.engine == "ray" else LocalEngine()
+        engine = make_engine(args.engine, compute_batch, args.address)
     except ScenarioError as e:
         return _fail(str(e))
     except RuntimeError as e:

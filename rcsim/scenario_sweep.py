@@ -20,6 +20,7 @@ import yaml
 
 from rcsim.config import ScenarioError, parse_scenario, read_yaml
 from rcsim.config.base import merged
+from rcsim.engines import LocalEngine
 
 
 def parse_grid(items: list[str]) -> dict[str, list]:
@@ -64,35 +65,6 @@ def run_one(data: dict, seed: int, duration: float | None, source: str) -> dict:
         return bed.run(duration, progress=False)
     except Exception:
         return bed.summary()
-
-
-class LocalRuns:
-    """Runs one after another in this process."""
-
-    def map(self, tasks):
-        for task in tasks:
-            yield task, run_one(*task)
-
-
-class RayRuns:
-    """Runs as Ray tasks on a cluster (`address`) or a local Ray instance."""
-
-    def __init__(self, address: str | None = None):
-        try:
-            import ray
-        except ImportError:
-            raise RuntimeError("the ray engine needs Ray: pip install 'rcsim[ray]'") from None
-        self.ray = ray
-        if not ray.is_initialized():
-            ray.init(address=address, include_dashboard=False, log_to_driver=False)
-        self.remote = ray.remote(run_one)
-
-    def map(self, tasks):
-        pending = {self.remote.remote(*t): t for t in tasks}
-        while pending:
-            done, _ = self.ray.wait(list(pending), num_returns=1)
-            for ref in done:
-                yield pending.pop(ref), self.ray.get(ref)
 
 
 def numeric_leaves(d, prefix: str = "") -> dict[str, float]:
@@ -148,7 +120,7 @@ def sweep_scenario(
     points = settings(base, grid)
     for name, data in points:  # refuse a bad grid point before any run starts
         parse_scenario({**data, "seed": first}, f"{path} [{name}]")
-    engine = engine or LocalRuns()
+    engine = engine or LocalEngine(run_one)
     started = time.perf_counter()
     tasks, where = [], {}
     for name, data in points:

@@ -21,6 +21,7 @@ import numpy as np
 from controllers.mcmc.engine import Mission, simulate
 from controllers.mcmc.metrics import kappa_at, normalise, tvd
 from controllers.mcmc.streams import run_generator
+from rcsim.engines import LocalEngine
 from rcsim.study import Setting, StudySpec
 
 RUN_FILE = "run_{:05d}.npz"
@@ -114,38 +115,9 @@ def _virtual_runs(setting: Setting, runs: list[int], seed: int) -> list:
     return out
 
 
-class LocalEngine:
-    """Batches one after another in this process; the kernel spreads each over the cores."""
-
-    def map(self, tasks):
-        for task in tasks:
-            yield task, compute_batch(*task)
-
-
-class RayEngine:
-    """Batches as Ray tasks on a cluster (`address`), or on a local Ray instance."""
-
-    def __init__(self, address: str | None = None):
-        try:
-            import ray
-        except ImportError:
-            raise RuntimeError("the ray engine needs Ray: pip install 'rcsim[ray]'") from None
-        self.ray = ray
-        if not ray.is_initialized():
-            ray.init(address=address, include_dashboard=False, log_to_driver=False)
-        self.remote = ray.remote(compute_batch)
-
-    def map(self, tasks):
-        pending = {self.remote.remote(*t): t for t in tasks}
-        while pending:
-            done, _ = self.ray.wait(list(pending), num_returns=1)
-            for ref in done:
-                yield pending.pop(ref), self.ray.get(ref)
-
-
 def run_study(study: StudySpec, out: Path, batch: int = 50, log=print, engine=None) -> dict:
     """Run every setting's missing runs, then aggregate. Returns the summary."""
-    engine = engine or LocalEngine()
+    engine = engine or LocalEngine(compute_batch)
     out.mkdir(parents=True, exist_ok=True)
     study_json = study.model_dump(mode="json")
     (out / "study.json").write_text(json.dumps(study_json, indent=2))

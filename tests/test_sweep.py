@@ -100,11 +100,12 @@ def test_bad_studies_are_refused_naming_the_field(tmp_path):
 
 def test_ray_engine_gives_the_local_engine_s_results(tmp_path):
     pytest.importorskip("ray", reason="the ray extra is not installed")
-    from rcsim.sweep import RayEngine
+    from rcsim.engines import RayEngine
+    from rcsim.sweep import compute_batch
 
     study = small_study()
     local = run_study(study, tmp_path / "local", batch=3, log=lambda m: None)
-    engine = RayEngine()
+    engine = RayEngine(compute_batch)
     try:
         remote = run_study(study, tmp_path / "ray", batch=2, log=lambda m: None, engine=engine)
     finally:

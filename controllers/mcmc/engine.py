@@ -40,6 +40,11 @@ class Mission:
         if self.steps < 1 or self.vehicles < 1:
             raise ValueError("steps and vehicles must be positive")
 
+    @property
+    def settings(self) -> tuple[int, int, int, float, int]:
+        """(vehicles, steps, seed, sigma_sens, bins), for the engines' loops."""
+        return self.vehicles, self.steps, self.seed, self.sigma_sens, self.bins
+
     def checkpoint_steps(self) -> np.ndarray:
         """The checkpoints as sorted unique step counts in [1, steps], ending at steps."""
         cps = [self.steps] if self.checkpoints is None else self.checkpoints
@@ -133,13 +138,7 @@ def simulate(
     dom = sampler.domain
     if not runs:
         raise ValueError("no runs to simulate")
-    vehicles, steps, seed, sigma_sens, bins = (
-        mission.vehicles,
-        mission.steps,
-        mission.seed,
-        mission.sigma_sens,
-        mission.bins,
-    )
+    vehicles, steps, seed, sigma_sens, bins = mission.settings
     cps = mission.checkpoint_steps()
     R, V = len(runs), vehicles
     fields, maxima, starts = [], [], []
@@ -206,12 +205,7 @@ def simulate_per_vehicle(
     from controllers.mcmc.samplers import ChainState, RobotPlanner
     from controllers.mcmc.streams import in_disc, normal
 
-    vehicles, steps, seed, sigma_sens = (
-        mission.vehicles,
-        mission.steps,
-        mission.seed,
-        mission.sigma_sens,
-    )
+    vehicles, steps, seed, sigma_sens, _ = mission.settings
     rg = run_generator(seed, run)
     field = field_of_run(rg)
     fkind, src, w, rates = _encode_fields([field])

@@ -139,13 +139,7 @@ def simulate_vmcmc(
     `regression` defaults to the exact dense one over `basis`.
     """
     dom, p = sampler.domain, sampler.params
-    vehicles, steps, seed, sigma_sens, bins = (
-        mission.vehicles,
-        mission.steps,
-        mission.seed,
-        mission.sigma_sens,
-        mission.bins,
-    )
+    vehicles, steps, seed, sigma_sens, bins = mission.settings
     field, (fkind, src, w, rates), (x, th, sp, bx, by, bc), (env, plan) = start_run(
         sampler, field_of_run, seed, run, vehicles
     )
@@ -364,13 +358,7 @@ def simulate_vmcmc_fast(
     from controllers.mcmc.local_regression import new_posterior, packed, workspace
 
     dom = sampler.domain
-    vehicles, steps, seed, sigma_sens, bins = (
-        mission.vehicles,
-        mission.steps,
-        mission.seed,
-        mission.sigma_sens,
-        mission.bins,
-    )
+    vehicles, steps, seed, sigma_sens, bins = mission.settings
     field, (fkind, src, w, rates), (X, TH, SP, BX, BY, BC), (es, ps) = start_run(
         sampler, field_of_run, seed, run, vehicles
     )
