@@ -28,8 +28,8 @@ def test_hover_scenario_holds_within_2_cm_and_is_deterministic(tmp_path):
         "/room/mcx2/body",
         "/room/mcx2/reference",
         "/room/mcx2/plan",
-        "/mcx2/inputs/thrust",
-        "/mcx2/error_m/z",
+        "/mcx2/inputs",
+        "/mcx2/error_m",
         "/mcx2/solver_ms",
     ):
         assert e in recorded_entities(out / "recording.rrd")

@@ -50,7 +50,7 @@ def test_default_scenario_runs_records_and_reports(tmp_path):
     for robot in range(6):  # one entity per robot, so one can be selected and hidden
         for part in ("truth", "estimate", "reference", "path"):
             assert f"/world/robots/epuck{robot}/{part}" in entities
-        assert f"/errors/estimate_cm/epuck{robot}" in entities
+    assert "/errors/estimate_cm" in entities  # a named series per robot
     assert "/world/global_eye" in entities and "/world/search_space" in entities
     # The bed's blueprint travels with the recording.
     assert RrdReader(str(tmp_path / "a" / "recording.rrd")).blueprints()

@@ -208,10 +208,9 @@ class HeliBed(Bed):
                     f"{body}/plan",
                     rr.LineStrips3D([plan[:, :3]], colors=[40, 80, 230], radii=0.004),
                 )
-            for k, name in enumerate(INPUTS):
-                rec.log(f"{series}/inputs/{name.split()[0]}", rr.Scalars(craft.received[k]))
-            for k, axis in enumerate(AXES):
-                rec.log(f"{series}/error_m/{axis}", rr.Scalars(truth[k] - ref[k]))
+            # One entity a quantity, its components named series: one log call each.
+            rec.log(f"{series}/inputs", rr.Scalars(craft.received))
+            rec.log(f"{series}/error_m", rr.Scalars(truth[:3] - ref[:3]))
             if craft.solve_ms:
                 rec.log(f"{series}/solver_ms", rr.Scalars(craft.solve_ms[-1]))
             kind = craft.controller.kind
@@ -238,14 +237,9 @@ class HeliBed(Bed):
                 rr.Boxes3D(half_sizes=[0.1, 0.012, 0.02], colors=[200, 30, 30]),
                 static=True,
             )
-            for name in INPUTS:
-                rec.log(
-                    f"{series}/inputs/{name.split()[0]}", rr.SeriesLines(names=[name]), static=True
-                )
-            for axis in AXES:
-                rec.log(
-                    f"{series}/error_m/{axis}", rr.SeriesLines(names=[f"{axis} (m)"]), static=True
-                )
+            rec.log(f"{series}/inputs", rr.SeriesLines(names=list(INPUTS)), static=True)
+            names = [f"{a} (m)" for a in AXES]
+            rec.log(f"{series}/error_m", rr.SeriesLines(names=names), static=True)
             rec.log(f"{series}/solver_ms", rr.SeriesLines(names=["solve (ms)"]), static=True)
         rec.log(
             f"{p}room/trajectory",

@@ -215,10 +215,10 @@ class RobotBed(Bed):
         z = self.robot.marker_height
         truth, est = self.world.poses(), self._measured_poses()
         err = np.hypot(*(est[:, :2] - truth[:, :2]).T)
-        for i, name in enumerate(self.world.names):
+        for i in range(self.n):
             rec.log(f"{self._robot(i)}/truth", planar_arrows(truth[i : i + 1], z, 0.05))
             rec.log(f"{self._robot(i)}/estimate", planar_arrows(est[i : i + 1], z, 0.05))
-            rec.log(f"errors/estimate_cm/{name}", rr.Scalars(100.0 * err[i]))
+        rec.log("errors/estimate_cm", rr.Scalars(100.0 * err))  # a named series per robot
 
     def _record_frame(self, t: float, image: np.ndarray, detections: list) -> None:
         rec = self.recorder
@@ -272,12 +272,12 @@ class RobotBed(Bed):
             ),
             static=True,
         )
+        rec.log("errors/estimate_cm", rr.SeriesLines(names=self.world.names), static=True)
         for i, name in enumerate(self.world.names):
             rec.log(f"{self._robot(i)}/truth", rr.Arrows3D.from_fields(colors=[40, 160, 40],
                     labels=[name]), static=True)  # fmt: skip
             rec.log(f"{self._robot(i)}/estimate", rr.Arrows3D.from_fields(colors=[40, 80, 230]),
                     static=True)  # fmt: skip
-            rec.log(f"errors/estimate_cm/{name}", rr.SeriesLines(names=[name]), static=True)
         if self.camera is not None:
             c = self.scenario.camera
             cal = self.detector.camera
