@@ -9,11 +9,10 @@ Velocities and accelerations are finite differences of the poses at the Vicon ra
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 
+from controllers.common.angles import yaw_of_quat
 from rcsim.devices.helicopter import HelicopterPlant
 from rcsim.paths import model_file
 
@@ -37,7 +36,7 @@ def _fly(model, inputs: list[tuple[np.ndarray, float]], settle: float = SETTLE) 
                 plant.apply(data, u, dt)
                 mujoco.mj_step(model, data)
             w, x, y, z = data.qpos[3:7]
-            yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+            yaw = yaw_of_quat(w, x, y, z)
             poses.append((*data.qpos[:3], yaw))
             used.append((*u, k / RATE >= settle))
     return np.array(poses), np.array(used)

@@ -52,6 +52,7 @@ def with_change(path: str, value) -> dict:
         ("robots.count", "six", r"robots\.count: Input should be a valid integer"),
         ("robots.count", 0, r"robots\.count: Input should be greater than or equal to 1"),
         ("robots.count", 400, r"robots\.count: 400 robots .* do not fit"),
+        ("robots.count", 200, r"robots\.count: 200 robots .* do not fit"),  # placed at random
         ("robots.start", [[0, 0, 0]], r"robots\.start lists 1 poses for robots\.count = 6"),
         ("camera.fps", 1000.0, r"camera\.fps: period 0\.001 s is shorter than the physics step"),
         ("physics.timestep", 0.5, r"camera\.fps: .* physics step \(physics\.timestep = 0\.5 s\)"),

@@ -152,9 +152,11 @@ class RobotScenario(ScenarioBase):
         r = robot.body_radius
         if s.robots.start == "random":
             sx, sy = plat.search_half_size
-            # Hexagonal packing is the densest: no seed can place more discs than this.
+            # Starts are drawn one after another at random: such a placement jams at 54.7 %
+            # of the area covered (random sequential adsorption of discs) and slows long
+            # before; 40 % keeps every seed's placement quick.
             d = max(s.robots.min_separation, 2 * r)
-            fit = int(0.9069 * (2 * sx + d) * (2 * sy + d) / (math.pi * d * d / 4))
+            fit = int(0.40 * (2 * sx + d) * (2 * sy + d) / (math.pi * d * d / 4))
             if s.robots.count > fit:
                 raise ScenarioError(
                     f"{source}: robots.count: {s.robots.count} robots at {d} m separation do "

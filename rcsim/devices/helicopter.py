@@ -23,6 +23,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from controllers.common.angles import roll_pitch_yaw
+
 BODY = "mcx2"
 ACTUATORS = ("thrust", "roll", "pitch", "yaw")
 INPUT_LOW = np.array([-1.0, -1.0, 0.0, -0.4])
@@ -127,9 +129,7 @@ class HelicopterPlant:
         target = self.mass * p.bz * u[2]
         self.thrust += (target - self.thrust) * (1.0 - math.exp(-dt / p.motor_lag))
         w, x, y, z = data.qpos[self.qpos + 3 : self.qpos + 7]
-        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-        pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        roll, pitch, yaw = roll_pitch_yaw(w, x, y, z)
         omega = data.qvel[self.qvel + 3 : self.qvel + 6]  # body-frame angular velocity
         # Flybar: the tilt that gives the demanded acceleration at hover thrust.
         g = self.gravity
