@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+from datetime import timedelta
 from pathlib import Path
 
 import cv2
@@ -15,6 +16,9 @@ import numpy as np
 import rerun as rr
 
 TIMELINE = "sim_time"
+BATCHING = rr.ChunkBatcherConfig(
+    flush_tick=timedelta(seconds=1.0), flush_num_bytes=8 * 2**20, flush_num_rows=2**16
+)
 
 
 class Recorder:
@@ -31,7 +35,9 @@ class Recorder:
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.rrd_path = self.out_dir / "recording.rrd"
-        self.rec = rr.RecordingStream(app_id)
+        # Rows are batched into chunks for up to a second of wall time: with the default 8 ms
+        # a run at 10x real time wrote one small chunk per entity and log (3x the bytes).
+        self.rec = rr.RecordingStream(app_id, batcher_config=BATCHING)
         sinks: list = [rr.FileSink(str(self.rrd_path))]
         if spawn:
             rr.spawn(connect=False, recording=self.rec)

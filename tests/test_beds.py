@@ -53,16 +53,18 @@ def test_the_registry_names_a_schema_and_a_bed_for_every_shipped_bed():
 
 def _run_and_signal(tmp_path: Path, sig: int) -> tuple[int, dict, Path]:
     out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "rcsim.cli", "run", "heli_hover_lti", "--out", str(out)]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "rcsim.cli", "run", "heli_hover_lti", "--out", str(out), "--quiet"],
+        [*cmd, "--quiet", "--duration", "36000"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         env={**os.environ, "MUJOCO_GL": "egl"},
     )
     rrd = out / "recording.rrd"
     deadline = time.time() + 120
-    while time.time() < deadline and (not rrd.is_file() or rrd.stat().st_size < 20_000):
-        time.sleep(0.2)  # until the flight is under way and recording
+    while time.time() < deadline and not rrd.is_file():
+        time.sleep(0.2)
+    time.sleep(4.0)  # the flight under way, recording
     proc.send_signal(sig)
     code = proc.wait(timeout=60)
     return code, json.loads((out / "summary.json").read_text()), rrd
@@ -78,7 +80,7 @@ def test_sigterm_and_sigint_end_a_run_with_its_summary_and_a_readable_recording(
     got, summary, rrd = _run_and_signal(tmp_path, sig)
     assert got == code
     assert summary["status"] == "interrupted" and summary["error"] == error
-    assert 0 < summary["sim_time_s"] < 120
+    assert 0 < summary["sim_time_s"] < 36000
     assert "/room/mcx2/body" in recorded_entities(rrd)
 
 
