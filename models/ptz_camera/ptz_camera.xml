@@ -16,7 +16,7 @@
       <default class="servo">
         <!-- The onboard velocity controller: a velocity servo of finite bandwidth
              (kv / armature ≈ 20 rad/s, a 50 ms time constant) whose torque saturates. -->
-        <velocity kv="1.0" forcerange="-2 2"/>
+        <velocity kv="1.0" forcerange="-2 2" ctrlrange="-1.745 1.745"/>
       </default>
     </default>
   </default>
