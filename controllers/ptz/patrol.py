@@ -1,0 +1,137 @@
+"""Patrol strategies of thesis §5.2.3–5.2.4 and §5.4.3: what each camera is to look at.
+
+A strategy gives the MPC its reference window (N, 2) of pan-tilt angles (rad) every T_m:
+
+- SLP (Alg. 5.1): Algorithm 3.1 of the MCMC library on the camera's pan-tilt rectangle,
+  C = the guidance map ξ_i normalised by its peak and interpolated piecewise-linearly; the
+  chain's positions are the references. Generated offline after a burn-in (the thesis'
+  way) or online, a step per T_z.
+- RLP (Alg. 5.2): the next target drawn by inverse-transform sampling of the prioritised
+  ground points, each assigned the pan-tilt that centres it; when the MPC's prediction
+  comes within (b_φ, b_ψ) of the target, the next is drawn and the reference vector
+  shifts (lines 9–11).
+- Static: the camera held on one target.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from controllers.mcmc.domains import Rectangle
+from controllers.mcmc.fields import GriddedField
+from controllers.mcmc.samplers import MCMCParams, RobotPlanner, Sampler
+from controllers.ptz.coverage import Grid
+
+
+def guidance_field(xi: np.ndarray, grid: Grid) -> GriddedField:
+    """C on the pan-tilt rectangle (degrees): ξ over its peak, bilinear between cells."""
+    v = np.asarray(xi, dtype=float).reshape(grid.shape)
+    top = v.max()
+    v = v / top if top > 0 else np.zeros_like(v)
+    a, b = grid.axes()
+    deg = np.degrees
+    return GriddedField(v, (float(deg(a[0])), float(deg(b[0]))), tuple(deg(grid.step)))
+
+
+class SLP:
+    """Algorithm 5.1 for one camera: `references(N)` the next N pan-tilt references."""
+
+    def __init__(
+        self,
+        xi: np.ndarray,
+        grid: Grid,
+        params: MCMCParams,
+        seed: int,
+        camera: int,
+        burn_in: int,
+        start: tuple[float, float] | None = None,
+    ):
+        lo, hi = np.degrees(grid.lo), np.degrees(grid.hi)
+        self.domain = Rectangle(lo[0], hi[0], lo[1], hi[1])
+        self.field = guidance_field(xi, grid)
+        self.sampler = Sampler(self.domain, params)
+        rg = np.random.default_rng([seed, 100 + camera])
+        state = self.sampler.initial_state(rg, 1, None)
+        if start is not None:
+            state.x[0] = np.degrees(start)
+        self.planner = RobotPlanner(self.sampler, state, seed, run=0, vehicle=camera)
+        self.x = state.x[0].copy()
+        self.queue: list[np.ndarray] = []
+        for _ in range(burn_in):
+            self._step()
+
+    def _step(self) -> np.ndarray:
+        y = float(self.field(self.x))
+        nominal, _ = self.planner.plan(self.x, y)
+        self.x = nominal
+        return nominal
+
+    def trajectory(self, steps: int) -> np.ndarray:
+        """The next `steps` chain positions (rad, (steps, 2)), as the offline reference."""
+        return np.radians(np.array([self._step() for _ in range(steps)]))
+
+    def references(self, horizon: int) -> np.ndarray:
+        """The next horizon references (rad); the window advances one step per call."""
+        while len(self.queue) < horizon + 1:
+            self.queue.append(np.radians(self._step()))
+        self.queue.pop(0)
+        return np.array(self.queue[:horizon])
+
+
+class RLP:
+    """Algorithm 5.2 for one camera over its targets (pan-tilt that centres each, rad)."""
+
+    def __init__(
+        self,
+        targets: np.ndarray,
+        priorities: np.ndarray,
+        horizon: int,
+        box: tuple[float, float],
+        rng: np.random.Generator,
+    ):
+        if len(targets) == 0:
+            raise ValueError("RLP: no target lies in this camera's pan-tilt range")
+        p = np.asarray(priorities, dtype=float)
+        if np.any(p < 0) or p.sum() <= 0:
+            raise ValueError("RLP: priorities must be non-negative, not all zero")
+        self.targets = np.asarray(targets, dtype=float)
+        self.cdf = np.cumsum(p) / p.sum()
+        self.box = np.radians(box)  # (b_φ, b_ψ), given in degrees
+        self.rng = rng
+        self.horizon = horizon
+        self.index = self._draw()
+        self.window = np.tile(self.targets[self.index], (horizon, 1))
+        self.switches = 0
+        self.visits: list[int] = [self.index]
+
+    def _draw(self) -> int:
+        """z_m = F⁻¹(U), U uniform on [0, 1] (inverse-transform sampling)."""
+        return int(np.searchsorted(self.cdf, self.rng.random(), side="right"))
+
+    def references(self, plan_z: np.ndarray | None) -> np.ndarray:
+        """The window after the MPC's last plan z*_1..N (rad): shifted by one (lines 9–11),
+        its tail the new target once any predicted state is within the box (lines 5–8)."""
+        target = self.targets[self.index]
+        self.window = np.vstack([self.window[1:], self.window[-1:]])
+        if plan_z is not None:
+            err = np.abs(plan_z - target)
+            err[:, 0] = np.abs((plan_z[:, 0] - target[0] + math.pi) % (2 * math.pi) - math.pi)
+            near = np.flatnonzero((err[:, 0] <= self.box[0]) & (err[:, 1] <= self.box[1]))
+            if len(near):
+                self.index = self._draw()
+                self.switches += 1
+                self.visits.append(self.index)
+                self.window[near[0] :] = self.targets[self.index]
+        return self.window.copy()
+
+
+class Static:
+    """The camera held on one pan-tilt (rad)."""
+
+    def __init__(self, target: np.ndarray, horizon: int):
+        self.window = np.tile(np.asarray(target, dtype=float), (horizon, 1))
+
+    def references(self, plan_z: np.ndarray | None = None) -> np.ndarray:
+        return self.window.copy()
