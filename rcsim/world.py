@@ -10,6 +10,7 @@ handed to the controllers as plain numbers; code finds every element by name.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -46,6 +47,8 @@ class Part:
     root_body: str
     pos: tuple[float, float, float] | None = None
     yaw: float | None = None
+    free: bool = True  # False: fixed where it is attached (a camera rig)
+    edit: Callable | None = None  # applied to the part's MJCF before attaching
 
 
 def compose(
@@ -64,9 +67,13 @@ def compose(
     for part in parts:
         child = mjcf.from_path(str(model_file(part.model)))
         child.model = part.name
-        child.find("body", part.root_body).freejoint.remove()
+        if part.edit is not None:
+            part.edit(child)
+        if part.free:
+            child.find("body", part.root_body).freejoint.remove()
         frame = root.attach(child)
-        frame.add("freejoint", name="root")
+        if part.free:
+            frame.add("freejoint", name="root")
         if part.pos is not None:
             frame.pos = list(part.pos)
         if part.yaw is not None:
@@ -83,9 +90,9 @@ class Scene:
         self.data = mujoco.MjData(model)
         m = model
         frames = [m.body(f"{n}/").id for n in names]
-        free = [m.body_jntadr[b] for b in frames]
-        self.qpos_adr = np.array([m.jnt_qposadr[j] for j in free], dtype=int)
-        self.qvel_adr = np.array([m.jnt_dofadr[j] for j in free], dtype=int)
+        free = [m.body_jntadr[b] for b in frames]  # -1: a part fixed where attached
+        self.qpos_adr = np.array([m.jnt_qposadr[j] if j >= 0 else -1 for j in free], dtype=int)
+        self.qvel_adr = np.array([m.jnt_dofadr[j] if j >= 0 else -1 for j in free], dtype=int)
         # Which part each geom belongs to (-1: the base), for contacts between owners.
         self.geom_owner = np.full(m.ngeom, -1)
         root_of_geom = m.body_rootid[m.geom_bodyid]
@@ -108,10 +115,6 @@ class Scene:
     def set_pose(self, i: int, x: float, y: float, z: float, yaw: float) -> None:
         a = self.qpos_adr[i]
         self.data.qpos[a : a + 7] = (x, y, z, *yaw_quat(yaw))
-
-    def planar_poses(self) -> np.ndarray:
-        """(n, 3) x, y, heading of every part."""
-        return np.array([self.pose(i)[[0, 1, 3]] for i in range(len(self.names))])
 
     def heights(self) -> np.ndarray:
         return self.data.qpos[self.qpos_adr + 2].copy()
@@ -201,25 +204,30 @@ class EpuckWorld(Scene):
         starts: np.ndarray,
         image_size: tuple[int, int] = (960, 540),
         timestep: float | None = None,
+        extra: tuple[Part, ...] = (),
     ):
         starts = np.atleast_2d(np.asarray(starts, dtype=float))
         parts = [
             Part(f"epuck{i}", EPUCK_XML, CHASSIS, (x, y, 0.0), th)
             for i, (x, y, th) in enumerate(starts)
         ]
-        s = compose(PLATFORM_XML, parts, timestep, image_size)
+        s = compose(PLATFORM_XML, [*parts, *extra], timestep, image_size)
         super().__init__(s.model, s.names, s.mjcf_model)
         m = self.model
         self.n = len(starts)
+        robots = self.names[: self.n]
         self.wheel_actuators = np.array(
-            [[m.actuator(f"{n}/{a}").id for a in WHEEL_ACTUATOR] for n in self.names]
+            [[m.actuator(f"{n}/{a}").id for a in WHEEL_ACTUATOR] for n in robots]
         )
         self.camera_id = m.camera(GLOBAL_EYE).id
-        self._body_geoms = {m.geom(f"{n}/{BODY_GEOM}").id for n in self.names}
+        self._body_geoms = {m.geom(f"{n}/{BODY_GEOM}").id for n in robots}
 
     def poses(self) -> np.ndarray:
         """Ground-truth planar poses (n, 3) of the robots' chassis frames."""
-        return self.planar_poses()
+        return np.array([self.pose(i)[[0, 1, 3]] for i in range(self.n)])
+
+    def heights(self) -> np.ndarray:
+        return self.data.qpos[self.qpos_adr[: self.n] + 2].copy()
 
     def set_wheel_speeds(self, rad_per_s: np.ndarray) -> None:
         """Command every wheel's speed (n, 2) in rad/s: the steppers' ctrl."""
@@ -228,7 +236,7 @@ class EpuckWorld(Scene):
     def touching_pairs(self) -> set[tuple[int, int]]:
         """Pairs (i, j), i < j, of robots whose bodies are in contact now."""
         return {
-            (a, b)
+            (int(a), int(b))
             for a, b, g1, g2 in self.contacts_between_owners()
             if a >= 0 and g1 in self._body_geoms and g2 in self._body_geoms
         }

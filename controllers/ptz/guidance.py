@@ -68,11 +68,11 @@ def coverage_distance(pi: np.ndarray, goal: np.ndarray) -> float:
 
 
 def lp_guidance(
-    b: list[sp.csr_matrix], goal: np.ndarray, stride: int = 1
+    b: list[sp.csr_matrix], goal: np.ndarray, stride: int = 1, time_limit: float = 120.0
 ) -> tuple[list[np.ndarray], float]:
     """The LP (5.2): min t s.t. |Σ B_iᵀ ξ_i − goal| ≤ t on the ground cells (every
-    `stride`-th, to keep the LP small), Σ_j ξ_i,j = 1, ξ ≥ 0. Solved by HiGHS; returns
-    (ξ_i, t)."""
+    `stride`-th, to keep the LP small), Σ_j ξ_i,j = 1, ξ ≥ 0. Solved by HiGHS' interior
+    point method (its dual simplex stalls on these dense columns); returns (ξ_i, t)."""
     rows = np.arange(0, b[0].shape[1], stride)
     bt = sp.hstack([bi.T.tocsr()[rows] for bi in b]).tocsr()  # (cells, Σ n_i)
     g = goal[rows]
@@ -93,7 +93,8 @@ def lp_guidance(
         A_eq=a_eq.tocsr(),
         b_eq=np.ones(len(sizes)),
         bounds=[(0, None)] * (n + 1),
-        method="highs",
+        method="highs-ipm",
+        options={"time_limit": time_limit},
     )
     if res.status != 0:
         raise RuntimeError(f"guidance LP (5.2): {res.message}")

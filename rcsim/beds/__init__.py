@@ -32,6 +32,9 @@ BEDS = {
         "robot", SCHEMAS["robot"], "rcsim.beds.robot:RobotBed", "e-pucks on the platform (§4.5)"
     ),
     "heli": BedEntry("heli", SCHEMAS["heli"], "rcsim.beds:build_heli", "RCopterX mCX2s (Ch. 6)"),
+    "auropas": BedEntry(
+        "auropas", SCHEMAS["auropas"], "rcsim.beds.auropas:AuropasBed", "PTZ patrols (Ch. 5)"
+    ),
 }
 
 

@@ -71,7 +71,9 @@ class RobotBed(Bed):
         else:
             starts = np.array(s.robots.start, dtype=float)
         self.n = len(starts)
-        self.world = EpuckWorld(starts, (s.camera.width, s.camera.height), s.physics.timestep)
+        self.world = EpuckWorld(
+            starts, (s.camera.width, s.camera.height), s.physics.timestep, self._extra_parts()
+        )
         self.dt = float(self.world.model.opt.timestep)
         self.steppers = StepperWheels(
             self.n, as_config(s.stepper, StepperConfig, exclude=("control_rate",))
@@ -84,13 +86,7 @@ class RobotBed(Bed):
         )
         nav = as_config(s.navigation, NavigationConfig, exclude=("T_nav",))
         self.followers = [DubinsFollower(self.geometry, nav) for _ in range(self.n)]
-        self.planner = RandomWalkPlanner(
-            self.rng,
-            bounds,
-            self.followers[0],
-            s.navigation.T_nav,
-            as_config(s.random_walk, RandomWalkConfig),
-        )
+        self.planners = self._make_planners(bounds)
         # The operator inserts each robot at a known spot (the lab's GUI), to about 1 cm.
         spread = [s.ekf.initial_pos, s.ekf.initial_pos, s.ekf.initial_heading]
         guess = starts + self.rng.normal(0.0, spread, size=starts.shape)
@@ -132,6 +128,23 @@ class RobotBed(Bed):
             ],
         )
 
+    # -- what a bed built on this one changes ---------------------------------------------
+    def _extra_parts(self) -> tuple:
+        """Models attached beside the robots (AuRoPaS: the camera rigs)."""
+        return ()
+
+    def _make_planners(self, bounds) -> list:
+        """Each robot's high level (ReferencePlanner): here one random walk for all."""
+        s = self.scenario
+        walk = RandomWalkPlanner(
+            self.rng,
+            bounds,
+            self.followers[0],
+            s.navigation.T_nav,
+            as_config(s.random_walk, RandomWalkConfig),
+        )
+        return [walk] * self.n
+
     # -- tasks -------------------------------------------------------------------------
     def _measured_poses(self) -> np.ndarray:
         """What the PC knows of the robots: the tracker's, or ground truth without camera."""
@@ -171,7 +184,7 @@ class RobotBed(Bed):
         period = self.scenario.navigation.T_nav
         for i in range(self.n):
             others = np.array(tracks[:i] + tracks[i + 1 :])
-            ref, path = self.planner.next_reference(measured[i], others)
+            ref, path = self.planners[i].next_reference(measured[i], others)
             self.references[i] = ref
             self.followers[i].set_reference(measured[i], ref, period)
             tracks[i] = positions_over_period(path)
@@ -326,8 +339,11 @@ class RobotBed(Bed):
             "robots": self.n,
             "perception_in_loop": s.perception,
             **self.metrics.report(),
-            "planner_stops": self.planner.stops,
+            **self.planner_results(),
         }
+
+    def planner_results(self) -> dict:
+        return {"planner_stops": self.planners[0].stops}
 
     def headline_figures(self, s: dict) -> str:
         t = s["tracking"]

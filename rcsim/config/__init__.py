@@ -12,6 +12,7 @@ from typing import Annotated
 
 from pydantic import Field, TypeAdapter
 
+from rcsim.config.auropas import AuropasScenario
 from rcsim.config.base import (
     ScenarioError,
     as_config,
@@ -25,8 +26,10 @@ from rcsim.config.robot import RobotScenario
 
 # The test beds' schemas by their `testbed:` tag (the MCMC studies, `testbed: mcmc`, are
 # run by `rcsim sweep`: rcsim/study.py).
-SCHEMAS = {"robot": RobotScenario, "heli": HeliScenario}
-Scenario = Annotated[RobotScenario | HeliScenario, Field(discriminator="testbed")]
+SCHEMAS = {"robot": RobotScenario, "heli": HeliScenario, "auropas": AuropasScenario}
+Scenario = Annotated[
+    RobotScenario | HeliScenario | AuropasScenario, Field(discriminator="testbed")
+]
 _UNION = TypeAdapter(Scenario)
 
 __all__ = [

@@ -1,0 +1,421 @@
+"""AuRoPaS (thesis Ch. 5): two PTZ rigs patrol the robot platform; e-pucks evade.
+
+The evaders run the robot bed's whole stack (global eye → blobs → association + EKF →
+way-point high level → Dubins → steppers). Each rig: encoders read through the serial
+link every T_m (quantised, delivered after the read-out latency) → patrol strategy (SLP,
+RLP, static) → pan-tilt MPC (5.5) → the rig's velocity servos; its image rendered at the
+camera's frame rate → marker blobs → detections counted. Ground truth scores the
+detector and never feeds the count.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from controllers.common.angles import wrap
+from controllers.epuck.waypoints import WaypointPlanner
+from controllers.mcmc.samplers import MCMCParams
+from controllers.ptz.camera import PTZCamera
+from controllers.ptz.coverage import Grid, cached_coverage
+from controllers.ptz.detect import count_markers, marker_blobs
+from controllers.ptz.guidance import (
+    coverage,
+    coverage_distance,
+    importance_map,
+    lp_guidance,
+    propensity,
+    target,
+)
+from controllers.ptz.mpc import PanTiltMPC, PanTiltMPCConfig
+from controllers.ptz.patrol import RLP, SLP, Static
+from rcsim.beds.robot import RobotBed
+from rcsim.config.auropas import AuropasScenario, RigSection
+from rcsim.devices.camera import RenderedCamera
+from rcsim.record import Recorder, stats
+from rcsim.runner import Task
+from rcsim.world import Part
+
+log = logging.getLogger(__name__)
+RIG_XML = "ptz_camera/ptz_camera.xml"
+MARKER_RADIUS = 0.03  # m, the e-puck's top disc (models/epuck)
+
+
+def rig_part(spec: RigSection) -> Part:
+    """The rig model at its place, with its Table 5.1 numbers written into the MJCF so the
+    render and the calibration agree (the ideal profile)."""
+    vfov = 2 * math.atan(spec.sensor[1] / (2 * spec.focal))
+
+    def edit(root) -> None:
+        root.find("body", "pan").pos = [0.0, 0.0, spec.height]
+        root.find("body", "tilt").pos = [spec.offset, 0.0, 0.0]
+        root.find("camera", "view").pos = list(spec.optical)
+        root.find("camera", "view").fovy = math.degrees(vfov)
+        root.find("site", "optical_centre").pos = list(spec.optical)
+
+    return Part(
+        spec.name,
+        RIG_XML,
+        "base",
+        (spec.base[0], spec.base[1], 0.0),
+        math.radians(spec.yaw_deg),
+        free=False,
+        edit=edit,
+    )
+
+
+def calibrated(spec: RigSection) -> PTZCamera:
+    return PTZCamera(
+        spec.base,
+        math.radians(spec.yaw_deg),
+        spec.height,
+        spec.offset,
+        spec.optical,
+        spec.focal,
+        spec.sensor,
+    )
+
+
+def patrol_range(cam: PTZCamera, spec: RigSection, bounds) -> tuple[tuple, tuple]:
+    """Z_i: the scenario's pan-tilt rectangle, or the box of the pan-tilts that centre a
+    point of X's outline, grown by half the field of view."""
+    xmin, xmax, ymin, ymax = bounds
+    s = np.linspace(0.0, 1.0, 9)
+    edge = np.r_[
+        np.c_[xmin + s * (xmax - xmin), np.full(9, ymin)],
+        np.c_[xmin + s * (xmax - xmin), np.full(9, ymax)],
+        np.c_[np.full(9, xmin), ymin + s * (ymax - ymin)],
+        np.c_[np.full(9, xmax), ymin + s * (ymax - ymin)],
+    ]
+    zs = np.array([cam.pan_tilt_for(p) for p in edge])
+    hfov, vfov = cam.fov
+    pan = (zs[:, 0].min() - hfov / 2, zs[:, 0].max() + hfov / 2)
+    tilt = (zs[:, 1].min() - vfov / 2, zs[:, 1].max() + vfov / 2)
+    if spec.pan_range_deg is not None:
+        pan = tuple(math.radians(v) for v in spec.pan_range_deg)
+    if spec.tilt_range_deg is not None:
+        tilt = tuple(math.radians(v) for v in spec.tilt_range_deg)
+    return pan, tilt
+
+
+class Rig:
+    """One PTZ rig in the loop: its calibration, servos, encoder link, MPC, strategy,
+    camera and counts."""
+
+    def __init__(self, spec: RigSection, bed: AuropasBed, index: int):
+        s, m = bed.scenario, bed.world.model
+        self.spec, self.name, self.index = spec, spec.name, index
+        self.cam = calibrated(spec)
+        pan, tilt = patrol_range(self.cam, spec, bed.plat.search_bounds)
+        self.grid = Grid((pan[0], tilt[0]), (pan[1], tilt[1]), s.grid.pan_tilt)
+        self.joint = [m.joint(f"{spec.name}/{j}").qposadr[0] for j in ("pan", "tilt")]
+        self.act = [m.actuator(f"{spec.name}/{a}").id for a in ("pan", "tilt")]
+        c = s.mpc
+        self.mpc = PanTiltMPC(
+            PanTiltMPCConfig(
+                c.horizon, s.encoder.period, c.Q, c.R, c.sigma, c.rho, c.b_pan, c.b_tilt,
+                c.rate, c.v_max,
+            )
+        )  # fmt: skip
+        img = s.ptz_image
+        self.camera = RenderedCamera(m, f"{spec.name}/view", img.width, img.height)
+        self.reading: np.ndarray | None = None  # the last read-out, on its way to the PC
+        self.z: np.ndarray | None = None  # what the PC knows
+        self.strategy = None
+        self.events = 0
+        self.visible = 0
+        self.frames = 0
+        self.seen: list[int] = []  # markers counted a frame
+        self.truth_seen: list[int] = []  # evaders at least half in view, from the truth
+        self.ref_err_deg: list[float] = []
+        self.resolution = math.radians(s.encoder.resolution_deg)
+
+    def read(self, data) -> np.ndarray:
+        """The encoders through the serial link: quantised pan (wrapped) and tilt."""
+        q = self.resolution
+        z = np.array([wrap(float(data.qpos[self.joint[0]])), float(data.qpos[self.joint[1]])])
+        return np.round(z / q) * q
+
+
+class AuropasBed(RobotBed):
+    """The robot bed with two PTZ rigs patrolling it."""
+
+    testbed = "auropas"
+
+    def __init__(self, scenario: AuropasScenario, recorder: Recorder | None = None):
+        super().__init__(scenario, recorder)
+        s = scenario
+        self.rigs = [Rig(spec, self, i) for i, spec in enumerate(s.rigs)]
+        self._guidance()
+        self._strategies()
+        for rig in self.rigs:  # start looking at the centre of the patrol range
+            start = rig.strategy.references(None)[0]
+            self.world.data.qpos[rig.joint[0]], self.world.data.qpos[rig.joint[1]] = start
+            rig.z = start.copy()
+        import mujoco
+
+        mujoco.mj_forward(self.world.model, self.world.data)
+        T = s.encoder.period
+        self.loop.tasks += [
+            Task("ptz_read", T, self._read_task),
+            Task("ptz_control", T, self._ptz_task, offset=s.encoder.latency),
+            Task("ptz_camera", 1.0 / s.ptz_image.fps, self._ptz_camera_task),
+        ]
+
+    # -- the world and the evaders ------------------------------------------------------
+    def _extra_parts(self) -> tuple:
+        return tuple(rig_part(r) for r in self.scenario.rigs)
+
+    def _make_planners(self, bounds) -> list:
+        e = self.scenario.evaders
+        pts = np.array([w[:2] for w in e.waypoints])
+        lik = np.array([w[2] for w in e.waypoints])
+        return [
+            WaypointPlanner(
+                pts, lik, np.random.default_rng([self.scenario.seed, 300 + i]),
+                self.followers[i].radius, e.step, e.clearance, bounds,
+            )
+            for i in range(self.n)
+        ]  # fmt: skip
+
+    # -- guidance maps and strategies ---------------------------------------------------
+    def _guidance(self) -> None:
+        s = self.scenario
+        sx, sy = self.plat.search_half_size
+        self.ground = Grid((-sx, -sy), (sx, sy), s.grid.ground)
+        self.B = [cached_coverage(r.cam, r.grid, self.ground) for r in self.rigs]
+        self.importance = importance_map(self.ground, s.importance.squares, s.importance.floor)
+        self.xi = propensity(self.B, self.importance)
+        goal = target(self.B, self.importance)
+        coarse = Grid(self.ground.lo, self.ground.hi, s.grid.lp_ground)
+        b_coarse = [cached_coverage(r.cam, r.grid, coarse) for r in self.rigs]
+        imp_coarse = importance_map(coarse, s.importance.squares, s.importance.floor)
+        # ‖Σ B_iᵀ ξ_i − α I‖∞ of both methods on the LP's grid (where the LP is optimal)
+        # and on the fine grid.
+        goal_c = target(b_coarse, imp_coarse)
+        xi_c = propensity(b_coarse, imp_coarse)
+        self.coverage_distance = {
+            "lp_grid": {"propensity": coverage_distance(coverage(b_coarse, xi_c), goal_c)},
+            "fine_grid": {"propensity": coverage_distance(coverage(self.B, self.xi), goal)},
+        }
+        try:
+            self.xi_lp, t = lp_guidance(b_coarse, goal_c)
+            self.coverage_distance["lp_grid"]["lp"] = t
+            self.coverage_distance["fine_grid"]["lp"] = coverage_distance(
+                coverage(self.B, self.xi_lp), goal
+            )
+        except RuntimeError as e:  # reported, not fatal: the patrols use the propensity maps
+            log.warning("%s", e)
+            self.xi_lp = None
+            self.coverage_distance["lp_error"] = str(e)
+
+    def _targets(self, rig: Rig) -> tuple[np.ndarray, np.ndarray]:
+        """The importance squares' centres this rig can centre, their pan-tilts and
+        importances (the RLP's prioritised positions, §5.2.4)."""
+        lo, hi = np.array(rig.grid.lo), np.array(rig.grid.hi)
+        zs, pr = [], []
+        for x, y, _, value in self.scenario.importance.squares:
+            z = np.array(rig.cam.pan_tilt_for(np.array([x, y])))
+            if np.all(z >= lo) and np.all(z <= hi):
+                zs.append(z)
+                pr.append(value)
+        return np.array(zs).reshape(-1, 2), np.array(pr)
+
+    def _strategies(self) -> None:
+        s = self.scenario
+        N = s.mpc.horizon
+        top_used = 0
+        for i, rig in enumerate(self.rigs):
+            if s.strategy == "slp":
+                p = s.slp
+                params = MCMCParams(
+                    p.speed_deg_s, s.encoder.period, 0.0, p.g1, p.g2, p.delta, d1=p.border_deg,
+                    d2=math.pi / 36,
+                )  # fmt: skip
+                rig.strategy = _SLPWindow(
+                    SLP(self.xi[i], rig.grid, params, s.seed, i, p.burn_in), N
+                )
+                continue
+            zs, pr = self._targets(rig)
+            if s.strategy == "rlp":
+                rng = np.random.default_rng([s.seed, 200 + i])
+                rig.strategy = RLP(zs, pr, N, (s.mpc.b_pan, s.mpc.b_tilt), rng)
+            else:  # static: on the top importance, a different square for each rig
+                order = np.argsort(-pr, kind="stable")
+                pick = order[min(top_used, len(order) - 1)]
+                top_used += 1
+                rig.strategy = Static(zs[pick], N)
+
+    # -- tasks ---------------------------------------------------------------------------
+    def _read_task(self, t: float) -> None:
+        for rig in self.rigs:
+            rig.reading = rig.read(self.world.data)
+
+    def _ptz_task(self, t: float) -> None:
+        """The surveillance PC: the delivered read-out, the strategy, one MPC solve."""
+        for rig in self.rigs:
+            rig.z = rig.reading
+            window = rig.strategy.references(rig.mpc.plan_z)
+            u = rig.mpc.solve(rig.z, window)
+            self.world.data.ctrl[rig.act] = u
+            err = rig.z - window[0]
+            err[0] = wrap(err[0])
+            rig.ref_err_deg.append(float(np.degrees(np.hypot(*err))))
+
+    def _ptz_camera_task(self, t: float) -> None:
+        s = self.scenario
+        size = (s.ptz_image.width, s.ptz_image.height)
+        det = s.detector
+        truth = self.world.poses()
+        for rig in self.rigs:
+            image = rig.camera.capture(self.world.data)
+            blobs = marker_blobs(image, det.blue_lower, det.blue_upper, 12)
+            pan, tilt = rig.z
+            n = count_markers(blobs, rig.cam, pan, tilt, size, MARKER_RADIUS,
+                              self.robot.marker_height)  # fmt: skip
+            rig.events += max(0, n - rig.visible)  # an event: an evader coming into view
+            rig.visible = n
+            rig.frames += 1
+            rig.seen.append(n)
+            rig.truth_seen.append(self._truly_in_view(rig, truth))
+            if self.recorder is not None:
+                self._record_ptz(t, rig, image, blobs)
+
+    def _truly_in_view(self, rig: Rig, truth: np.ndarray) -> int:
+        """Evaders whose marker centre is in the rig's image (MuJoCo's camera pose): the
+        detector's score, not the count."""
+        d = self.world.data
+        cid = self.world.model.camera(f"{rig.name}/view").id
+        pos, mat = d.cam_xpos[cid], d.cam_xmat[cid].reshape(3, 3)
+        pts = np.c_[truth[:, :2], np.full(len(truth), self.robot.marker_height)] - pos
+        local = pts @ mat  # camera frame: x right, y up, z back
+        ahead = local[:, 2] < 0
+        hfov, vfov = rig.cam.fov
+        x = local[:, 0] / -local[:, 2]
+        y = local[:, 1] / -local[:, 2]
+        inside = ahead & (np.abs(x) <= math.tan(hfov / 2)) & (np.abs(y) <= math.tan(vfov / 2))
+        return int(inside.sum())
+
+    # -- recording -----------------------------------------------------------------------
+    def _record_ptz(self, t: float, rig: Rig, image: np.ndarray, blobs: list) -> None:
+        rec = self.recorder
+        rec.set_time(t)
+        poly = rig.cam.footprint(*rig.z)
+        if len(poly):
+            ring = np.vstack([poly, poly[:1]])
+            rec.log(
+                f"world/ptz/{rig.name}/footprint",
+                rr.LineStrips3D([np.c_[ring, np.full(len(ring), 0.002)]], colors=[240, 160, 0]),
+            )
+        if rig.frames % max(1, round(self.scenario.recording.image_period * self.scenario.ptz_image.fps)) == 1:  # noqa: E501
+            rec.image(f"ptz/{rig.name}/image", image)
+        rec.log(f"ptz/{rig.name}/detections", rr.Scalars(float(rig.events)))
+        if rig.mpc.solve_ms:
+            rec.log(f"ptz/{rig.name}/solver_ms", rr.Scalars(rig.mpc.solve_ms[-1]))
+
+    def log_static(self) -> None:
+        super().log_static()
+        rec = self.recorder
+        if rec is None:
+            return
+        n1, n2 = self.ground.shape
+        imp = (255 * self.importance.reshape(n1, n2).T[::-1]).astype(np.uint8)
+        rec.log("maps/importance", rr.Image(imp), static=True)
+        for i, rig in enumerate(self.rigs):
+            xi = self.xi[i].reshape(rig.grid.shape).T[::-1]
+            top = max(xi.max(), 1e-12)
+            rec.log(f"maps/guidance_{rig.name}", rr.Image((255 * xi / top).astype(np.uint8)),
+                    static=True)  # fmt: skip
+            rec.log(f"ptz/{rig.name}/detections", rr.SeriesLines(names=[f"{rig.name} events"]),
+                    static=True)  # fmt: skip
+
+    def blueprint(self) -> rrb.Blueprint:
+        names = [r.name for r in self.scenario.rigs]
+        return rrb.Blueprint(
+            rrb.Horizontal(
+                rrb.Spatial3DView(origin="world", name="platform"),
+                rrb.Vertical(
+                    *[rrb.Spatial2DView(origin=f"ptz/{n}/image", name=n) for n in names],
+                    rrb.TimeSeriesView(
+                        origin="ptz",
+                        name="detections",
+                        contents=[f"ptz/{n}/detections" for n in names],
+                    ),
+                ),
+                column_shares=[2, 1],
+            ),
+            collapse_panels=True,
+        )
+
+    # -- results ---------------------------------------------------------------------------
+    def close(self) -> None:
+        super().close()
+        for rig in self.rigs:
+            rig.camera.close()
+
+    def results(self) -> dict:
+        base = super().results()
+        cams = {}
+        for rig in self.rigs:
+            seen, truth = np.array(rig.seen), np.array(rig.truth_seen)
+            cams[rig.name] = {
+                "detection_events": rig.events,
+                "frames": rig.frames,
+                "mean_markers_in_view": round(float(seen.mean()), 4) if len(seen) else None,
+                "detector_vs_truth_frames_equal": (
+                    round(float(np.mean(seen == truth)), 4) if len(seen) else None
+                ),
+                "pan_tilt_reference_error_deg": stats(rig.ref_err_deg),
+                "mpc_fallbacks": rig.mpc.failures,
+                "patrol_range_deg": {
+                    "pan": [round(math.degrees(v), 3) for v in (rig.grid.lo[0], rig.grid.hi[0])],
+                    "tilt": [round(math.degrees(v), 3) for v in (rig.grid.lo[1], rig.grid.hi[1])],
+                },
+            }
+            if isinstance(rig.strategy, RLP):
+                cams[rig.name]["rlp_switches"] = rig.strategy.switches
+        return {
+            **base,
+            "strategy": self.scenario.strategy,
+            "cameras": cams,
+            "coverage_distance": {
+                k: {m: round(d, 6) for m, d in v.items()} if isinstance(v, dict) else v
+                for k, v in self.coverage_distance.items()
+            },
+            "thesis_table_5_3": THESIS_TABLE_5_3,
+        }
+
+    def planner_results(self) -> dict:
+        return {
+            "evader_arrivals": sum(p.arrivals for p in self.planners),
+            "evader_stops": sum(p.stops for p in self.planners),
+        }
+
+    def timing(self) -> dict:
+        return {"ptz_mpc_ms": {r.name: stats(r.mpc.solve_ms) for r in self.rigs}}
+
+    def headline_figures(self, s: dict) -> str:
+        cams = ", ".join(f"{n} {c['detection_events']}" for n, c in s["cameras"].items())
+        return f"{s['strategy']}: detection events {cams}"
+
+
+class _SLPWindow:
+    """SLP's chain as the MPC's reference window, a chain step per T_m."""
+
+    def __init__(self, slp: SLP, horizon: int):
+        self.slp, self.horizon = slp, horizon
+
+    def references(self, plan_z) -> np.ndarray:
+        return self.slp.references(self.horizon)
+
+
+# Thesis Table 5.3: average / maximum detections per camera over three 900 s runs.
+THESIS_TABLE_5_3 = {
+    "rlp": {"cam1": [59.3, 65], "cam2": [67.7, 71]},
+    "slp": {"cam1": [21.7, 27], "cam2": [20.3, 24]},
+    "static": {"cam1": [17.3, 18], "cam2": [13, 15]},
+}

@@ -1,0 +1,187 @@
+"""The AuRoPaS scenario schema (thesis Ch. 5) and its physical checks.
+
+An AuRoPaS scenario is a robot-bed scenario (the platform, its global eye and the e-puck
+evaders on the robot bed's whole stack) plus the two PTZ rigs, their patrol strategy, the
+pan-tilt MPC, the guidance-map grids and the importance map.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from rcsim.config.base import NonNegFloat, PositiveFloat, ScenarioError, Strict
+from rcsim.config.robot import RandomWalkSection, RobotScenario
+
+Unit = Annotated[float, Field(ge=0, le=1)]
+
+
+class RigSection(Strict):
+    """One PTZ rig: where it stands and its calibration (Table 5.1)."""
+
+    name: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]
+    base: tuple[float, float]  # m, on the ground plane, under the pan axis
+    yaw_deg: float  # heading of pan zero
+    height: PositiveFloat = 2.5  # H, m
+    offset: NonNegFloat  # D, m
+    optical: tuple[float, float, float]  # (x_off, y_off, z_off), m
+    focal: PositiveFloat  # λ, m
+    sensor: tuple[PositiveFloat, PositiveFloat] = (0.0032, 0.0024)  # 1/4" CCD, m
+    # The patrolled pan-tilt rectangle Z_i (deg); None: the box of the pan-tilts that
+    # centre a point of the search space X, grown by half the field of view.
+    pan_range_deg: tuple[float, float] | None = None
+    tilt_range_deg: tuple[float, float] | None = None
+
+
+# Table 5.1; the placement (2 m outside X, west and south of it) is ours (docs/auropas.md).
+CAM1 = RigSection(
+    name="cam1",
+    base=(-3.2, 0.0),
+    yaw_deg=0.0,
+    offset=0.124,
+    optical=(0.1485, -0.0275, 0.02),
+    focal=0.0297,
+)
+CAM2 = RigSection(
+    name="cam2",
+    base=(0.0, -2.875),
+    yaw_deg=90.0,
+    offset=0.125,
+    optical=(-0.01, 0.0437, 0.0917),
+    focal=0.0448,
+)
+
+
+class PTZImageSection(Strict):
+    width: Annotated[int, Field(ge=16, le=2048)] = 320
+    height: Annotated[int, Field(ge=16, le=2048)] = 240
+    fps: PositiveFloat = 4.0  # the thesis gives none: enough for a 1°/s camera (docs)
+
+
+class EncoderSection(Strict):
+    """The pan-tilt read-out through the serial link (§5.3.2)."""
+
+    period: PositiveFloat = 0.25  # T_m, s
+    latency: NonNegFloat = 0.07  # s, read-out of the angle encoders
+    resolution_deg: PositiveFloat = 0.01  # quantisation of the read-out: a guess
+
+
+class PTZMPCSection(Strict):
+    """(5.5) in degrees, the thesis' values."""
+
+    horizon: Annotated[int, Field(ge=1, le=100)] = 10
+    Q: tuple[PositiveFloat, PositiveFloat] = (1.0, 1.0)
+    R: tuple[PositiveFloat, PositiveFloat] = (0.6, 0.8)
+    sigma: PositiveFloat = 500.0
+    rho: PositiveFloat = 1.0
+    b_pan: PositiveFloat = 0.5
+    b_tilt: PositiveFloat = 0.3
+    rate: PositiveFloat = 1.2  # c = 0.3 / T_m, deg/s a step
+    v_max: PositiveFloat = 1.0  # deg/s, smooth images
+
+
+class SLPSection(Strict):
+    """Alg. 5.1 (§5.4.2): Algorithm 3.1 on the pan-tilt rectangle."""
+
+    speed_deg_s: PositiveFloat = 0.08  # v̄ as printed
+    g1: NonNegFloat = 9.0
+    g2: float = 0.35
+    delta: PositiveFloat = 0.0101
+    border_deg: PositiveFloat = 0.5  # d1 of (3.43): the border ramp's width
+    burn_in: Annotated[int, Field(ge=0)] = 10_000
+
+
+class GridSection(Strict):
+    ground: tuple[Annotated[int, Field(ge=2)], Annotated[int, Field(ge=2)]] = (470, 470)
+    pan_tilt: tuple[Annotated[int, Field(ge=2)], Annotated[int, Field(ge=2)]] = (60, 45)
+    # The LP (5.2) is solved on this coarser ground grid (HiGHS' interior point: ~7 s at
+    # 94² here, far longer at 470²); its maps are then scored on the fine grid like the
+    # propensity maps.
+    lp_ground: tuple[Annotated[int, Field(ge=2)], Annotated[int, Field(ge=2)]] = (64, 64)
+
+
+class ImportanceSection(Strict):
+    """Fig. 5.5 analog: a floor importance and squares (x, y, half side, importance)."""
+
+    floor: Unit = 0.2
+    squares: list[tuple[float, float, PositiveFloat, Unit]] = [
+        (-0.8, 0.55, 0.15, 1.0),
+        (0.8, -0.55, 0.15, 1.0),
+        (0.0, 0.0, 0.2, 0.6),
+        (0.8, 0.55, 0.15, 0.4),
+    ]
+
+
+class EvaderSection(Strict):
+    """The evaders' way-points (x, y, likelihood) and speed (§5.4.1)."""
+
+    waypoints: list[tuple[float, float, NonNegFloat]] = [
+        (-0.8, 0.55, 3.0),
+        (0.8, -0.55, 3.0),
+        (0.0, 0.0, 2.0),
+        (0.8, 0.55, 1.0),
+        (-0.8, -0.55, 1.0),
+        (-0.2, 0.6, 1.0),
+    ]
+    step: PositiveFloat = 0.2  # m a T_nav along the line
+    clearance: NonNegFloat = 0.12  # m: the random walk's, between robots' tracks
+
+
+class AuropasScenario(RobotScenario):
+    """AuRoPaS (thesis Ch. 5): two PTZ rigs patrol the robot platform, e-pucks evade."""
+
+    testbed: Literal["auropas"]  # type: ignore[assignment]
+    planner: Literal["waypoints"] = "waypoints"  # type: ignore[assignment]
+    random_walk: RandomWalkSection | None = None  # type: ignore[assignment]
+    strategy: Literal["rlp", "slp", "static"]
+    rigs: list[RigSection] = Field(default=[CAM1, CAM2], min_length=1)
+    ptz_image: PTZImageSection = PTZImageSection()
+    encoder: EncoderSection = EncoderSection()
+    mpc: PTZMPCSection = PTZMPCSection()
+    slp: SLPSection = SLPSection()
+    grid: GridSection = GridSection()
+    importance: ImportanceSection = ImportanceSection()
+    evaders: EvaderSection = EvaderSection()
+
+    @model_validator(mode="after")
+    def _names(self) -> AuropasScenario:
+        names = [r.name for r in self.rigs]
+        if len(set(names)) != len(names):
+            raise ValueError("rigs: names must differ")
+        return self
+
+    def check(self, source: str) -> None:
+        super().check(source)
+        from rcsim.world import platform_geometry
+
+        plat = platform_geometry()
+        hx, hy = plat.half_size
+        sx, sy = plat.search_half_size
+        for i, (x, y, _) in enumerate(self.evaders.waypoints):
+            if abs(x) > sx or abs(y) > sy:
+                raise ScenarioError(
+                    f"{source}: evaders.waypoints[{i}]: ({x}, {y}) lies off the search space"
+                )
+        for i, (x, y, half, _) in enumerate(self.importance.squares):
+            if abs(x) + half > hx or abs(y) + half > hy:
+                raise ScenarioError(
+                    f"{source}: importance.squares[{i}]: the square leaves the platform"
+                )
+        for i, rig in enumerate(self.rigs):
+            if abs(rig.base[0]) <= hx and abs(rig.base[1]) <= hy:
+                raise ScenarioError(f"{source}: rigs[{i}].base: {rig.base} is on the platform")
+            if rig.tilt_range_deg is not None:
+                lo, hi = rig.tilt_range_deg
+                vfov = math.degrees(2 * math.atan(rig.sensor[1] / (2 * rig.focal)))
+                if lo - vfov / 2 <= 0 or hi <= lo or hi > 90:
+                    raise ScenarioError(
+                        f"{source}: rigs[{i}].tilt_range_deg: ({lo}, {hi}) looks at or above "
+                        f"the horizon (the view's upper edge is {vfov / 2:.2f} deg above its "
+                        "centre) or is not an increasing range within 90 deg"
+                    )
+            if rig.pan_range_deg is not None and rig.pan_range_deg[1] <= rig.pan_range_deg[0]:
+                raise ScenarioError(f"{source}: rigs[{i}].pan_range_deg: not increasing")
+        if self.encoder.latency >= self.encoder.period:
+            raise ScenarioError(f"{source}: encoder.latency: must be below encoder.period")
