@@ -19,20 +19,10 @@ import rerun.blueprint as rrb
 
 from controllers.common.angles import wrap
 from controllers.epuck.waypoints import WaypointPlanner
-from controllers.mcmc.samplers import MCMCParams
-from controllers.ptz.camera import PTZCamera
-from controllers.ptz.coverage import Grid, cached_coverage
 from controllers.ptz.detect import count_markers, marker_blobs
-from controllers.ptz.guidance import (
-    coverage,
-    coverage_distance,
-    importance_map,
-    lp_guidance,
-    propensity,
-    target,
-)
 from controllers.ptz.mpc import PanTiltMPC, PanTiltMPCConfig
 from controllers.ptz.patrol import RLP, SLP, Static
+from rcsim.beds.auropas_maps import PatrolMaps, calibrated, patrol_grid, slp_params
 from rcsim.beds.robot import RobotBed
 from rcsim.config.auropas import AuropasScenario, RigSection
 from rcsim.devices.camera import RenderedCamera
@@ -68,40 +58,6 @@ def rig_part(spec: RigSection) -> Part:
     )
 
 
-def calibrated(spec: RigSection) -> PTZCamera:
-    return PTZCamera(
-        spec.base,
-        math.radians(spec.yaw_deg),
-        spec.height,
-        spec.offset,
-        spec.optical,
-        spec.focal,
-        spec.sensor,
-    )
-
-
-def patrol_range(cam: PTZCamera, spec: RigSection, bounds) -> tuple[tuple, tuple]:
-    """Z_i: the scenario's pan-tilt rectangle, or the box of the pan-tilts that centre a
-    point of X's outline, grown by half the field of view."""
-    xmin, xmax, ymin, ymax = bounds
-    s = np.linspace(0.0, 1.0, 9)
-    edge = np.r_[
-        np.c_[xmin + s * (xmax - xmin), np.full(9, ymin)],
-        np.c_[xmin + s * (xmax - xmin), np.full(9, ymax)],
-        np.c_[np.full(9, xmin), ymin + s * (ymax - ymin)],
-        np.c_[np.full(9, xmax), ymin + s * (ymax - ymin)],
-    ]
-    zs = np.array([cam.pan_tilt_for(p) for p in edge])
-    hfov, vfov = cam.fov
-    pan = (zs[:, 0].min() - hfov / 2, zs[:, 0].max() + hfov / 2)
-    tilt = (zs[:, 1].min() - vfov / 2, zs[:, 1].max() + vfov / 2)
-    if spec.pan_range_deg is not None:
-        pan = tuple(math.radians(v) for v in spec.pan_range_deg)
-    if spec.tilt_range_deg is not None:
-        tilt = tuple(math.radians(v) for v in spec.tilt_range_deg)
-    return pan, tilt
-
-
 class Rig:
     """One PTZ rig in the loop: its calibration, servos, encoder link, MPC, strategy,
     camera and counts."""
@@ -110,8 +66,7 @@ class Rig:
         s, m = bed.scenario, bed.world.model
         self.spec, self.name, self.index = spec, spec.name, index
         self.cam = calibrated(spec)
-        pan, tilt = patrol_range(self.cam, spec, bed.plat.search_bounds)
-        self.grid = Grid((pan[0], tilt[0]), (pan[1], tilt[1]), s.grid.pan_tilt)
+        self.grid = patrol_grid(self.cam, spec, bed.plat.search_bounds, s.grid.pan_tilt)
         self.joint = [m.joint(f"{spec.name}/{j}").qposadr[0] for j in ("pan", "tilt")]
         self.act = [m.actuator(f"{spec.name}/{a}").id for a in ("pan", "tilt")]
         c = s.mpc
@@ -184,34 +139,9 @@ class AuropasBed(RobotBed):
 
     # -- guidance maps and strategies ---------------------------------------------------
     def _guidance(self) -> None:
-        s = self.scenario
-        sx, sy = self.plat.search_half_size
-        self.ground = Grid((-sx, -sy), (sx, sy), s.grid.ground)
-        self.B = [cached_coverage(r.cam, r.grid, self.ground) for r in self.rigs]
-        self.importance = importance_map(self.ground, s.importance.squares, s.importance.floor)
-        self.xi = propensity(self.B, self.importance)
-        goal = target(self.B, self.importance)
-        coarse = Grid(self.ground.lo, self.ground.hi, s.grid.lp_ground)
-        b_coarse = [cached_coverage(r.cam, r.grid, coarse) for r in self.rigs]
-        imp_coarse = importance_map(coarse, s.importance.squares, s.importance.floor)
-        # ‖Σ B_iᵀ ξ_i − α I‖∞ of both methods on the LP's grid (where the LP is optimal)
-        # and on the fine grid.
-        goal_c = target(b_coarse, imp_coarse)
-        xi_c = propensity(b_coarse, imp_coarse)
-        self.coverage_distance = {
-            "lp_grid": {"propensity": coverage_distance(coverage(b_coarse, xi_c), goal_c)},
-            "fine_grid": {"propensity": coverage_distance(coverage(self.B, self.xi), goal)},
-        }
-        try:
-            self.xi_lp, t = lp_guidance(b_coarse, goal_c)
-            self.coverage_distance["lp_grid"]["lp"] = t
-            self.coverage_distance["fine_grid"]["lp"] = coverage_distance(
-                coverage(self.B, self.xi_lp), goal
-            )
-        except RuntimeError as e:  # reported, not fatal: the patrols use the propensity maps
-            log.warning("%s", e)
-            self.xi_lp = None
-            self.coverage_distance["lp_error"] = str(e)
+        m = self.maps = PatrolMaps(self.scenario, self.plat.search_bounds)
+        self.ground, self.B, self.importance = m.ground, m.B, m.importance
+        self.xi, self.xi_lp, self.coverage_distance = m.xi, m.xi_lp, m.distance
 
     def _targets(self, rig: Rig) -> tuple[np.ndarray, np.ndarray]:
         """The importance squares' centres this rig can centre, their pan-tilts and
@@ -231,14 +161,8 @@ class AuropasBed(RobotBed):
         top_used = 0
         for i, rig in enumerate(self.rigs):
             if s.strategy == "slp":
-                p = s.slp
-                params = MCMCParams(
-                    p.speed_deg_s, s.encoder.period, 0.0, p.g1, p.g2, p.delta, d1=p.border_deg,
-                    d2=math.pi / 36,
-                )  # fmt: skip
-                rig.strategy = _SLPWindow(
-                    SLP(self.xi[i], rig.grid, params, s.seed, i, p.burn_in), N
-                )
+                slp = SLP(self.xi[i], rig.grid, slp_params(s), s.seed, i, s.slp.burn_in)
+                rig.strategy = _SLPWindow(slp, N)
                 continue
             zs, pr = self._targets(rig)
             if s.strategy == "rlp":
@@ -311,7 +235,11 @@ class AuropasBed(RobotBed):
                 f"world/ptz/{rig.name}/footprint",
                 rr.LineStrips3D([np.c_[ring, np.full(len(ring), 0.002)]], colors=[240, 160, 0]),
             )
-        if rig.frames % max(1, round(self.scenario.recording.image_period * self.scenario.ptz_image.fps)) == 1:  # noqa: E501
+        if (
+            rig.frames
+            % max(1, round(self.scenario.recording.image_period * self.scenario.ptz_image.fps))
+            == 1
+        ):
             rec.image(f"ptz/{rig.name}/image", image)
         rec.log(f"ptz/{rig.name}/detections", rr.Scalars(float(rig.events)))
         if rig.mpc.solve_ms:
