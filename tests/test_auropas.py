@@ -105,3 +105,14 @@ def test_the_shipped_patrols_differ_only_in_strategy():
             ("ptz_patrol_rlp", "ptz_patrol_slp"))  # fmt: skip
     diff = {k for k in a if a[k] != b[k]}
     assert diff == {"name", "description", "strategy"}
+
+
+def test_tracking_a_curved_path_keeps_the_image_centre_on_it():
+    s = load_scenario("ptz_track_curved").model_copy(update={"duration": 30.0})
+    r = build_bed(s).run(progress=False)
+    for cam in r["cameras"].values():
+        t = cam["tracking"]
+        assert t["pan_tilt_error_deg"]["n"] > 50
+        # The MPC sees the path ahead: within its box (0.5 deg, 0.3 deg) and a few cm.
+        assert 0 < t["pan_tilt_error_deg"]["max"] < 0.3
+        assert 0 < t["ground_error_cm"]["mean"] < 2.0

@@ -135,3 +135,49 @@ class Static:
 
     def references(self, plan_z: np.ndarray | None = None) -> np.ndarray:
         return self.window.copy()
+
+
+class TrackPath:
+    """The tracking check of §5.3.2 (Table 5.2): the image centre led along a ground path.
+
+    `path(t)` gives the ground point (2,) at time t; each call advances the clock by T_m
+    and returns the pan-tilts that centre the path's next N points, so the MPC sees the
+    reference ahead."""
+
+    def __init__(self, path, aim, period: float, horizon: int):
+        self.path, self.aim, self.period, self.horizon = path, aim, period, horizon
+        self.t = -period
+
+    def references(self, plan_z: np.ndarray | None = None) -> np.ndarray:
+        self.t += self.period
+        return np.array(
+            [self.aim(self.path(self.t + k * self.period)) for k in range(1, self.horizon + 1)]
+        )
+
+    def now(self) -> np.ndarray:
+        """The path's point at the last call's time."""
+        return self.path(self.t)
+
+
+def ground_path(kind: str, speed: float, start: float = 2.0):
+    """The three test paths (our choice, on the platform, inside both views): a straight
+    diagonal, a sine wave, a zig-zag; 1.2 m along x, traversed at `speed` after `start`
+    seconds at the first point."""
+    xs = {"straight": [-0.6, 0.6], "edged": [-0.6, -0.2, 0.2, 0.6]}
+    ys = {"straight": [-0.3, 0.3], "edged": [-0.3, 0.3, -0.3, 0.3]}
+    if kind == "curved":
+        s = np.linspace(0.0, 1.0, 200)
+        pts = np.c_[-0.6 + 1.2 * s, 0.3 * np.sin(2 * np.pi * s)]
+    elif kind in xs:
+        pts = np.c_[xs[kind], ys[kind]]
+    else:
+        raise ValueError(f"unknown path {kind!r} (straight, curved, edged)")
+    seg = np.hypot(*np.diff(pts, axis=0).T)
+    arc = np.r_[0.0, np.cumsum(seg)]
+
+    def at(t: float) -> np.ndarray:
+        s = float(np.clip((t - start) * speed, 0.0, arc[-1]))
+        return np.array([np.interp(s, arc, pts[:, 0]), np.interp(s, arc, pts[:, 1])])
+
+    at.duration = start + arc[-1] / speed  # type: ignore[attr-defined]
+    return at

@@ -21,7 +21,7 @@ from controllers.common.angles import wrap
 from controllers.epuck.waypoints import WaypointPlanner
 from controllers.ptz.detect import count_markers, marker_blobs
 from controllers.ptz.mpc import PanTiltMPC, PanTiltMPCConfig
-from controllers.ptz.patrol import RLP, SLP, Static
+from controllers.ptz.patrol import RLP, SLP, Static, TrackPath, ground_path
 from rcsim.beds.auropas_maps import PatrolMaps, calibrated, patrol_grid, slp_params
 from rcsim.beds.robot import RobotBed
 from rcsim.config.auropas import AuropasScenario, RigSection
@@ -87,6 +87,8 @@ class Rig:
         self.seen: list[int] = []  # markers counted a frame
         self.truth_seen: list[int] = []  # evaders at least half in view, from the truth
         self.ref_err_deg: list[float] = []
+        self.track_deg: list[float] = []  # the tracking check (strategy: track)
+        self.track_cm: list[float] = []
         self.resolution = math.radians(s.encoder.resolution_deg)
 
     def read(self, data) -> np.ndarray:
@@ -160,6 +162,10 @@ class AuropasBed(RobotBed):
         N = s.mpc.horizon
         top_used = 0
         for i, rig in enumerate(self.rigs):
+            if s.strategy == "track":
+                path = ground_path(s.track.path, s.track.speed)
+                rig.strategy = TrackPath(path, rig.cam.pan_tilt_for, s.encoder.period, N)
+                continue
             if s.strategy == "slp":
                 slp = SLP(self.xi[i], rig.grid, slp_params(s), s.seed, i, s.slp.burn_in)
                 rig.strategy = _SLPWindow(slp, N)
@@ -189,6 +195,23 @@ class AuropasBed(RobotBed):
             err = rig.z - window[0]
             err[0] = wrap(err[0])
             rig.ref_err_deg.append(float(np.degrees(np.hypot(*err))))
+            if isinstance(rig.strategy, TrackPath):
+                self._score_track(rig, t)
+
+    def _score_track(self, rig: Rig, t: float) -> None:
+        """Table 5.2's errors: the encoders against the pan-tilt that centres the path's
+        point now (deg), and the true image centre's ground point against it (cm), the
+        thesis' laser pointer."""
+        goal = rig.strategy.now()
+        z_goal = np.array(rig.cam.pan_tilt_for(goal))
+        e = rig.z - z_goal
+        e[0] = wrap(e[0])
+        rig.track_deg.append(float(np.degrees(np.hypot(*e))))
+        d = self.world.data
+        cid = self.world.model.camera(f"{rig.name}/view").id
+        pos, view = d.cam_xpos[cid], -d.cam_xmat[cid].reshape(3, 3)[:, 2]
+        hit = pos[:2] - pos[2] / view[2] * view[:2]
+        rig.track_cm.append(float(100 * np.hypot(*(hit - goal))))
 
     def _ptz_camera_task(self, t: float) -> None:
         s = self.scenario
@@ -306,6 +329,13 @@ class AuropasBed(RobotBed):
             }
             if isinstance(rig.strategy, RLP):
                 cams[rig.name]["rlp_switches"] = rig.strategy.switches
+            if rig.track_deg:
+                cams[rig.name]["tracking"] = {
+                    "about": "after the first 5 s: encoders vs the pan-tilt that centres the "
+                    "path's point (deg); the true image centre on the ground vs it (cm)",
+                    "pan_tilt_error_deg": stats(rig.track_deg[20:]),
+                    "ground_error_cm": stats(rig.track_cm[20:]),
+                }
         return {
             **base,
             "strategy": self.scenario.strategy,
@@ -314,7 +344,11 @@ class AuropasBed(RobotBed):
                 k: {m: round(d, 6) for m, d in v.items()} if isinstance(v, dict) else v
                 for k, v in self.coverage_distance.items()
             },
-            "thesis_table_5_3": THESIS_TABLE_5_3,
+            **(
+                {"thesis_table_5_2": THESIS_TABLE_5_2}
+                if self.scenario.strategy == "track"
+                else {"thesis_table_5_3": THESIS_TABLE_5_3}
+            ),
         }
 
     def planner_results(self) -> dict:
@@ -341,6 +375,12 @@ class _SLPWindow:
         return self.slp.references(self.horizon)
 
 
+# Thesis Table 5.2 (camera 2): mean / max errors, pan-tilt (deg) and on the ground (cm).
+THESIS_TABLE_5_2 = {
+    "straight": {"deg": [0.57, 0.66], "cm": [5.6, 7.4]},
+    "curved": {"deg": [0.54, 0.72], "cm": [7.2, 12.9]},
+    "edged": {"deg": [0.55, 0.64], "cm": [6.6, 9.1]},
+}
 # Thesis Table 5.3: average / maximum detections per camera over three 900 s runs.
 THESIS_TABLE_5_3 = {
     "rlp": {"cam1": [59.3, 65], "cam2": [67.7, 71]},

@@ -129,13 +129,21 @@ class EvaderSection(Strict):
     clearance: NonNegFloat = 0.12  # m: the random walk's, between robots' tracks
 
 
+class TrackSection(Strict):
+    """The tracking check (Table 5.2): every rig's image centre led along a ground path."""
+
+    path: Literal["straight", "curved", "edged"]
+    speed: PositiveFloat = 0.03  # m/s on the ground: ~0.5 deg/s, within the 1 deg/s limit
+
+
 class AuropasScenario(RobotScenario):
     """AuRoPaS (thesis Ch. 5): two PTZ rigs patrol the robot platform, e-pucks evade."""
 
     testbed: Literal["auropas"]  # type: ignore[assignment]
     planner: Literal["waypoints"] = "waypoints"  # type: ignore[assignment]
     random_walk: RandomWalkSection | None = None  # type: ignore[assignment]
-    strategy: Literal["rlp", "slp", "static"]
+    strategy: Literal["rlp", "slp", "static", "track"]
+    track: TrackSection | None = None
     rigs: list[RigSection] = Field(default=[CAM1, CAM2], min_length=1)
     ptz_image: PTZImageSection = PTZImageSection()
     encoder: EncoderSection = EncoderSection()
@@ -150,6 +158,8 @@ class AuropasScenario(RobotScenario):
         names = [r.name for r in self.rigs]
         if len(set(names)) != len(names):
             raise ValueError("rigs: names must differ")
+        if (self.strategy == "track") != (self.track is not None):
+            raise ValueError("track: the section goes with strategy: track, and only with it")
         return self
 
     def check(self, source: str) -> None:
