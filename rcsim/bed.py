@@ -29,8 +29,20 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised in the main thread so a run ends as Ctrl-C does."""
 
 
+_pending: list[str] = []  # a SIGTERM received and not yet acted on
+
+
 def _raise_terminated(signum, frame) -> None:
+    # Remembered as well as raised: a raise inside a finaliser or a C callback is lost,
+    # and the loop's check then ends the run at its next step.
+    _pending.append(signal.Signals(signum).name)
     raise Terminated(f"signal {signal.Signals(signum).name}")
+
+
+def check_terminated() -> None:
+    """Raise `Terminated` if a SIGTERM arrived whose raise was swallowed."""
+    if _pending:
+        raise Terminated(f"signal {_pending[-1]}")
 
 
 @contextlib.contextmanager
@@ -39,6 +51,7 @@ def sigterm_as_interrupt():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    _pending.clear()
     previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         yield
@@ -88,7 +101,7 @@ class Bed:
         return self.loop.time if self.loop is not None else 0.0
 
     def advance(self, duration: float, progress: bool | None) -> None:
-        self.loop.run(duration, progress)
+        self.loop.run(duration, progress, check=check_terminated)
 
     # -- what every bed shares -----------------------------------------------------------
     def run(self, duration: float | None = None, progress: bool | None = None) -> dict:

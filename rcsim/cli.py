@@ -14,7 +14,7 @@ import sys
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from rcsim.bed import Terminated, interruption, sigterm_as_interrupt
+from rcsim.bed import Terminated, check_terminated, interruption, sigterm_as_interrupt
 from rcsim.config import ScenarioError, load_scenario, read_yaml, registry
 
 EXIT_FAILED, EXIT_BAD_INPUT, EXIT_SIGINT, EXIT_SIGTERM = 1, 2, 130, 143
@@ -72,27 +72,48 @@ def _run(args: argparse.Namespace) -> int:
         connect=args.connect,
         record_images=args.record_images,
     )
-    bed, code = None, 0
+    bed, code, early = None, 0, ("interrupted", "before the run started")
     with sigterm_as_interrupt():
         try:
             bed = build_bed(scenario, recorder)
+            check_terminated()  # a SIGTERM during the build whose raise was lost
             summary = bed.run(progress=None if not args.quiet else False)
             if summary["status"] == "interrupted":
                 code = EXIT_SIGTERM if summary["error"] == "SIGTERM" else EXIT_SIGINT
         except KeyboardInterrupt as e:  # while the bed was being built
             print(f"rcsim: interrupted ({interruption(e)}) before the run", file=sys.stderr)
             code = EXIT_SIGTERM if isinstance(e, Terminated) else EXIT_SIGINT
+            early = ("interrupted", f"{interruption(e)}, before the run started")
         except Exception as e:  # the summary and recording are still written below
             print(f"rcsim: run failed: {type(e).__name__}: {e}", file=sys.stderr)
             code = EXIT_FAILED
+            early = ("failed", f"{type(e).__name__}: {e}")
         finally:
             recorder.close()
             if bed is not None:
                 print(f"summary:   {write_summary(out, bed.summary())}")
+            else:  # stopped before the bed existed: the header says so
+                print(f"summary:   {write_summary(out, _early_summary(scenario, *early))}")
             print(f"recording: {recorder.rrd_path}")
     if bed is not None and code == 0:
         print(bed.headline())
     return code
+
+
+def _early_summary(scenario, status: str, error: str) -> dict:
+    """The summary of a run stopped before its bed existed."""
+    from rcsim.bed import SCHEMA_VERSION
+
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "testbed": scenario.testbed,
+        "scenario": scenario.name,
+        "description": scenario.description,
+        "seed": scenario.seed,
+        "status": status,
+        "error": error,
+        "sim_time_s": 0.0,
+    }
 
 
 def _list(_: argparse.Namespace) -> int:

@@ -46,8 +46,11 @@ class MultiRateLoop:
     def time(self) -> float:
         return self.steps * self.dt
 
-    def run(self, duration: float, progress: bool | None = None) -> None:
-        """Advance `duration` seconds; a progress bar on stderr when it is a terminal."""
+    def run(
+        self, duration: float, progress: bool | None = None, check: Callable[[], None] | None = None
+    ) -> None:
+        """Advance `duration` seconds; a progress bar on stderr when it is a terminal.
+        `check` runs between firings (it may raise to stop the run)."""
         for task in self.tasks:  # first firing of tasks new to the loop (appended ones too)
             if task.next_step < 0:
                 task.next_step = max(self.steps, round(task.offset / self.dt))
@@ -65,6 +68,8 @@ class MultiRateLoop:
                 if nxt > self.steps:
                     self._step(nxt - self.steps)
                     self.steps = nxt
+                if check is not None:
+                    check()
                 t = self.time
                 for task in self.tasks:
                     if task.next_step == self.steps:

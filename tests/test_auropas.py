@@ -116,3 +116,16 @@ def test_tracking_a_curved_path_keeps_the_image_centre_on_it():
         # The MPC sees the path ahead: within its box (0.5 deg, 0.3 deg) and a few cm.
         assert 0 < t["pan_tilt_error_deg"]["max"] < 0.3
         assert 0 < t["ground_error_cm"]["mean"] < 2.0
+
+
+def test_a_smart_evader_keeps_out_of_the_held_view(tmp_path):
+    """The crossing of the first test, with an evader that sees where the camera looks:
+    it steers around the view instead of through it."""
+    s = crossing(tmp_path, 20.0)
+    s = s.model_copy(update={"evaders": s.evaders.model_copy(update={"smart": True})})
+    bed = build_bed(s)
+    r = bed.run(progress=False)
+    assert r["cameras"]["cam1"]["detection_events"] == 0
+    assert sum(bed.rigs[0].truth_seen) == 0
+    x = bed.world.poses()[0, 0]
+    assert x > -0.55  # it did move on, not just stand

@@ -62,9 +62,8 @@ def _run_and_signal(tmp_path: Path, sig: int) -> tuple[int, dict, Path]:
     )
     rrd = out / "recording.rrd"
     deadline = time.time() + 120
-    while time.time() < deadline and not rrd.is_file():
-        time.sleep(0.2)
-    time.sleep(4.0)  # the flight under way, recording
+    while time.time() < deadline and (not rrd.is_file() or rrd.stat().st_size < 100_000):
+        time.sleep(0.2)  # until the flight is under way, recording
     proc.send_signal(sig)
     code = proc.wait(timeout=60)
     return code, json.loads((out / "summary.json").read_text()), rrd

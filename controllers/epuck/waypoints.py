@@ -7,7 +7,9 @@ drives the line; on arrival (within `reach`) the next way-point is drawn, never 
 one twice in a row. A step whose path would pass within `clearance` of another robot's
 track turns aside (±30°, ±60°, ±90°) or, with none clear, the robot waits turning away
 from the nearest, as the random walk does: robots pushing each other blind the tracker.
-The thesis' "smart" evader, which avoids the watched way-points, is open (issue 9).
+The "smart" evader of the thesis' open question (§5.4.3) gets `avoid`: the discs (x, y,
+r) it sees watched now (where the cameras look, and where an RLP camera is heading); it
+picks way-points outside them and steers its steps around them like around a robot.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ class WaypointPlanner:
         clearance: float,
         bounds: tuple[float, float, float, float],
         reach: float = 0.03,
+        avoid=None,
     ):
         p = np.asarray(likelihoods, dtype=float)
         if len(points) < 2 or np.any(p < 0) or np.count_nonzero(p) < 2:
@@ -42,15 +45,24 @@ class WaypointPlanner:
         self.points = np.asarray(points, dtype=float)
         self.p = p / p.sum()
         self.rng, self.radius, self.step, self.reach = rng, radius, step, reach
-        self.clearance, self.bounds = clearance, bounds
+        self.clearance, self.bounds, self.avoid = clearance, bounds, avoid
         self.target = self._draw(-1)
         self.arrivals = 0
         self.stops = 0
+
+    def _watched(self) -> np.ndarray:
+        return np.zeros((0, 3)) if self.avoid is None else np.asarray(self.avoid()).reshape(-1, 3)
 
     def _draw(self, current: int) -> int:
         p = self.p.copy()
         if current >= 0:
             p[current] = 0.0
+        discs = self._watched()
+        if len(discs):
+            d = np.hypot(*(self.points[:, None] - discs[None, :, :2]).transpose(2, 0, 1))
+            unwatched = np.where(np.any(d < discs[None, :, 2], axis=1), 0.0, p)
+            if unwatched.sum() > 0:
+                p = unwatched
         return int(self.rng.choice(len(p), p=p / p.sum()))
 
     def next_reference(self, pose: np.ndarray, others: np.ndarray) -> tuple[np.ndarray, DubinsPath]:
@@ -64,6 +76,7 @@ class WaypointPlanner:
         now = np.min(np.hypot(*(others[:, 0] - pose[:2]).T)) if len(others) else np.inf
         clearance = min(self.clearance, now - 1e-9)  # robots already close may part
         xmin, xmax, ymin, ymax = self.bounds
+        discs = self._watched()
         for turn in ASIDE:
             heading = math.atan2(d[1], d[0]) + turn
             length = min(self.step, dist) if turn == 0 else self.step
@@ -75,10 +88,17 @@ class WaypointPlanner:
                 (track[:, 1] >= ymin) & (track[:, 1] <= ymax)
             )
             gap = np.min(np.hypot(*(others - track[None]).T)) if len(others) else np.inf
-            if inside and gap >= clearance:
+            seen = len(discs) and np.any(
+                np.hypot(*(track[:, None] - discs[None, :, :2]).transpose(2, 0, 1))
+                < discs[None, :, 2]
+            )
+            if inside and gap >= clearance and not seen:
                 return ref, path
         self.stops += 1
-        near = others[np.argmin(np.hypot(*(others[:, 0] - pose[:2]).T)), 0]
+        if len(others):
+            near = others[np.argmin(np.hypot(*(others[:, 0] - pose[:2]).T)), 0]
+        else:
+            near = pose[:2] - np.array([math.cos(pose[2]), math.sin(pose[2])])
         away = math.atan2(pose[1] - near[1], pose[0] - near[0])
         ref = np.array([pose[0], pose[1], away])
         return ref, shortest_path(pose, pose, self.radius)

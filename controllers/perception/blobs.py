@@ -4,7 +4,8 @@ Each robot carries a blue disc with a black dot towards its front. A marker is a
 contour of the blue mask; its filled area gives the marker centre, the dark pixels inside
 it the dot, and the direction from centre to dot the heading. Both are back-projected
 onto the marker plane with the calibrated camera, so the heading is measured on the
-platform, not in the image.
+platform, not in the image. `colour_blobs` is the plain colour-blob finder the PTZ
+cameras use (AuRoPaS), where the marker is seen obliquely and only its presence counts.
 """
 
 from __future__ import annotations
@@ -93,3 +94,30 @@ class BlobDetector:
             BlobDetection(float(p[0]), float(p[1]), float(th), float(c[0]), float(c[1]), a)
             for p, th, c, a in zip(centre_xy, heading, centres, areas, strict=True)
         ]
+
+
+@dataclass(frozen=True)
+class MarkerBlob:
+    u: float  # pixel column of the blob's centroid
+    v: float  # pixel row
+    area_px: float
+    cut: bool  # touches the image border
+
+
+def colour_blobs(
+    image: np.ndarray, lower: tuple[int, int, int], upper: tuple[int, int, int], min_px: int
+) -> list[MarkerBlob]:
+    """Blobs of the marker colour (RGB bounds) of at least `min_px` pixels."""
+    mask = cv2.inRange(image, np.array(lower, np.uint8), np.array(upper, np.uint8))
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    h, w = mask.shape
+    out = []
+    for c in contours:
+        area = cv2.contourArea(c)
+        if area < min_px:
+            continue
+        m = cv2.moments(c)
+        x, y, bw, bh = cv2.boundingRect(c)
+        cut = x <= 0 or y <= 0 or x + bw >= w or y + bh >= h
+        out.append(MarkerBlob(m["m10"] / m["m00"], m["m01"] / m["m00"], area, cut))
+    return out

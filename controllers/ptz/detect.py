@@ -10,39 +10,11 @@ with d the distance and i the angle between the ray and the disc's normal.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
-import cv2
 import numpy as np
 
+from controllers.perception.blobs import MarkerBlob
 from controllers.ptz.camera import PTZCamera
-
-
-@dataclass(frozen=True)
-class MarkerBlob:
-    u: float  # pixel column of the blob's centroid
-    v: float  # pixel row
-    area_px: float
-    cut: bool  # touches the image border
-
-
-def marker_blobs(
-    image: np.ndarray, lower: tuple[int, int, int], upper: tuple[int, int, int], min_px: int
-) -> list[MarkerBlob]:
-    """Blobs of the marker colour (RGB bounds) of at least `min_px` pixels."""
-    mask = cv2.inRange(image, np.array(lower, np.uint8), np.array(upper, np.uint8))
-    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-    h, w = mask.shape
-    out = []
-    for c in contours:
-        area = cv2.contourArea(c)
-        if area < min_px:
-            continue
-        m = cv2.moments(c)
-        x, y, bw, bh = cv2.boundingRect(c)
-        cut = x <= 0 or y <= 0 or x + bw >= w or y + bh >= h
-        out.append(MarkerBlob(m["m10"] / m["m00"], m["m01"] / m["m00"], area, cut))
-    return out
 
 
 def whole_marker_px(

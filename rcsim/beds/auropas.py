@@ -19,7 +19,8 @@ import rerun.blueprint as rrb
 
 from controllers.common.angles import wrap
 from controllers.epuck.waypoints import WaypointPlanner
-from controllers.ptz.detect import count_markers, marker_blobs
+from controllers.perception.blobs import colour_blobs
+from controllers.ptz.detect import count_markers
 from controllers.ptz.mpc import PanTiltMPC, PanTiltMPCConfig
 from controllers.ptz.patrol import RLP, SLP, Static, TrackPath, ground_path
 from rcsim.beds.auropas_maps import PatrolMaps, calibrated, patrol_grid, slp_params
@@ -135,9 +136,26 @@ class AuropasBed(RobotBed):
             WaypointPlanner(
                 pts, lik, np.random.default_rng([self.scenario.seed, 300 + i]),
                 self.followers[i].radius, e.step, e.clearance, bounds,
+                avoid=self._watched if e.smart else None,
             )
             for i in range(self.n)
         ]  # fmt: skip
+
+    def _watched(self) -> np.ndarray:
+        """What a smart evader sees watched: (x, y, r) discs around each camera's view and,
+        for an RLP camera, around its current target (the evader knows the target list)."""
+        margin = self.scenario.evaders.smart_margin
+        discs = []
+        for rig in getattr(self, "rigs", []):
+            poly = rig.cam.footprint(*rig.z) if rig.z is not None else np.zeros((0, 2))
+            if len(poly):
+                c = poly.mean(axis=0)
+                discs.append((*c, np.max(np.hypot(*(poly - c).T)) + margin))
+            if isinstance(rig.strategy, RLP):
+                g = rig.cam.centre_ground(*rig.strategy.targets[rig.strategy.index])
+                if g is not None:
+                    discs.append((*g, 0.2 + margin))
+        return np.array(discs).reshape(-1, 3)
 
     # -- guidance maps and strategies ---------------------------------------------------
     def _guidance(self) -> None:
@@ -220,7 +238,7 @@ class AuropasBed(RobotBed):
         truth = self.world.poses()
         for rig in self.rigs:
             image = rig.camera.capture(self.world.data)
-            blobs = marker_blobs(image, det.blue_lower, det.blue_upper, 12)
+            blobs = colour_blobs(image, det.blue_lower, det.blue_upper, 12)
             pan, tilt = rig.z
             n = count_markers(blobs, rig.cam, pan, tilt, size, MARKER_RADIUS,
                               self.robot.marker_height)  # fmt: skip
@@ -258,12 +276,22 @@ class AuropasBed(RobotBed):
                 f"world/ptz/{rig.name}/footprint",
                 rr.LineStrips3D([np.c_[ring, np.full(len(ring), 0.002)]], colors=[240, 160, 0]),
             )
-        if (
-            rig.frames
-            % max(1, round(self.scenario.recording.image_period * self.scenario.ptz_image.fps))
-            == 1
-        ):
+        every = max(1, round(self.scenario.recording.image_period * self.scenario.ptz_image.fps))
+        if rig.frames % every == 1:  # images at the recording's image period
             rec.image(f"ptz/{rig.name}/image", image)
+        rec.log(
+            f"ptz/{rig.name}/image/detections",
+            rr.Points2D([[b.u, b.v] for b in blobs], radii=4, colors=[255, 200, 0]),
+        )
+        if rig.mpc.plan_z is not None:  # the MPC's plan, as image-centre ground points
+            pts = [rig.cam.centre_ground(*z) for z in rig.mpc.plan_z]
+            pts = [p for p in pts if p is not None]
+            if len(pts) > 1:
+                strip = np.c_[np.array(pts), np.full(len(pts), 0.003)]
+                rec.log(
+                    f"world/ptz/{rig.name}/plan",
+                    rr.LineStrips3D([strip], colors=[40, 80, 230], radii=0.004),
+                )
         rec.log(f"ptz/{rig.name}/detections", rr.Scalars(float(rig.events)))
         if rig.mpc.solve_ms:
             rec.log(f"ptz/{rig.name}/solver_ms", rr.Scalars(rig.mpc.solve_ms[-1]))

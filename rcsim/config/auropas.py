@@ -127,6 +127,10 @@ class EvaderSection(Strict):
     ]
     step: PositiveFloat = 0.2  # m a T_nav along the line
     clearance: NonNegFloat = 0.12  # m: the random walk's, between robots' tracks
+    # The smart evader (§5.4.3's open question): it sees where the cameras look and
+    # where an RLP camera heads, and keeps this far outside those views.
+    smart: bool = False
+    smart_margin: NonNegFloat = 0.1  # m
 
 
 class TrackSection(Strict):
