@@ -146,13 +146,21 @@ class TrackPath:
 
     def __init__(self, path, aim, period: float, horizon: int):
         self.path, self.aim, self.period, self.horizon = path, aim, period, horizon
-        self.t = -period
+        self.step = -1
+        self._aims: dict[int, np.ndarray] = {}  # by step: the window shares N − 1 of them
+
+    @property
+    def t(self) -> float:
+        return self.step * self.period
 
     def references(self, plan_z: np.ndarray | None = None) -> np.ndarray:
-        self.t += self.period
-        return np.array(
-            [self.aim(self.path(self.t + k * self.period)) for k in range(1, self.horizon + 1)]
-        )
+        self.step += 1
+        self._aims.pop(self.step, None)
+        ks = range(self.step + 1, self.step + self.horizon + 1)
+        for k in ks:
+            if k not in self._aims:
+                self._aims[k] = np.array(self.aim(self.path(k * self.period)))
+        return np.array([self._aims[k] for k in ks])
 
     def now(self) -> np.ndarray:
         """The path's point at the last call's time."""

@@ -20,7 +20,6 @@ class BedEntry:
     testbed: str
     schema: type
     bed: str  # "module:Class"
-    about: str
 
     def build(self, scenario, recorder=None):
         module, cls = self.bed.split(":")
@@ -28,13 +27,9 @@ class BedEntry:
 
 
 BEDS = {
-    "robot": BedEntry(
-        "robot", SCHEMAS["robot"], "rcsim.beds.robot:RobotBed", "e-pucks on the platform (§4.5)"
-    ),
-    "heli": BedEntry("heli", SCHEMAS["heli"], "rcsim.beds:build_heli", "RCopterX mCX2s (Ch. 6)"),
-    "auropas": BedEntry(
-        "auropas", SCHEMAS["auropas"], "rcsim.beds.auropas:AuropasBed", "PTZ patrols (Ch. 5)"
-    ),
+    "robot": BedEntry("robot", SCHEMAS["robot"], "rcsim.beds.robot:RobotBed"),  # §4.5
+    "heli": BedEntry("heli", SCHEMAS["heli"], "rcsim.beds:build_heli"),  # RCopterX, Ch. 6
+    "auropas": BedEntry("auropas", SCHEMAS["auropas"], "rcsim.beds.auropas:AuropasBed"),  # Ch. 5
 }
 
 

@@ -70,6 +70,7 @@ class Rig:
         self.grid = patrol_grid(self.cam, spec, bed.plat.search_bounds, s.grid.pan_tilt)
         self.joint = [m.joint(f"{spec.name}/{j}").qposadr[0] for j in ("pan", "tilt")]
         self.act = [m.actuator(f"{spec.name}/{a}").id for a in ("pan", "tilt")]
+        self.cam_id = m.camera(f"{spec.name}/view").id
         c = s.mpc
         self.mpc = PanTiltMPC(
             PanTiltMPCConfig(
@@ -225,8 +226,7 @@ class AuropasBed(RobotBed):
         e = rig.z - z_goal
         e[0] = wrap(e[0])
         rig.track_deg.append(float(np.degrees(np.hypot(*e))))
-        d = self.world.data
-        cid = self.world.model.camera(f"{rig.name}/view").id
+        d, cid = self.world.data, rig.cam_id
         pos, view = d.cam_xpos[cid], -d.cam_xmat[cid].reshape(3, 3)[:, 2]
         hit = pos[:2] - pos[2] / view[2] * view[:2]
         rig.track_cm.append(float(100 * np.hypot(*(hit - goal))))
@@ -253,8 +253,7 @@ class AuropasBed(RobotBed):
     def _truly_in_view(self, rig: Rig, truth: np.ndarray) -> int:
         """Evaders whose marker centre is in the rig's image (MuJoCo's camera pose): the
         detector's score, not the count."""
-        d = self.world.data
-        cid = self.world.model.camera(f"{rig.name}/view").id
+        d, cid = self.world.data, rig.cam_id
         pos, mat = d.cam_xpos[cid], d.cam_xmat[cid].reshape(3, 3)
         pts = np.c_[truth[:, :2], np.full(len(truth), self.robot.marker_height)] - pos
         local = pts @ mat  # camera frame: x right, y up, z back
