@@ -129,3 +129,21 @@ def test_a_smart_evader_keeps_out_of_the_held_view(tmp_path):
     assert sum(bed.rigs[0].truth_seen) == 0
     x = bed.world.poses()[0, 0]
     assert x > -0.55  # it did move on, not just stand
+
+
+def test_the_viewer_scene_places_the_rigs_where_the_scenario_does():
+    import math
+
+    import mujoco
+
+    from rcsim.config.auropas import CAM1, CAM2
+    from rcsim.paths import model_file
+
+    m = mujoco.MjModel.from_xml_path(str(model_file("auropas/scene.xml")))
+    for rig in (CAM1, CAM2):
+        body = m.body(f"{rig.name}_mount")
+        assert np.allclose(body.pos[:2], rig.base)
+        w, z = body.quat[0], body.quat[3]
+        assert math.degrees(2 * math.atan2(z, w)) == pytest.approx(rig.yaw_deg, abs=1e-4)
+        tilt_axis = m.body(f"{rig.name}/pan").pos[2]
+        assert tilt_axis == pytest.approx(rig.height)
