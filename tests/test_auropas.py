@@ -147,3 +147,11 @@ def test_the_viewer_scene_places_the_rigs_where_the_scenario_does():
         assert math.degrees(2 * math.atan2(z, w)) == pytest.approx(rig.yaw_deg, abs=1e-4)
         tilt_axis = m.body(f"{rig.name}/pan").pos[2]
         assert tilt_axis == pytest.approx(rig.height)
+
+
+def test_slp_offline_and_online_give_the_same_patrol():
+    s = load_scenario("ptz_patrol_slp").model_copy(update={"duration": 10.0})
+    online = s.model_copy(update={"slp": s.slp.model_copy(update={"offline": False})})
+    a, b = build_bed(s).run(progress=False), build_bed(online).run(progress=False)
+    a.pop("timing"), b.pop("timing")
+    assert a == b and a["cameras"]["cam1"]["frames"] == 41

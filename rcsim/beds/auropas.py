@@ -187,7 +187,8 @@ class AuropasBed(RobotBed):
                 continue
             if s.strategy == "slp":
                 slp = SLP(self.xi[i], rig.grid, slp_params(s), s.seed, i, s.slp.burn_in)
-                rig.strategy = _SLPWindow(slp, N)
+                steps = math.ceil(s.duration / s.encoder.period) + N + 2
+                rig.strategy = _SLPWindow(slp, N, steps if s.slp.offline else None)
                 continue
             zs, pr = self._targets(rig)
             if s.strategy == "rlp":
@@ -393,13 +394,20 @@ class AuropasBed(RobotBed):
 
 
 class _SLPWindow:
-    """SLP's chain as the MPC's reference window, a chain step per T_m."""
+    """SLP's chain as the MPC's reference window, a chain step per T_m: generated for the
+    whole run beforehand (`offline` steps), or a step at a time."""
 
-    def __init__(self, slp: SLP, horizon: int):
+    def __init__(self, slp: SLP, horizon: int, offline: int | None):
         self.slp, self.horizon = slp, horizon
+        self.table = slp.trajectory(offline) if offline else None
+        self.k = 0
 
     def references(self, plan_z) -> np.ndarray:
-        return self.slp.references(self.horizon)
+        if self.table is None:
+            return self.slp.references(self.horizon)
+        self.k += 1
+        rows = np.minimum(np.arange(self.k, self.k + self.horizon), len(self.table) - 1)
+        return self.table[rows]
 
 
 # Thesis Table 5.2 (camera 2): mean / max errors, pan-tilt (deg) and on the ground (cm).

@@ -4,14 +4,16 @@ both methods and the distances of their coverage to the importance (thesis §5.2
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import math
+import os
 
 import numpy as np
 
 from controllers.mcmc.samplers import MCMCParams
 from controllers.ptz.camera import PTZCamera
-from controllers.ptz.coverage import Grid, cached_coverage
+from controllers.ptz.coverage import Grid, cache_dir, cached_coverage
 from controllers.ptz.guidance import (
     coverage,
     coverage_distance,
@@ -68,6 +70,29 @@ def slp_params(s: AuropasScenario) -> MCMCParams:
     )  # fmt: skip
 
 
+def cached_lp(b: list, goal: np.ndarray) -> tuple[list[np.ndarray], float]:
+    """`lp_guidance`, from the disk cache when the same matrices and target were solved
+    before (the LP takes seconds; every bed and test of a scenario solves the same one)."""
+    h = hashlib.sha256()
+    for bi in b:
+        for a in (bi.indptr, bi.indices, bi.data, np.array(bi.shape)):
+            h.update(np.ascontiguousarray(a).tobytes())
+    h.update(np.ascontiguousarray(goal).tobytes())
+    path = cache_dir().parent / "lp" / f"{h.hexdigest()[:24]}.npz"
+    if path.is_file():
+        try:
+            data = np.load(path)
+            return [data[f"xi{i}"] for i in range(len(b))], float(data["t"])
+        except (OSError, ValueError, KeyError):
+            pass  # a torn file: solve again
+    xi, t = lp_guidance(b, goal)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+    np.savez(tmp, t=t, **{f"xi{i}": x for i, x in enumerate(xi)})
+    tmp.replace(path)
+    return xi, t
+
+
 class PatrolMaps:
     """Everything of §5.2 a patrol needs, for every rig of the scenario."""
 
@@ -103,7 +128,7 @@ class PatrolMaps:
         if not lp:
             return
         try:
-            self.xi_lp, t = lp_guidance(b_c, goal_c)
+            self.xi_lp, t = cached_lp(b_c, goal_c)
             self.distance["lp_grid"]["lp"] = t
             self.distance["fine_grid"]["lp"] = coverage_distance(
                 coverage(self.B, self.xi_lp), self.goal

@@ -91,6 +91,10 @@ class SLPSection(Strict):
     delta: PositiveFloat = 0.0101
     border_deg: PositiveFloat = 0.5  # d1 of (3.43): the border ramp's width
     burn_in: Annotated[int, Field(ge=0)] = 10_000
+    # The thesis generates the reference offline, the run's whole trajectory before it
+    # starts; online advances the chain a step per T_m. The chain does not depend on the
+    # camera, so both give the same references.
+    offline: bool = True
 
 
 class GridSection(Strict):
