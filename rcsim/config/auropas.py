@@ -107,14 +107,18 @@ class GridSection(Strict):
 
 
 class ImportanceSection(Strict):
-    """Fig. 5.5 analog: a floor importance and squares (x, y, half side, importance)."""
+    """Fig. 5.5 analog: a floor importance and squares (x, y, half side, importance).
+
+    The designer's map, not the truth (as the thesis' "does not represent perfect
+    knowledge about the robots' goals"): near the likelier way-points, 10–20 cm off them,
+    larger than a robot, one way-point left out."""
 
     floor: Unit = 0.2
     squares: list[tuple[float, float, PositiveFloat, Unit]] = [
-        (-0.8, 0.55, 0.15, 1.0),
-        (0.8, -0.55, 0.15, 1.0),
-        (0.0, 0.0, 0.2, 0.6),
-        (0.8, 0.55, 0.15, 0.4),
+        (-0.7, 0.45, 0.2, 1.0),
+        (0.65, -0.45, 0.2, 1.0),
+        (0.1, -0.1, 0.25, 0.6),
+        (0.6, 0.6, 0.15, 0.4),
     ]
 
 
