@@ -17,7 +17,7 @@ import contextlib
 import signal
 import threading
 import time
-from typing import Any, ClassVar
+from typing import Any
 
 from rcsim.record import Recorder
 from rcsim.runner import MultiRateLoop
@@ -64,11 +64,23 @@ def interruption(e: KeyboardInterrupt) -> str:
     return "SIGTERM" if isinstance(e, Terminated) else "SIGINT (Ctrl-C)"
 
 
-class Bed:
-    """A test bed's run: the loop, the guard, the summary. Subclasses set `testbed` and
-    `self.loop` and supply `results`; the rest has defaults."""
+def header(scenario: Any, status: str, error: str | None, sim_time: float) -> dict:
+    """The part every summary starts with (schema_version 2)."""
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "testbed": scenario.testbed,
+        "scenario": scenario.name,
+        "description": scenario.description,
+        "seed": scenario.seed,
+        "status": status,
+        "error": error,
+        "sim_time_s": round(sim_time, 6),
+    }
 
-    testbed: ClassVar[str]
+
+class Bed:
+    """A test bed's run: the loop, the guard, the summary. Subclasses set `self.loop` and
+    supply `results`; the rest has defaults."""
 
     def __init__(self, scenario: Any, recorder: Recorder | None = None):
         self.scenario, self.recorder = scenario, recorder
@@ -133,18 +145,7 @@ class Bed:
             "real_time_factor": round(sim / self.wall_time, 2) if self.wall_time else None,
             **self.timing(),
         }
-        return {
-            "schema_version": SCHEMA_VERSION,
-            "testbed": self.testbed,
-            "scenario": s.name,
-            "description": s.description,
-            "seed": s.seed,
-            "status": self.status,
-            "error": self.error,
-            "sim_time_s": round(sim, 6),
-            **self.results(),
-            "timing": timing,
-        }
+        return {**header(s, self.status, self.error, sim), **self.results(), "timing": timing}
 
     def headline(self) -> str:
         s = self.summary()

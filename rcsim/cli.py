@@ -14,7 +14,7 @@ import sys
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from rcsim.bed import Terminated, check_terminated, interruption, sigterm_as_interrupt
+from rcsim.bed import Terminated, check_terminated, header, interruption, sigterm_as_interrupt
 from rcsim.config import ScenarioError, load_scenario, read_yaml, registry
 
 EXIT_FAILED, EXIT_BAD_INPUT, EXIT_SIGINT, EXIT_SIGTERM = 1, 2, 130, 143
@@ -93,27 +93,11 @@ def _run(args: argparse.Namespace) -> int:
             if bed is not None:
                 print(f"summary:   {write_summary(out, bed.summary())}")
             else:  # stopped before the bed existed: the header says so
-                print(f"summary:   {write_summary(out, _early_summary(scenario, *early))}")
+                print(f"summary:   {write_summary(out, header(scenario, *early, 0.0))}")
             print(f"recording: {recorder.rrd_path}")
     if bed is not None and code == 0:
         print(bed.headline())
     return code
-
-
-def _early_summary(scenario, status: str, error: str) -> dict:
-    """The summary of a run stopped before its bed existed."""
-    from rcsim.bed import SCHEMA_VERSION
-
-    return {
-        "schema_version": SCHEMA_VERSION,
-        "testbed": scenario.testbed,
-        "scenario": scenario.name,
-        "description": scenario.description,
-        "seed": scenario.seed,
-        "status": status,
-        "error": error,
-        "sim_time_s": 0.0,
-    }
 
 
 def _list(_: argparse.Namespace) -> int:

@@ -57,10 +57,14 @@ def settings(base: dict, grid: dict[str, list]) -> list[tuple[str, dict]]:
 
 def run_one(data: dict, seed: int, duration: float | None, source: str) -> dict:
     """One run without recording: its summary (a failure is a summary with its error)."""
+    from rcsim.bed import header
     from rcsim.beds import build_bed
 
     scenario = parse_scenario({**data, "seed": seed}, source)
-    bed = build_bed(scenario)
+    try:
+        bed = build_bed(scenario)
+    except Exception as e:  # a failed build is a failed run, not a failed sweep
+        return header(scenario, "failed", f"{type(e).__name__}: {e}", 0.0)
     try:
         return bed.run(duration, progress=False)
     except Exception:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import math
 
+import mujoco
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
@@ -103,7 +104,6 @@ class Rig:
 class AuropasBed(RobotBed):
     """The robot bed with two PTZ rigs patrolling it."""
 
-    testbed = "auropas"
 
     def __init__(self, scenario: AuropasScenario, recorder: Recorder | None = None):
         super().__init__(scenario, recorder)
@@ -115,8 +115,6 @@ class AuropasBed(RobotBed):
             start = rig.strategy.references(None)[0]
             self.world.data.qpos[rig.joint[0]], self.world.data.qpos[rig.joint[1]] = start
             rig.z = start.copy()
-        import mujoco
-
         mujoco.mj_forward(self.world.model, self.world.data)
         T = s.encoder.period
         self.loop.tasks += [

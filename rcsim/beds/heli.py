@@ -50,7 +50,6 @@ def _cm(v) -> float | None:
 class HeliBed(Bed):
     """Builds the room, the plants, the links and the controllers of a scenario; runs it."""
 
-    testbed = "heli"
 
     def __init__(self, scenario: HeliScenario, recorder: Recorder | None = None, prefix: str = ""):
         super().__init__(scenario, recorder)
@@ -115,6 +114,7 @@ class HeliBed(Bed):
                 delay=delay,
             )
         self.dt = float(self.model.opt.timestep)
+        self._at: tuple | None = None
         v = s.vicon
         self.loop = MultiRateLoop(
             self._physics,
@@ -171,9 +171,17 @@ class HeliBed(Bed):
             refs.append(truths[0] + craft.controller.trajectory.offset(t))
         return refs
 
+    def _now(self, t: float) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Every helicopter's true pose and reference at t, once a step (metrics and record
+        fire together)."""
+        if self._at is None or self._at[0] != t:
+            truths = [craft.pose() for craft in self.craft]
+            self._at = (t, truths, self.references(t, truths))
+        return self._at[1], self._at[2]
+
     def _metrics_task(self, t: float) -> None:
-        truths = [craft.pose() for craft in self.craft]
-        for craft, truth, ref in zip(self.craft, truths, self.references(t, truths), strict=True):
+        truths, refs = self._now(t)
+        for craft, truth, ref in zip(self.craft, truths, refs, strict=True):
             if t >= self.scenario.settle:
                 err = truth - ref
                 err[3] = wrap(err[3])
@@ -190,8 +198,8 @@ class HeliBed(Bed):
         if rec is None:
             return
         rec.set_time(t)
-        truths = [craft.pose() for craft in self.craft]
-        for craft, truth, ref in zip(self.craft, truths, self.references(t, truths), strict=True):
+        truths, refs = self._now(t)
+        for craft, truth, ref in zip(self.craft, truths, refs, strict=True):
             body, series = self._entity(craft)
             a = self.scene.qpos_adr[craft.index]
             q = self.data.qpos[a : a + 7]

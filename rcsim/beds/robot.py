@@ -56,7 +56,6 @@ def random_starts(rng: np.random.Generator, n: int, bounds, min_sep: float) -> n
 class RobotBed(Bed):
     """Builds the world, devices and controllers of a robot-bed scenario and runs it."""
 
-    testbed = "robot"
 
     def __init__(self, scenario: RobotScenario, recorder: Recorder | None = None):
         super().__init__(scenario, recorder)
