@@ -88,6 +88,9 @@ class Bed:
         self.error: str | None = None
         self.wall_time = 0.0
         self.loop: MultiRateLoop | None = None
+        # Controllers built by rcsim/user_code.py (shipped or the user's): their compute
+        # time per call against their period goes to the summary's timing.
+        self.timed: list = []
 
     # -- what a bed supplies ------------------------------------------------------------
     def results(self) -> dict:
@@ -144,6 +147,7 @@ class Bed:
             "wall_time_s": round(self.wall_time, 3),
             "real_time_factor": round(sim / self.wall_time, 2) if self.wall_time else None,
             **self.timing(),
+            **({"controllers": [c.times.report() for c in self.timed]} if self.timed else {}),
         }
         return {**header(s, self.status, self.error, sim), **self.results(), "timing": timing}
 

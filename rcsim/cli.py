@@ -120,6 +120,8 @@ def _sweep(args: argparse.Namespace) -> int:
         try:
             if testbed == "mcmc":
                 return _sweep_study(args)
+            if testbed == "robot_mcmc":
+                return _sweep_comparison(args)
             return _sweep_scenario(args)
         except KeyboardInterrupt as e:
             print(f"rcsim: sweep interrupted ({interruption(e)}); rerun with the same --out "
@@ -159,22 +161,63 @@ def _sweep_scenario(args: argparse.Namespace) -> int:
     return 0
 
 
-def _sweep_study(args: argparse.Namespace) -> int:
+def _load_with_engine(load, kind: str, fn, args: argparse.Namespace):
+    """(spec, engine, out, log) of a study or comparison, or the exit code of bad input."""
     from rcsim.engines import engine as make_engine
+
+    try:
+        spec = load()
+        engine = make_engine(kind, fn, args.address)
+    except ScenarioError as e:
+        return _fail(str(e))
+    except RuntimeError as e:
+        return _engine_error(e)
+    out = Path(args.out) if args.out else _out_dir(None, spec.name)
+    log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
+    return spec, engine, out, log
+
+
+def _sweep_comparison(args: argparse.Namespace) -> int:
+    from rcsim.robot_mcmc_study import compare, load_comparison
+    from rcsim.scenario_sweep import run_one
+
+    if args.set:
+        return _fail("--set is for scenarios; a comparison names its scenario")
+    kind = "processes" if args.engine == "local" else args.engine
+    made = _load_with_engine(
+        lambda: load_comparison(
+            args.target, {"runs": args.runs, "seed": args.seed, "duration": args.duration}
+        ),
+        kind,
+        run_one,
+        args,
+    )
+    if isinstance(made, int):
+        return made
+    spec, engine, out, log = made
+    result = compare(spec, out, engine, log)
+    print(f"results:  {out}  (comparison.md, fig_4_14.png, fig_4_15.png; bed runs in bed/)")
+    if result["bed_completed"] < result["bed_runs"]:
+        print("rcsim: some bed runs did not complete: see bed/base/", file=sys.stderr)
+        return EXIT_FAILED
+    return 0
+
+
+def _sweep_study(args: argparse.Namespace) -> int:
     from rcsim.study import load_study
     from rcsim.sweep import compute_batch, run_study
 
     if args.set or args.duration is not None:
         return _fail("--set and --duration are for scenarios; a study lists its settings")
-    try:
-        study = load_study(args.target, {"runs": args.runs, "seed": args.seed})
-        engine = make_engine(args.engine, compute_batch, args.address)
-    except ScenarioError as e:
-        return _fail(str(e))
-    except RuntimeError as e:
-        return _engine_error(e)
-    out = Path(args.out) if args.out else _out_dir(None, study.name)
-    log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
+    made = _load_with_engine(
+        lambda: load_study(args.target, {"runs": args.runs, "seed": args.seed}),
+        args.engine,
+        compute_batch,
+        args,
+    )
+    if isinstance(made, int):
+        return made
+    study, engine, out, log = made
     summary = run_study(study, out, batch=args.batch, log=log, engine=engine)
     if args.record:
         from rcsim.sweep import record_first_run
@@ -187,6 +230,36 @@ def _sweep_study(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return EXIT_FAILED
+    return 0
+
+
+# The scenario line that plugs in each template, and a shipped scenario to try it on.
+TEMPLATE_USE = {
+    "planner": ("Planner", "planner: {{python: {path}:Planner}}", "epuck_mcmc"),
+    "estimator": ("Estimator", "estimator: {{python: {path}:Estimator}}", "epuck_random_walk"),
+    "flight_controller": (
+        "Flight",
+        "controller: {{user: {{python: {path}:Flight}}}}",
+        "heli_hover_lti",
+    ),
+    "patrol": ("Patrol", "strategy: {{python: {path}:Patrol}}", "ptz_patrol_rlp"),
+}
+
+
+def _init_controller(args: argparse.Namespace) -> int:
+    from importlib.resources import files
+
+    out = Path(args.out or f"{args.role}.py")
+    if out.exists():
+        return _fail(f"{out}: exists; not overwritten")
+    try:
+        out.write_text(files("rcsim.templates").joinpath(f"{args.role}.py").read_text())
+    except OSError as e:
+        return _fail(f"{out}: cannot be written: {e.strerror}")
+    _, line, scenario = TEMPLATE_USE[args.role]
+    path = out if out.is_absolute() or "/" in str(out) else Path(".") / out
+    print(f"wrote {out}; plug it into a scenario (extends: {scenario}) with")
+    print("  " + line.format(path=f"./{path}" if not str(path).startswith((".", "/")) else path))
     return 0
 
 
@@ -251,9 +324,10 @@ def parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", help="output folder; an existing one is resumed")
     sweep.add_argument(
         "--engine",
-        choices=("local", "ray"),
+        choices=("local", "processes", "ray"),
         default="local",
-        help="local: this machine; ray: a Ray cluster (--address) or a local Ray instance",
+        help="local: this process; processes: a worker per core (bed sweeps); ray: a Ray "
+        "cluster (--address) or a local Ray instance",
     )
     sweep.add_argument("--address", help="Ray cluster address (default: a local Ray instance)")
     sweep.add_argument("--batch", type=int, default=50, help="studies: runs computed together")
@@ -268,6 +342,14 @@ def parser() -> argparse.ArgumentParser:
     show = sub.add_parser("show", help="print a scenario with every default filled in")
     show.add_argument("scenario", help="a name from `rcsim list`, or a path to a YAML file")
     show.set_defaults(func=_show)
+
+    init = sub.add_parser(
+        "init-controller",
+        help="write a minimal working controller for a role (docs/controllers.md)",
+    )
+    init.add_argument("role", choices=sorted(TEMPLATE_USE), help="the role the class fills")
+    init.add_argument("--out", help="the file to write (default: ./<role>.py; never overwritten)")
+    init.set_defaults(func=_init_controller)
     return p
 
 

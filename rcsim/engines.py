@@ -6,7 +6,10 @@ finishes, so a sweep writes results as they come and an interruption loses littl
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
 
 
 class LocalEngine:
@@ -41,6 +44,36 @@ class RayEngine:
                 yield pending.pop(ref), self.ray.get(ref)
 
 
+class ProcessEngine:
+    """Tasks in worker processes of this machine, one per core: a bed run is one thread,
+    so a sweep of them uses the other cores only this way. Workers are spawned (not
+    forked) so none inherits a GL context or the parent's signal handlers; an
+    interruption stops them without waiting for their runs."""
+
+    def __init__(self, fn: Callable, workers: int | None = None):
+        self.fn = fn
+        self.workers = workers or os.cpu_count() or 1
+
+    def map(self, tasks: Iterable[tuple]) -> Iterator[tuple[tuple, object]]:
+        tasks = list(tasks)
+        if not tasks:
+            return
+        ctx = multiprocessing.get_context("spawn")
+        pool = ProcessPoolExecutor(min(self.workers, len(tasks)), mp_context=ctx)
+        try:
+            futures = {pool.submit(self.fn, *t): t for t in tasks}
+            for f in as_completed(futures):
+                yield futures[f], f.result()
+        except BaseException:
+            for p in list(getattr(pool, "_processes", {}).values()):
+                p.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
+
+
 def engine(kind: str, fn: Callable, address: str | None = None):
     """The engine a `--engine` option names."""
-    return RayEngine(fn, address) if kind == "ray" else LocalEngine(fn)
+    if kind == "ray":
+        return RayEngine(fn, address)
+    return ProcessEngine(fn) if kind == "processes" else LocalEngine(fn)

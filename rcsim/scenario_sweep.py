@@ -57,7 +57,7 @@ def settings(base: dict, grid: dict[str, list]) -> list[tuple[str, dict]]:
 
 def run_one(data: dict, seed: int, duration: float | None, source: str) -> dict:
     """One run without recording: its summary (a failure is a summary with its error)."""
-    from rcsim.bed import header
+    from rcsim.bed import Terminated, header
     from rcsim.beds import build_bed
 
     scenario = parse_scenario({**data, "seed": seed}, source)
@@ -66,15 +66,24 @@ def run_one(data: dict, seed: int, duration: float | None, source: str) -> dict:
     except Exception as e:  # a failed build is a failed run, not a failed sweep
         return header(scenario, "failed", f"{type(e).__name__}: {e}", 0.0)
     try:
-        return bed.run(duration, progress=False)
+        summary = bed.run(duration, progress=False)
     except Exception:
         return bed.summary()
+    if summary["status"] == "interrupted":  # the sweep stops; the run is not a result
+        raise (Terminated if "SIGTERM" in (summary["error"] or "") else KeyboardInterrupt)(
+            summary["error"]
+        )
+    return summary
 
 
 def numeric_leaves(d, prefix: str = "") -> dict[str, float]:
     """Every finite number of a summary (timing and the header left out), by dotted path."""
     out = {}
-    skip = {"timing", "seed", "schema_version", "sim_time_s"}
+    # Raw data (a histogram's counts, a κ per minute) are not figures to tabulate.
+    skip = {
+        "timing", "seed", "schema_version", "sim_time_s", "histogram", "kappa_per_minute",
+        "kappa_fine_per_minute",
+    }  # fmt: skip
     if isinstance(d, dict):
         for k, v in d.items():
             if k not in skip:

@@ -21,6 +21,7 @@ from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler, SpeedPro
 from rcsim.config.base import ScenarioError, Seed, Strict, field_path, read_yaml, validate
 
 Pos = Annotated[float, Field(gt=0)]
+Bins = Annotated[int, Field(ge=2, le=1000)]
 
 
 class DomainSpec(Strict):
@@ -109,7 +110,7 @@ class StudySpec(Strict):
     vehicles: Annotated[int, Field(ge=1)] = 5
     mission_time_h: Pos = 5000.0
     checkpoints_h: list[Pos] = [10, 20, 50, 100, 200, 500, 1000, 2000, 5000]
-    bins: Annotated[int, Field(ge=2, le=1000)] = 100
+    bins: Bins | tuple[Bins, Bins] = 100  # a side, or (bx, by) as Fig. 4.14's 24 × 17
     xi: Annotated[float, Field(gt=0, le=1)] = 0.9
     # Keep every run's histogram at every checkpoint, for the TVD to the mean distribution
     # over time (Fig. 3.11's red lines); otherwise runs keep their final histogram only.

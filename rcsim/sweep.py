@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from controllers.mcmc.engine import Mission, simulate
-from controllers.mcmc.metrics import kappa_at, normalise, tvd
+from controllers.mcmc.metrics import grid_shape, kappa_at, normalise, tvd
 from controllers.mcmc.streams import run_generator
 from rcsim.engines import LocalEngine
 from rcsim.study import Setting, StudySpec
@@ -280,7 +280,7 @@ def record_first_run(study: StudySpec, out: Path, max_steps: int = 20_000, every
             steps = min(setting.steps, max_steps)
             mission = Mission(setting.vehicles, steps, study.seed, setting.sensor_sigma, study.bins)
             res = simulate(setting.sampler, setting.field_of_run, [0], mission, trace=trace)[0]
-            h = res.final.reshape(study.bins, study.bins).T[::-1].astype(float)
+            h = res.final.reshape(grid_shape(study.bins)).T[::-1].astype(float)
             rec.log(
                 f"{spec.name}/histogram",
                 rr.Image((255 * h / max(h.max(), 1.0)).astype(np.uint8)),

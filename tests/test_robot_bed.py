@@ -125,4 +125,5 @@ def test_cli_reports_a_bad_scenario_and_lists_the_registry(tmp_path, capsys):
         "u2_max": 1.7,
         "k_heading": 2.0,
         "k_lateral": 20.0,
+        "turn_radius": "wheel_limit",
     }

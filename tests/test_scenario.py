@@ -23,7 +23,12 @@ def test_every_shipped_scenario_and_study_loads():
     assert "epuck_random_walk" in registry() and "auv_basic" in registry()
     for name in registry():
         testbed = read_yaml(name)[1]["testbed"]  # extends resolved
-        loaded = load_study(name) if testbed == "mcmc" else load_scenario(name)
+        if testbed == "robot_mcmc":
+            from rcsim.robot_mcmc_study import load_comparison
+
+            loaded = load_comparison(name)
+        else:
+            loaded = load_study(name) if testbed == "mcmc" else load_scenario(name)
         assert loaded.name == name
 
 
@@ -66,7 +71,7 @@ def with_change(path: str, value) -> dict:
         (
             "detector.blue_upper",
             [0, 0, 300],
-                r"detector\.blue_upper\[2\]: Input should be less than or equal to 255",
+            r"detector\.blue_upper\[2\]: Input should be less than or equal to 255",
         ),
     ],
 )

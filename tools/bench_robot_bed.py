@@ -13,19 +13,23 @@ Bars (issue 2): physics-only ≥ 50x, full perception loop ≥ 10x real time on 
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 import rcsim  # noqa: F401  (sets MUJOCO_GL before mujoco loads)
+from rcsim.beds import build_bed
 from rcsim.beds.robot import RobotBed
 from rcsim.config import load_scenario
 from rcsim.devices.camera import RenderedCamera
+from rcsim.record import Recorder
 from rcsim.world import GLOBAL_EYE
 
 
 def timed_run(scenario, duration: float) -> tuple[float, dict[str, float]]:
-    bed = RobotBed(scenario)
+    bed = build_bed(scenario)
     spent: dict[str, float] = {"physics": 0.0}
     for task in bed.loop.tasks:
         spent[task.name] = 0.0
@@ -49,6 +53,19 @@ def timed_run(scenario, duration: float) -> tuple[float, dict[str, float]]:
     bed.loop._step = physics
     summary = bed.run(duration, progress=False)
     return summary["timing"]["real_time_factor"], spent
+
+
+def recorded_run(scenario, duration: float) -> tuple[float, float, str]:
+    """Real-time factor and recording size (MB) of a run as `rcsim run` makes it."""
+    with tempfile.TemporaryDirectory() as tmp:
+        rec = Recorder(Path(tmp), scenario.name)
+        try:
+            bed = build_bed(scenario, rec)
+            summary = bed.run(duration, progress=False)
+        finally:
+            rec.close()
+        size = (Path(tmp) / "recording.rrd").stat().st_size / 1e6
+    return summary["timing"]["real_time_factor"], size, bed.headline()
 
 
 def render_fps(scenario, frames: int = 200) -> tuple[float, float]:
@@ -83,8 +100,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="epuck_random_walk")
     parser.add_argument("--duration", type=float, default=120.0, help="s of sim time per run")
+    parser.add_argument(
+        "--full", action="store_true", help="also the full-length run with its recording"
+    )
     args = parser.parse_args()
     scenario = load_scenario(args.scenario)
+    if args.full:
+        for s in (scenario, load_scenario("epuck_random_walk")):
+            rtf, mb, line = recorded_run(s, scenario.duration)
+            print(f"full run {s.name:18s} {scenario.duration:.0f} s, recording on: real-time "
+                  f"factor {rtf:6.2f}x (bar 10x), recording {mb:.0f} MB")  # fmt: skip
+            print(f"  {line}")
     print(
         f"scenario {scenario.name}: {scenario.robots.count} robots, camera "
         f"{scenario.camera.width}x{scenario.camera.height} @ {scenario.camera.fps} Hz, "

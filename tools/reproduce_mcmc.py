@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from controllers.mcmc.metrics import kappa_at, normalise, success_rate, tvd
+from controllers.mcmc.metrics import grid_shape, kappa_at, normalise, success_rate, tvd
 from rcsim.study import Setting, StudySpec, load_study
 from rcsim.sweep import load_runs, run_study
 
@@ -183,9 +183,8 @@ def plot_figure(fig: Figure, study: StudySpec, out: Path, img: Path) -> list[str
             for ax, name in zip(axes[0], names, strict=True):
                 h = runs[name]["final"].astype(float)
                 mean = (h / h.sum(axis=1, keepdims=True)).mean(axis=0)
-                b = study.bins
                 ax.imshow(
-                    np.log10(mean.reshape(b, b).T + 1e-7),
+                    np.log10(mean.reshape(grid_shape(study.bins)).T + 1e-7),
                     origin="lower",
                     extent=study.domain.build().bounds,
                     cmap="viridis",

@@ -7,6 +7,7 @@ world frame of the bed (the platform's centre, z up; the flight room's centre on
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -71,6 +72,20 @@ class ReferencePlanner(Protocol):
 
 
 @runtime_checkable
+class GroupPlanner(Protocol):
+    """The robot bed's high level for a group planned together (the MCMC chains, §4.5.2):
+    every period, all robots' next reference poses at once."""
+
+    def plan(
+        self, poses: np.ndarray, measurements: np.ndarray | None, share: bool = False
+    ) -> np.ndarray:
+        """From the measured poses (n, 3) and the field measured there (n,), the reference
+        poses (n, 3) the robots' followers drive to; `share`: the group's best measurement
+        goes to every robot (Alg. 4.4). `measurements` is None on a bed without a field."""
+        ...
+
+
+@runtime_checkable
 class FlightControl(Protocol):
     """The helicopter's lab-PC controller: a Vicon pose in, stick inputs out."""
 
@@ -79,3 +94,57 @@ class FlightControl(Protocol):
     def step(self, pose: np.ndarray, t: float) -> np.ndarray:
         """Stick input (u_x, u_y, u_z, u_ψ) for the pose (x, y, z, ψ) measured at t."""
         ...
+
+
+@runtime_checkable
+class PatrolStrategy(Protocol):
+    """AuRoPaS' patrol strategy of one PTZ camera (Ch. 5): what the pan-tilt MPC tracks."""
+
+    def references(self, plan_z: np.ndarray | None) -> np.ndarray:
+        """The reference window (N, 2) of pan, tilt (rad) for the MPC's next solve, from
+        its last predicted trajectory plan_z (N, 2) (None before the first solve)."""
+        ...
+
+
+# -- what a role's class is built with: Class(config, context) --------------------------
+@dataclass(frozen=True)
+class RobotBedContext:
+    """What the robot bed's PC knows when a planner or estimator is built (§4.5.1)."""
+
+    robots: int
+    search_bounds: tuple[float, float, float, float]  # X: xmin, xmax, ymin, ymax (m)
+    period: float  # s between plan() calls (T_nav)
+    seed: int
+    starts: np.ndarray  # (n, 3) the poses the operator inserted the robots at
+    robot_diameter: float  # m
+    turn_radius: float  # m, the onboard followers' Dubins radius
+    v_max: float  # m/s, the fastest wheel speed
+    u1_min: float  # m/s
+    u2_max: float  # rad/s
+    camera_period: float  # s between update() calls
+
+
+@dataclass(frozen=True)
+class HeliContext:
+    """What the helicopter's lab PC knows when its flight controller is built (Ch. 6)."""
+
+    period: float  # s between step() calls (the Vicon rate, 50 Hz)
+    start: np.ndarray  # (4,) x, y, z (m), ψ (rad): where the helicopter stands
+    params: object  # controllers.heli.model.HeliParams: the identified model (6.5)
+    trajectory: object  # reference: .setpoint(t) -> (4,) x, y, z, ψ; .window(p, t, N)
+    u_low: np.ndarray  # (4,) stick limits u_x, u_y, u_z, u_ψ
+    u_high: np.ndarray
+    delay: float = 0.0  # s from the pose's exposure to the command's DSM2 frame (known)
+
+
+@dataclass(frozen=True)
+class PatrolContext:
+    """What AuRoPaS' surveillance PC knows when a camera's patrol strategy is built."""
+
+    camera: str  # CAM1, CAM2
+    period: float  # s between references() calls (the encoder read-out period)
+    horizon: int  # N, rows of the reference window
+    pan_range: tuple[float, float]  # rad
+    tilt_range: tuple[float, float]  # rad
+    pan_tilt_for: object  # (x, y) on the ground (m) -> (pan, tilt) (rad) that centres it
+    seed: int

@@ -27,6 +27,10 @@ class NavigationConfig:
     u2_max: float  # rad/s, maximal turn rate (§4.5.3: 1.7)
     k_heading: float  # 1/s, odometric heading correction
     k_lateral: float  # 1/(m s), odometric cross-track correction
+    # Dubins radius: "wheel_limit", the fastest arc at u2_max the wheels allow (arcs at
+    # ~8 cm/s, ρ ≈ 4.9 cm), or "u1_min", ρ = u1_min/u2_max (arcs at u1_min, ρ ≈ 1.5 cm):
+    # the one §4.5.3's figures imply (a least T_s of 3.56 s for v̄T = 20 cm).
+    turn_radius: str = "wheel_limit"
 
 
 def path_speed(
@@ -64,7 +68,12 @@ class DubinsFollower:
     def __init__(self, geometry: DiffDriveGeometry, config: NavigationConfig):
         self.geometry = geometry
         self.config = config
-        self.radius = turning_radius(geometry, config.u2_max)
+        if config.turn_radius == "u1_min":
+            self.radius = config.u1_min / config.u2_max
+        elif config.turn_radius == "wheel_limit":
+            self.radius = turning_radius(geometry, config.u2_max)
+        else:
+            raise ValueError(f"turn_radius must be wheel_limit or u1_min, not {config.turn_radius}")
         self.v_arc = self.radius * config.u2_max
         self.v_straight = geometry.max_wheel_speed
         self.path: DubinsPath | None = None

@@ -14,7 +14,7 @@ import numpy as np
 
 from controllers.mcmc import kernel as K
 from controllers.mcmc.fields import ExponentialSources, GaussianSources
-from controllers.mcmc.metrics import bin_index, kappa, tvd
+from controllers.mcmc.metrics import bin_index, grid_shape, kappa, tvd
 from controllers.mcmc.samplers import Sampler
 from controllers.mcmc.streams import ENV, PLANNER, run_generator, states
 
@@ -26,22 +26,29 @@ FieldFactory = Callable[[np.random.Generator], GaussianSources | ExponentialSour
 class Mission:
     """What every engine's run takes besides its sampler and field: the group size, the
     steps, the seed of the per-vehicle streams, the sensor noise σ_sens (3.22), and the
-    histogram grid (bins × bins over X's bounding box) with its checkpoints (step counts;
-    None: the last step only)."""
+    histogram grid (bins × bins, or (bx, by), over X's bounding box) with its checkpoints
+    (step counts; None: the last step only)."""
 
     vehicles: int
     steps: int
     seed: int
     sigma_sens: float
-    bins: int = 100
+    bins: int | tuple[int, int] = 100
     checkpoints: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.steps < 1 or self.vehicles < 1:
             raise ValueError("steps and vehicles must be positive")
+        if min(self.grid) < 1:
+            raise ValueError(f"histogram grid {self.bins} must have a bin per axis")
 
     @property
-    def settings(self) -> tuple[int, int, int, float, int]:
+    def grid(self) -> tuple[int, int]:
+        """(bx, by): bins along x and y."""
+        return grid_shape(self.bins)
+
+    @property
+    def settings(self) -> tuple[int, int, int, float, int | tuple[int, int]]:
         """(vehicles, steps, seed, sigma_sens, bins), for the engines' loops."""
         return self.vehicles, self.steps, self.seed, self.sigma_sens, self.bins
 
@@ -59,7 +66,7 @@ class RunResult:
     run: int
     maximiser: np.ndarray  # (2,)
     checkpoints: np.ndarray  # step counts at which the curves are taken
-    histograms: np.ndarray  # (n_checkpoints, bins²) cumulative visit counts
+    histograms: np.ndarray  # (n_checkpoints, bx·by) cumulative visit counts
     kappa: np.ndarray  # (n_checkpoints,)
     tvd_final: np.ndarray  # (n_checkpoints,) TVD to this run's final histogram
     steps: int
@@ -77,16 +84,16 @@ def run_result(
     checkpoints: np.ndarray,
     hists: np.ndarray,
     dom,
-    bins: int,
+    bins: int | tuple[int, int],
     steps: int,
     vehicles: int,
 ) -> RunResult:
-    """A run's curves from its cumulative histograms (n_checkpoints, bins²)."""
+    """A run's curves from its cumulative histograms (n_checkpoints, bx·by)."""
     bounds = dom.bounds
-    cell = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) / (bins * bins)
-    centres = (np.arange(bins) + 0.5) / bins
-    cx = bounds[0] + centres * (bounds[1] - bounds[0])
-    cy = bounds[2] + centres * (bounds[3] - bounds[2])
+    bx, by = grid_shape(bins)
+    cell = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) / (bx * by)
+    cx = bounds[0] + (np.arange(bx) + 0.5) / bx * (bounds[1] - bounds[0])
+    cy = bounds[2] + (np.arange(by) + 0.5) / by * (bounds[3] - bounds[2])
     in_x = dom.contains(np.stack(np.meshgrid(cx, cy, indexing="ij"), -1).reshape(-1, 2))
     target = np.full(len(hists), bin_index(maximiser, tuple(bounds), bins))
     return RunResult(
@@ -101,7 +108,7 @@ def run_result(
     )
 
 
-def _encode_fields(fields: list) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+def encode_fields(fields: list) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     f0 = fields[0]
     if all(isinstance(f, GaussianSources) for f in fields):
         kind, rates = K.GAUSS, np.full(len(f0.weights), float(f0.m))
@@ -131,8 +138,9 @@ def simulate(
     `field_of_run(rng)` builds a run's field from the run's own stream (random sources, or
     fixed ones). Measurements are ȳ = clip(C(x) + η, 0, 1), η ~ N(0, σ_sens²) (3.22),
     (3.23); each step moves a vehicle by its nominal step plus w uniform on the disc of
-    radius r_D (3.12). Histograms count the visited positions x_1 … x_steps on a
-    bins × bins grid over X's bounding box, cumulatively at each checkpoint (a step count).
+    radius r_D (3.12). Histograms count the visited positions x_1 … x_steps on a bins ×
+    bins (or bx × by) grid over X's bounding box, cumulatively at each checkpoint (a step
+    count).
     `trace(k0, positions)` receives run `runs[0]`'s positions (B, V, 2) block by block.
     """
     dom = sampler.domain
@@ -148,7 +156,7 @@ def simulate(
         fields.append(f)
         maxima.append(np.asarray(f.maximiser(), dtype=float))
         starts.append(sampler.initial_state(rg, V, f))
-    fkind, src, w, rates = _encode_fields(fields)
+    fkind, src, w, rates = encode_fields(fields)
     X = np.concatenate([s.x for s in starts])
     TH = np.concatenate([s.theta for s in starts])
     SP = np.concatenate([s.speed for s in starts])
@@ -158,8 +166,9 @@ def simulate(
     pairs = [(r, v) for r in runs for v in range(V)]
     es, ps = states(seed, pairs, ENV), states(seed, pairs, PLANNER)
     bounds = np.asarray(dom.bounds, dtype=float)
-    counts = np.zeros((R, bins * bins), dtype=np.int64)
-    hists = np.empty((len(cps), R, bins * bins), dtype=np.int64)
+    grid = mission.grid
+    counts = np.zeros((R, grid[0] * grid[1]), dtype=np.int64)
+    hists = np.empty((len(cps), R, grid[0] * grid[1]), dtype=np.int64)
     status = np.zeros(R * V, dtype=np.int64)
     done = 0
     for ci, cp in enumerate(cps):
@@ -175,7 +184,7 @@ def simulate(
                 es,
                 ps,
                 bounds,
-                bins,
+                grid,
                 counts,
                 V,
                 n,
@@ -208,7 +217,7 @@ def simulate_per_vehicle(
     vehicles, steps, seed, sigma_sens, _ = mission.settings
     rg = run_generator(seed, run)
     field = field_of_run(rg)
-    fkind, src, w, rates = _encode_fields([field])
+    fkind, src, w, rates = encode_fields([field])
     start = sampler.initial_state(rg, vehicles, field)
     planners = [
         RobotPlanner(

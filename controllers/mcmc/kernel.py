@@ -21,13 +21,15 @@ from controllers.mcmc.streams import in_disc, normal, uniform
 SPEED, PERIOD, RD, G1, G2, DELTA, BD1, BD2 = 0, 1, 2, 3, 4, 5, 6, 7
 VV, VMIN, SIGV, BETAV = 8, 9, 10, 11
 NH, SIGB, HD1, HD2, HEPS, SHARE = 12, 13, 14, 15, 16, 17
-N_PARAMS = 18
+CLEAR = 18  # least distance to the obstacle segments (robots on the bed, §4.5.2)
+N_PARAMS = 19
 # Slots of one vehicle's state vector, which `vehicle_step` reads and overwrites: the
 # position (on return the nominal next one, before process noise), the heading with its
 # cosine and sine (kept with it: turns are rare), the speed, and the best measurement's
-# position and value (x̄, ȳ).
-S_X, S_Y, S_TH, S_COS, S_SIN, S_V, S_BX, S_BY, S_BC = range(9)
-N_STATE = 9
+# position and value (x̄, ȳ); S_HOLD > 0 makes the vehicle stay where it is this step (a
+# robot cornered by the others waits a period, §4.5.2), cleared by a successful step.
+S_X, S_Y, S_TH, S_COS, S_SIN, S_V, S_BX, S_BY, S_BC, S_HOLD = range(10)
+N_STATE = 10
 # Domain kinds; field kinds.
 DISC, RECT, POLY = 0, 1, 2
 GAUSS, EXPO = 0, 1
@@ -35,6 +37,10 @@ GAUSS, EXPO = 0, 1
 # under Assumption 3.6, so this only trips on a broken domain).
 OK, NO_VALID_PROPOSAL = 0, 1
 MAX_DRAWS = 100_000
+# Uniform draws after which the heading grid is searched for any admissible heading, so a
+# robot boxed in by the others fails fast instead of after MAX_DRAWS (no draws are taken).
+GRID_CHECK = 1024
+NO_OBSTACLES = np.zeros((0, 4))
 # Biased proposals rejected before the truncated normal is drawn on a heading grid: when
 # the bias points out of Xn with a narrow σ, the valid headings lie many σ away.
 BIAS_DRAWS = 64
@@ -121,14 +127,16 @@ def turn_probability(P, meas, lam):
 
 
 @_jit
-def _truncated_on_grid(kind, dpar, verts, nx, ny, step, margin, bias, sigma, u):
+def _truncated_on_grid(
+    kind, dpar, verts, nx, ny, step, margin, bias, sigma, u, obs, length, clearance
+):
     """Inverse-CDF draw of N(bias, σ²), wrapped, restricted to the valid headings of a
     0.5° grid (log-weights, so tails 30 σ out still count). NaN if none is valid."""
     logw = np.full(GRID, -np.inf)
     top = -np.inf
     for j in range(GRID):
         c = -math.pi + TWO_PI * (j + 0.5) / GRID
-        if _valid(kind, dpar, verts, nx, ny, step, c, margin):
+        if _valid(kind, dpar, verts, nx, ny, step, c, margin, obs, length, clearance):
             d = (c - bias + math.pi) % TWO_PI - math.pi
             logw[j] = -0.5 * (d / sigma) ** 2
             top = max(top, logw[j])
@@ -152,26 +160,92 @@ def cos_sin(th):
 
 
 @_jit
-def _valid(kind, dpar, verts, nx, ny, step, c, margin):
-    return inside(kind, dpar, verts, nx + step * math.cos(c), ny + step * math.sin(c), margin)
+def _point_segment2(px, py, ax, ay, bx, by):
+    ex, ey = bx - ax, by - ay
+    ee = ex * ex + ey * ey
+    s = 0.0
+    if ee > 0.0:
+        s = min(max(((px - ax) * ex + (py - ay) * ey) / ee, 0.0), 1.0)
+    dx, dy = px - (ax + s * ex), py - (ay + s * ey)
+    return dx * dx + dy * dy
 
 
 @_jit
-def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc):
+def _crosses(ax, ay, bx, by, cx, cy, dx, dy):
+    """Do segments a-b and c-d properly intersect (orientation signs differ both ways)?"""
+    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    return d1 * d2 < 0.0 and d3 * d4 < 0.0
+
+
+@_jit
+def clear_of(obs, ax, ay, bx, by, clearance):
+    """Does the segment a→b keep `clearance` from every obstacle segment of `obs` (M, 4)
+    (a standing robot is a segment of zero length)? Swept sets are compared, not
+    positions at equal times: a robot on its Dubins path runs ahead of or behind the
+    nominal motion by much more than it strays from the segment (mcmc_planner.py).
+    Two robots already closer than `clearance` (tracking errors, a wait) may part but
+    not come closer: against such a neighbour the clearance is the distance between
+    the segments' starts, else no heading would ever be admissible for either."""
+    c2 = clearance * clearance
+    for j in range(obs.shape[0]):
+        cx, cy, dx, dy = obs[j, 0], obs[j, 1], obs[j, 2], obs[j, 3]
+        if _crosses(ax, ay, bx, by, cx, cy, dx, dy):
+            return False
+        d = min(
+            min(_point_segment2(ax, ay, cx, cy, dx, dy), _point_segment2(bx, by, cx, cy, dx, dy)),
+            min(_point_segment2(cx, cy, ax, ay, bx, by), _point_segment2(dx, dy, ax, ay, bx, by)),
+        )
+        now = (ax - cx) * (ax - cx) + (ay - cy) * (ay - cy)
+        if d < min(c2, now * (1.0 - 1e-9)):
+            return False
+    return True
+
+
+@_jit
+def _valid(kind, dpar, verts, nx, ny, step, c, margin, obs, length, clearance):
+    """θ̃ = c admissible (3.15): the next-next position in Xn and, on the bed, the next
+    segment (of `length`) clear of the other robots' (§4.5.2)."""
+    cc, sc = math.cos(c), math.sin(c)
+    if not inside(kind, dpar, verts, nx + step * cc, ny + step * sc, margin):
+        return False
+    return obs.shape[0] == 0 or clear_of(obs, nx, ny, nx + length * cc, ny + length * sc, clearance)
+
+
+@_jit
+def _any_valid(kind, dpar, verts, nx, ny, step, margin, obs, length, clearance):
+    for j in range(GRID):
+        c = -math.pi + TWO_PI * (j + 0.5) / GRID
+        if _valid(kind, dpar, verts, nx, ny, step, c, margin, obs, length, clearance):
+            return True
+    return False
+
+
+@_jit
+def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc, obs):
     """One step of one vehicle with measurement `meas` at its position: its state vector
     `s` (slots S_*) becomes the next state, the position the nominal next one.
 
     `dom` is the encoded domain (kind, parameters, vertices). Draws come from planner
     stream i of the state array `ps`; (gx, gy, gc) is the group's best current
-    measurement, for sharing (Alg. 4.4). Returns a status code.
+    measurement, for sharing (Alg. 4.4). `obs` (M, 4) are the other robots' segments over
+    the next period (§4.5.2; none for point vehicles): a heading whose next segment comes
+    within P[CLEAR] of one is not admissible, and keeping the heading then forces the
+    turn, as leaving Xn does (Assumption 3.3). Returns a status code; on
+    NO_VALID_PROPOSAL `s` is unchanged.
     """
     kind, dpar, verts = dom
     x, y, th, ct, st, v = s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V]
     bx, by, bc = s[S_BX], s[S_BY], s[S_BC]
     step_max = P[SPEED] * P[PERIOD]
     margin = 2.0 * P[RD]
-    nx = x + v * P[PERIOD] * ct
-    ny = y + v * P[PERIOD] * st
+    if s[S_HOLD] > 0.0:
+        nx, ny = x, y
+    else:
+        nx = x + v * P[PERIOD] * ct
+        ny = y + v * P[PERIOD] * st
     new_v = v
     if P[VV] > 0.0:  # Alg. 4.1: speed proposal first, truncated Gaussian, accepted with β
         mean = P[VMIN] + (P[SPEED] - P[VMIN]) * (1.0 - meas)
@@ -182,7 +256,11 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc):
         if uniform(ps, i) < P[BETAV]:
             new_v = c
     # Turn decision from y(x_k) and λ(s_k) (3.40), before any proposal is drawn.
+    length = new_v * P[PERIOD]
+    clearance = P[CLEAR]
     keep = inside(kind, dpar, verts, nx + step_max * ct, ny + step_max * st, margin)
+    if keep and obs.shape[0] > 0:
+        keep = clear_of(obs, nx, ny, nx + length * ct, ny + length * st, clearance)
     lam = border(kind, dpar, x, y, th, step_max, P[RD], P[BD1], P[BD2], keep)
     alpha = turn_probability(P, meas, lam)
     new_th, nct, nst = th, ct, st
@@ -192,19 +270,24 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc):
             bias = math.atan2(by - y, bx - x)  # (4.22): towards x̄_k, from x_k
             for _ in range(BIAS_DRAWS):
                 c = bias + P[SIGB] * normal(ps, i)
-                if _valid(kind, dpar, verts, nx, ny, step_max, c, margin):
+                if _valid(kind, dpar, verts, nx, ny, step_max, c, margin, obs, length, clearance):
                     found = True
                     break
             if not found:  # the valid headings lie far in the normal's tail: draw on a grid
                 c = _truncated_on_grid(
-                    kind, dpar, verts, nx, ny, step_max, margin, bias, P[SIGB], uniform(ps, i)
-                )
+                    kind, dpar, verts, nx, ny, step_max, margin, bias, P[SIGB], uniform(ps, i),
+                    obs, length, clearance,
+                )  # fmt: skip
                 found = not math.isnan(c)
         else:  # Alg. 3.1: uniform on the valid headings (3.14)
-            for _ in range(MAX_DRAWS):
+            for n in range(MAX_DRAWS):
                 c = -math.pi + TWO_PI * uniform(ps, i)
-                if _valid(kind, dpar, verts, nx, ny, step_max, c, margin):
+                if _valid(kind, dpar, verts, nx, ny, step_max, c, margin, obs, length, clearance):
                     found = True
+                    break
+                if n == GRID_CHECK and not _any_valid(
+                    kind, dpar, verts, nx, ny, step_max, margin, obs, length, clearance
+                ):
                     break
         if not found:
             return NO_VALID_PROPOSAL
@@ -221,14 +304,16 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc):
             nbx, nby, nbc = cx, cy, cc
     s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V] = nx, ny, new_th, nct, nst, new_v
     s[S_BX], s[S_BY], s[S_BC] = nbx, nby, nbc
+    s[S_HOLD] = 0.0
     return OK
 
 
 @nb.njit(cache=True, parallel=True, fastmath=_FAST, error_model="numpy")
 def run_block(
-    P, dom, fld, sigma, chains, es, ps, bounds, bins, counts, vehicles, nsteps, status, trace
+    P, dom, fld, sigma, chains, es, ps, bounds, grid, counts, vehicles, nsteps, status, trace
 ):
-    """Advance every run `nsteps` steps; count visits into `counts` (R, bins²).
+    """Advance every run `nsteps` steps; count visits into `counts` (R, bx·by) of the
+    grid (bx, by) over `bounds`.
 
     Vehicles are run-major, `vehicles` per run; es, ps (N, 4) their environment and
     planner streams. `trace` (nsteps, V, 2) receives run 0's positions when it has rows.
@@ -236,8 +321,9 @@ def run_block(
     fkind, src, w, rates = fld  # field kind, per-run sources, weights, rates
     X, TH, SP, BX, BY, BC = chains  # positions, headings, speeds, best (x, y, value)
     R = counts.shape[0]
-    sx = bins / (bounds[1] - bounds[0])
-    sy = bins / (bounds[3] - bounds[2])
+    bx, by = grid
+    sx = bx / (bounds[1] - bounds[0])
+    sy = by / (bounds[3] - bounds[2])
     for r in nb.prange(R):
         V = vehicles
         meas = np.empty(V)
@@ -262,7 +348,8 @@ def run_block(
                 i = r * V + j
                 s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN] = X[i, 0], X[i, 1], TH[i], ct[j], st[j]
                 s[S_V], s[S_BX], s[S_BY], s[S_BC] = SP[i], BX[i], BY[i], BC[i]
-                code = vehicle_step(P, dom, s, meas[j], ps, i, gx, gy, gbest)
+                s[S_HOLD] = 0.0
+                code = vehicle_step(P, dom, s, meas[j], ps, i, gx, gy, gbest, NO_OBSTACLES)
                 if code != OK:
                     status[i] = code
                 TH[i], SP[i], BX[i], BY[i], BC[i] = s[S_TH], s[S_V], s[S_BX], s[S_BY], s[S_BC]
@@ -270,8 +357,8 @@ def run_block(
                 wx, wy = in_disc(es, i, P[RD])  # w uniform on the disc of radius r_D (3.12)
                 X[i, 0] = s[S_X] + wx
                 X[i, 1] = s[S_Y] + wy
-                ix = min(max(int((X[i, 0] - bounds[0]) * sx), 0), bins - 1)
-                iy = min(max(int((X[i, 1] - bounds[2]) * sy), 0), bins - 1)
-                counts[r, ix * bins + iy] += 1
+                ix = min(max(int((X[i, 0] - bounds[0]) * sx), 0), bx - 1)
+                iy = min(max(int((X[i, 1] - bounds[2]) * sy), 0), by - 1)
+                counts[r, ix * by + iy] += 1
                 if r == 0 and trace.shape[0] > 0:
                     trace[k, j, 0], trace[k, j, 1] = X[i, 0], X[i, 1]

@@ -5,12 +5,21 @@ from __future__ import annotations
 import numpy as np
 
 
-def bin_index(x: np.ndarray, bounds: tuple[float, float, float, float], bins: int) -> np.ndarray:
-    """Flat index ix * bins + iy of the histogram bin of each point (..., 2)."""
+def grid_shape(bins: int | tuple[int, int]) -> tuple[int, int]:
+    """(bx, by) of a histogram grid given as a side (square) or as its two counts."""
+    return (bins, bins) if isinstance(bins, int) else (int(bins[0]), int(bins[1]))
+
+
+def bin_index(
+    x: np.ndarray, bounds: tuple[float, float, float, float], bins: int | tuple[int, int]
+) -> np.ndarray:
+    """Flat index ix * by + iy of the histogram bin of each point (..., 2), on a grid of
+    bins × bins or bx × by over `bounds`."""
+    bx, by = grid_shape(bins)
     xmin, xmax, ymin, ymax = bounds
-    ix = np.clip(((x[..., 0] - xmin) * (bins / (xmax - xmin))).astype(np.int64), 0, bins - 1)
-    iy = np.clip(((x[..., 1] - ymin) * (bins / (ymax - ymin))).astype(np.int64), 0, bins - 1)
-    return ix * bins + iy
+    ix = np.clip(((x[..., 0] - xmin) * (bx / (xmax - xmin))).astype(np.int64), 0, bx - 1)
+    iy = np.clip(((x[..., 1] - ymin) * (by / (ymax - ymin))).astype(np.int64), 0, by - 1)
+    return ix * by + iy
 
 
 def normalise(h: np.ndarray) -> np.ndarray:

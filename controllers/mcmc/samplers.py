@@ -164,22 +164,50 @@ class Sampler:
         P[K.SHARE] = float(share)
         self.P = P
 
-    def step(self, x, theta, speed, best, y, stream, lane, group) -> np.ndarray:
+    def step(
+        self,
+        x,
+        theta,
+        speed,
+        best,
+        y,
+        stream,
+        lane,
+        group,
+        obstacles=None,
+        clearance=0.0,
+        hold=False,
+    ) -> np.ndarray | None:
         """One step of one vehicle in the compiled kernel with this sampler's P and domain:
         from position x (2,), heading, speed, its best (x̄ (2,), ȳ) and measurement y, with
         the draws of `lane` in `stream` and the group's best (ȳ_max, x_max). Returns the
-        kernel's next state vector (slots K.S_*; the position the nominal next one)."""
-        s = np.empty(K.N_STATE)
+        kernel's next state vector (slots K.S_*; the position the nominal next one).
+
+        `obstacles` (M, 4): the other robots' segments over the next period, to keep
+        `clearance` from (§4.5.2). With them a step may find no admissible heading: then
+        None (the robot is cornered); without them that means a broken domain and raises.
+        `hold`: the vehicle stays at x this step (a cornered robot waiting, §4.5.2).
+        """
+        s = np.zeros(K.N_STATE)
         s[K.S_X], s[K.S_Y], s[K.S_TH], s[K.S_V] = x[0], x[1], theta, speed
+        s[K.S_HOLD] = float(hold)
         s[K.S_COS], s[K.S_SIN] = K.cos_sin(float(theta))
         s[K.S_BX], s[K.S_BY], s[K.S_BC] = best[0][0], best[0][1], best[1]
         gy, gx = group
+        P = self.P
+        obs = K.NO_OBSTACLES
+        if obstacles is not None and len(obstacles):
+            obs = np.ascontiguousarray(obstacles, dtype=float).reshape(-1, 4)
+            P = P.copy()
+            P[K.CLEAR] = clearance
         code = K.vehicle_step(
-            self.P, self.encoded, s, float(y), stream, lane, float(gx[0]), float(gx[1]), float(gy)
+            P, self.encoded, s, float(y), stream, lane, float(gx[0]), float(gx[1]), float(gy), obs
         )
-        if code != K.OK:
-            raise RuntimeError(f"no valid heading from {x}: is the shrunk domain Xn empty?")
-        return s
+        if code == K.OK:
+            return s
+        if obs.shape[0]:
+            return None
+        raise RuntimeError(f"no valid heading from {x}: is the shrunk domain Xn empty?")
 
     def inside(self, p: np.ndarray, margin: float = 0.0) -> bool:
         return bool(K.inside(self.kind, self.dpar, self.verts, float(p[0]), float(p[1]), margin))

@@ -25,7 +25,7 @@ import numba as nb
 import numpy as np
 
 from controllers.mcmc import kernel as K
-from controllers.mcmc.engine import Mission, _encode_fields
+from controllers.mcmc.engine import Mission, encode_fields
 from controllers.mcmc.local_regression import assimilate, query
 from controllers.mcmc.metrics import bin_index
 from controllers.mcmc.regression import RBFBasis
@@ -45,9 +45,9 @@ class VirtualParams:
 
 @dataclass
 class VirtualResult:
-    histogram: np.ndarray  # combined chain, bins²
+    histogram: np.ndarray  # combined chain, bx·by
     checkpoints: np.ndarray  # real-time steps at which histograms were taken
-    histograms: np.ndarray  # (n_checkpoints, bins²)
+    histograms: np.ndarray  # (n_checkpoints, bx·by)
     maximiser: np.ndarray
     real_steps: int  # nominal steps of the real chains (vehicle-steps)
     virtual_steps: int
@@ -75,7 +75,7 @@ def start_run(sampler: Sampler, field_of_run, seed: int, run: int, vehicles: int
     pairs = [(run, v) for v in range(vehicles)]
     return (
         field,
-        _encode_fields([field]),
+        encode_fields([field]),
         chains,
         (states(seed, pairs, ENV), states(seed, pairs, PLANNER)),
     )
@@ -145,7 +145,7 @@ def simulate_vmcmc(
     )
     reg = regression if regression is not None else SharedRegression(basis, vp)
     cps = np.asarray([steps] if mission.checkpoints is None else mission.checkpoints, np.int64)
-    hist = np.zeros(bins * bins, dtype=np.int64)
+    hist = np.zeros(mission.grid[0] * mission.grid[1], dtype=np.int64)
     hists = []
     transit: list[list[np.ndarray]] = [[] for _ in range(vehicles)]
     counts = {"real": 0, "virtual": 0, "transit": 0}
@@ -247,8 +247,8 @@ def _vmcmc_loop(
     fkind, src, w, rates = fld
     X, TH, SP, BX, BY, BC = chains
     V = X.shape[0]
-    sv = np.empty(K.N_STATE)
-    hist = np.zeros(bins * bins, np.int64)
+    sv = np.zeros(K.N_STATE)  # S_HOLD stays 0: point vehicles never wait
+    hist = np.zeros(bins[0] * bins[1], np.int64)
     t_start = np.zeros((V, 2))
     t_delta = np.zeros((V, 2))
     t_n = np.zeros(V, np.int64)
@@ -286,7 +286,9 @@ def _vmcmc_loop(
             sv[K.S_X], sv[K.S_Y], sv[K.S_TH], sv[K.S_V] = X[v, 0], X[v, 1], TH[v], SP[v]
             sv[K.S_COS], sv[K.S_SIN] = K.cos_sin(TH[v])
             sv[K.S_BX], sv[K.S_BY], sv[K.S_BC] = BX[v], BY[v], BC[v]
-            code = K.vehicle_step(P, dom, sv, y[v], ps, v, here[best, 0], here[best, 1], y[best])
+            code = K.vehicle_step(
+                P, dom, sv, y[v], ps, v, here[best, 0], here[best, 1], y[best], K.NO_OBSTACLES
+            )
             if code != K.OK:
                 return -1
             TH[v], SP[v] = sv[K.S_TH], sv[K.S_V]
@@ -311,7 +313,9 @@ def _vmcmc_loop(
                 sv[K.S_X], sv[K.S_Y], sv[K.S_TH], sv[K.S_V] = xv0, xv1, tv, vv
                 sv[K.S_COS], sv[K.S_SIN] = ct, st
                 sv[K.S_BX], sv[K.S_BY], sv[K.S_BC] = BX[v], BY[v], BC[v]
-                code = K.vehicle_step(P, dom, sv, min(max(chat, 0.0), 1.0), ps, v, xv0, xv1, chat)
+                code = K.vehicle_step(
+                    P, dom, sv, min(max(chat, 0.0), 1.0), ps, v, xv0, xv1, chat, K.NO_OBSTACLES
+                )
                 if code != K.OK:
                     return -1
                 tv, vv = sv[K.S_TH], sv[K.S_V]
@@ -339,10 +343,11 @@ def _measure(fkind, src, w, rates, sigma, es, v, x, y):
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def _count(hist, x, y, bounds, bins):
-    ix = min(max(int((x - bounds[0]) * (bins / (bounds[1] - bounds[0]))), 0), bins - 1)
-    iy = min(max(int((y - bounds[2]) * (bins / (bounds[3] - bounds[2]))), 0), bins - 1)
-    hist[ix * bins + iy] += 1
+def _count(hist, x, y, bounds, grid):
+    bx, by = grid
+    ix = min(max(int((x - bounds[0]) * (bx / (bounds[1] - bounds[0]))), 0), bx - 1)
+    iy = min(max(int((y - bounds[2]) * (by / (bounds[3] - bounds[2]))), 0), by - 1)
+    hist[ix * by + iy] += 1
 
 
 def simulate_vmcmc_fast(
@@ -358,13 +363,13 @@ def simulate_vmcmc_fast(
     from controllers.mcmc.local_regression import new_posterior, packed, workspace
 
     dom = sampler.domain
-    vehicles, steps, seed, sigma_sens, bins = mission.settings
+    vehicles, steps, seed, sigma_sens, _ = mission.settings
     field, (fkind, src, w, rates), (X, TH, SP, BX, BY, BC), (es, ps) = start_run(
         sampler, field_of_run, seed, run, vehicles
     )
     mean, cov = new_posterior(layout, vp.sigma_z)
     cps = np.asarray([steps] if mission.checkpoints is None else mission.checkpoints, np.int64)
-    hists = np.zeros((len(cps), bins * bins), dtype=np.int64)
+    hists = np.zeros((len(cps), mission.grid[0] * mission.grid[1]), dtype=np.int64)
     counts = np.zeros(3, dtype=np.int64)
     code = _vmcmc_loop(
         sampler.P,
@@ -383,7 +388,7 @@ def simulate_vmcmc_fast(
         cov,
         workspace(layout),
         np.asarray(dom.bounds, float),
-        bins,
+        mission.grid,
         cps,
         hists,
         counts,

@@ -19,6 +19,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from controllers.common.angles import wrap
+from controllers.common.roles import PatrolContext
 from controllers.epuck.waypoints import WaypointPlanner
 from controllers.perception.blobs import colour_blobs
 from controllers.ptz.detect import count_markers
@@ -27,9 +28,11 @@ from controllers.ptz.patrol import RLP, SLP, Static, TrackPath, ground_path
 from rcsim.beds.auropas_maps import PatrolMaps, calibrated, patrol_grid, slp_params
 from rcsim.beds.robot import RobotBed
 from rcsim.config.auropas import AuropasScenario, RigSection
+from rcsim.config.base import UserClass
 from rcsim.devices.camera import RenderedCamera
 from rcsim.record import Recorder, stats
 from rcsim.runner import Task
+from rcsim.user_code import build
 from rcsim.world import Part
 
 log = logging.getLogger(__name__)
@@ -103,7 +106,6 @@ class Rig:
 
 class AuropasBed(RobotBed):
     """The robot bed with two PTZ rigs patrolling it."""
-
 
     def __init__(self, scenario: AuropasScenario, recorder: Recorder | None = None):
         super().__init__(scenario, recorder)
@@ -179,6 +181,19 @@ class AuropasBed(RobotBed):
         N = s.mpc.horizon
         top_used = 0
         for i, rig in enumerate(self.rigs):
+            if isinstance(s.strategy, UserClass):
+                ctx = PatrolContext(
+                    camera=rig.name,
+                    period=s.encoder.period,
+                    horizon=N,
+                    pan_range=(float(rig.grid.lo[0]), float(rig.grid.hi[0])),
+                    tilt_range=(float(rig.grid.lo[1]), float(rig.grid.hi[1])),
+                    pan_tilt_for=rig.cam.pan_tilt_for,
+                    seed=s.seed,
+                )
+                rig.strategy = build(s.strategy, "patrol", "strategy", ctx, s.encoder.period)
+                self.timed.append(rig.strategy)
+                continue
             if s.strategy == "track":
                 path = ground_path(s.track.path, s.track.speed)
                 rig.strategy = TrackPath(path, rig.cam.pan_tilt_for, s.encoder.period, N)
@@ -207,7 +222,13 @@ class AuropasBed(RobotBed):
         """The surveillance PC: the delivered read-out, the strategy, one MPC solve."""
         for rig in self.rigs:
             rig.z = rig.reading
-            window = rig.strategy.references(rig.mpc.plan_z)
+            window = np.asarray(rig.strategy.references(rig.mpc.plan_z), dtype=float)
+            if window.shape != (self.scenario.mpc.horizon, 2) or not np.all(np.isfinite(window)):
+                raise ValueError(
+                    f"strategy: references() gave a window of shape {window.shape} for "
+                    f"{rig.name}: it must be (N = {self.scenario.mpc.horizon}, 2) finite pan, "
+                    "tilt (rad)"
+                )
             u = rig.mpc.solve(rig.z, window)
             self.world.data.ctrl[rig.act] = u
             err = rig.z - window[0]
@@ -362,9 +383,10 @@ class AuropasBed(RobotBed):
                     "pan_tilt_error_deg": stats(rig.track_deg[20:]),
                     "ground_error_cm": stats(rig.track_cm[20:]),
                 }
+        strategy = self.scenario.strategy
         return {
             **base,
-            "strategy": self.scenario.strategy,
+            "strategy": strategy if isinstance(strategy, str) else f"user {strategy.python}",
             "cameras": cams,
             "coverage_distance": {
                 k: {m: round(d, 6) for m, d in v.items()} if isinstance(v, dict) else v

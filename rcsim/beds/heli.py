@@ -18,6 +18,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from controllers.common.angles import wrap
+from controllers.common.roles import HeliContext
 from controllers.heli.estimator import EstimatorConfig
 from controllers.heli.flight import FlightController
 from controllers.heli.formation import FollowReference
@@ -32,6 +33,7 @@ from rcsim.devices.links import Dsm2Config, Dsm2Link, Vicon, ViconConfig
 from rcsim.paths import scenarios_dir
 from rcsim.record import Recorder, stats
 from rcsim.runner import MultiRateLoop, Task
+from rcsim.user_code import build
 from rcsim.world import flight_room
 
 INPUTS = ("roll u_x", "pitch u_y", "thrust u_z", "yaw u_psi")  # the sticks, [-1, 1] / [0, 1]
@@ -49,7 +51,6 @@ def _cm(v) -> float | None:
 
 class HeliBed(Bed):
     """Builds the room, the plants, the links and the controllers of a scenario; runs it."""
-
 
     def __init__(self, scenario: HeliScenario, recorder: Recorder | None = None, prefix: str = ""):
         super().__init__(scenario, recorder)
@@ -91,17 +92,24 @@ class HeliBed(Bed):
         make_lti, make_ltv = mpc_factories(c, params, period)
         estimator = EstimatorConfig(period=period, **s.estimator.model_dump())
         lead = self.craft[0]
-        lead.controller = FlightController(
-            params,
-            self.trajectory,
-            make_lti,
-            make_ltv,
-            estimator,
-            np.array(s.start),
-            [(0.0, c.kind), *c.switches],
-            c.blend,
-            delay=delay,
-        )
+        self.user_timing = None
+        if c.user is not None:
+            lead.controller = build(c.user, "flight_controller", "controller.user",
+                                    self._context(params, period), period)  # fmt: skip
+            self.user_timing = lead.controller.times
+            self.timed.append(lead.controller)
+        else:
+            lead.controller = FlightController(
+                params,
+                self.trajectory,
+                make_lti,
+                make_ltv,
+                estimator,
+                np.array(s.start),
+                [(0.0, c.kind), *c.switches],
+                c.blend,
+                delay=delay,
+            )
         for craft, f in zip(self.craft[1:], followers, strict=True):
             craft.controller = FlightController(
                 params,
@@ -146,9 +154,22 @@ class HeliBed(Bed):
             if pose is None:
                 continue
             t0 = time.perf_counter()
-            craft.u = craft.controller.step(pose, t)
+            craft.u = self._checked(craft.controller.step(pose, t))
             craft.solve_ms.append(1e3 * (time.perf_counter() - t0))
             craft.commands.append(craft.u)
+
+    def _checked(self, u) -> np.ndarray:
+        """A user's controller must give four finite sticks."""
+        if self.user_timing is None:
+            return u
+        u = np.asarray(u, dtype=float)
+        if u.shape != (4,) or not np.all(np.isfinite(u)):
+            raise ValueError(
+                f"controller.user: step() returned {u.shape} values (finite: "
+                f"{bool(np.all(np.isfinite(u)))}): it must return 4 finite sticks "
+                "u_x, u_y, u_z, u_ψ"
+            )
+        return u
 
     def _dsm2_task(self, t: float) -> None:
         for craft in self.craft:
@@ -210,7 +231,8 @@ class HeliBed(Bed):
                 ),
             )
             rec.log(f"{body}/reference", rr.Points3D([ref[:3]], radii=0.02, colors=[220, 40, 40]))
-            plan = craft.controller.mpc.plan_x
+            mpc = getattr(craft.controller, "mpc", None)
+            plan = getattr(mpc, "plan_x", None)
             if plan is not None:
                 rec.log(
                     f"{body}/plan",
@@ -279,7 +301,22 @@ class HeliBed(Bed):
     # -- results -----------------------------------------------------------------------
     def mpcs(self, i: int = 0) -> list:
         fc = self.craft[i].controller
+        if not hasattr(fc, "lti"):  # a user's flight controller
+            return []
         return [*fc.lti.values(), *([fc.ltv] if fc.ltv is not None else [])]
+
+    def _context(self, params, period: float) -> HeliContext:
+        from controllers.heli.model import U_HIGH, U_LOW
+
+        return HeliContext(
+            period=period,
+            start=np.array(self.scenario.start, dtype=float),
+            params=params,
+            trajectory=self.trajectory,
+            u_low=U_LOW.copy(),
+            u_high=U_HIGH.copy(),
+            delay=self.scenario.dsm2.phase,
+        )
 
     def craft_results(self, i: int = 0) -> dict:
         """The figures of helicopter i that do not depend on the wall clock (a follower's
@@ -296,7 +333,7 @@ class HeliBed(Bed):
             "max_error_cm": {a: _cm(v) for a, v in zip("xyz", mx[:3], strict=True)},
             "constraint_violations": craft.violations,
             "solver_fallbacks": sum(m.failures for m in self.mpcs(i)),
-            "controller_switches": craft.controller.switches,
+            "controller_switches": getattr(craft.controller, "switches", []),
             "max_input_step": [round(float(j), 5) for j in jump],
             "dsm2_dropped_frames": craft.link.dropped,
         }
@@ -319,6 +356,8 @@ class HeliBed(Bed):
 
     def controller_label(self) -> str:
         c = self.scenario.controller
+        if c.user is not None:
+            return f"user {c.user.python}"
         kinds = [c.kind, *(k for _, k in c.switches)]
         return " -> ".join(f"{k} N={c.horizon} {c.qp_solver}" for k in kinds)
 
@@ -337,7 +376,11 @@ class HeliBed(Bed):
 
     def headline_figures(self, s: dict) -> str:
         r, t = s["rms_cm"], s["timing"]["solver_ms"]
+        who = "MPC" if self.user_timing is None else self.craft[0].controller.times.cls
+        misses = "" if self.user_timing is None else (
+            f", {self.user_timing.misses} deadline misses"
+        )  # fmt: skip
         return (
             f"RMS x {r['x']} / y {r['y']} / z {r['z']} cm; "
-            f"MPC {t['mean']} ms mean, {t['max']} ms max"
+            f"{who} {t['mean']} ms mean, {t['max']} ms max{misses}"
         )

@@ -12,7 +12,6 @@ class HeliHorizonSweep(Bed):
     """The scenario flown once per horizon N of `sweep.horizons`: RMS per axis and solver
     time per N in one summary, each flight recorded under `N<n>/`."""
 
-
     def __init__(self, scenario: HeliScenario, recorder: Recorder | None = None):
         if scenario.sweep is None:
             raise ValueError("a horizon sweep needs the scenario's `sweep` section")

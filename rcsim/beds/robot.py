@@ -11,6 +11,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from controllers.common.roles import RobotBedContext
 from controllers.epuck.association import MultiRobotTracker, TrackerConfig
 from controllers.epuck.ekf import EKFConfig
 from controllers.epuck.navigation import DubinsFollower, NavigationConfig
@@ -26,11 +27,13 @@ from controllers.perception.pinhole import PinholeCamera
 from rcsim.bed import Bed
 from rcsim.beds.robot_metrics import THESIS_FIG_4_12, Metrics
 from rcsim.config import as_config
+from rcsim.config.base import UserClass
 from rcsim.config.robot import RobotScenario
 from rcsim.devices.camera import RenderedCamera
 from rcsim.devices.stepper import StepperConfig, StepperWheels
 from rcsim.record import Recorder, planar_arrows
 from rcsim.runner import MultiRateLoop, Task
+from rcsim.user_code import build
 from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometry
 
 __all__ = ["THESIS_FIG_4_12", "RobotBed", "RobotLeftPlatform", "random_starts"]
@@ -56,6 +59,7 @@ def random_starts(rng: np.random.Generator, n: int, bounds, min_sep: float) -> n
 class RobotBed(Bed):
     """Builds the world, devices and controllers of a robot-bed scenario and runs it."""
 
+    view_name = "platform"  # of the 3-D view
 
     def __init__(self, scenario: RobotScenario, recorder: Recorder | None = None):
         super().__init__(scenario, recorder)
@@ -66,7 +70,7 @@ class RobotBed(Bed):
         if s.robots.start == "random":
             r = self.robot.body_radius
             inner = (bounds[0] + r, bounds[1] - r, bounds[2] + r, bounds[3] - r)
-            starts = random_starts(self.rng, s.robots.count, inner, s.robots.min_separation)
+            starts = random_starts(self.rng, s.robots.count, inner, s.start_separation)
         else:
             starts = np.array(s.robots.start, dtype=float)
         self.n = len(starts)
@@ -89,9 +93,15 @@ class RobotBed(Bed):
         # The operator inserts each robot at a known spot (the lab's GUI), to about 1 cm.
         spread = [s.ekf.initial_pos, s.ekf.initial_pos, s.ekf.initial_heading]
         guess = starts + self.rng.normal(0.0, spread, size=starts.shape)
-        self.tracker = MultiRobotTracker(
-            guess, as_config(s.tracker, TrackerConfig), as_config(s.ekf, EKFConfig)
-        )
+        self.start_guess = guess
+        if isinstance(s.estimator, UserClass):
+            self.tracker = build(s.estimator, "estimator", "estimator", self.context(),
+                                 1.0 / s.camera.fps)  # fmt: skip
+            self.timed.append(self.tracker)
+        else:
+            self.tracker = MultiRobotTracker(
+                guess, as_config(s.tracker, TrackerConfig), as_config(s.ekf, EKFConfig)
+            )
         self.camera: RenderedCamera | None = None
         if s.perception:
             c = s.camera
@@ -125,6 +135,24 @@ class RobotBed(Bed):
                 Task("health", s.recording.pose_period, self._health_task),
                 Task("record", s.recording.pose_period, self._record_task),
             ],
+        )
+
+    def context(self) -> RobotBedContext:
+        """What a planner or estimator of the user's is built with: the bed as the lab PC
+        knows it (the operator's start poses, the platform, the robots' limits)."""
+        s, f = self.scenario, self.followers[0]
+        return RobotBedContext(
+            robots=self.n,
+            search_bounds=tuple(self.plat.search_bounds),
+            period=s.navigation.T_nav,
+            seed=s.seed,
+            starts=self.start_guess.copy(),
+            robot_diameter=2 * self.robot.body_radius,
+            turn_radius=f.radius,
+            v_max=f.v_straight,
+            u1_min=s.navigation.u1_min,
+            u2_max=s.navigation.u2_max,
+            camera_period=1.0 / s.camera.fps,
         )
 
     # -- what a bed built on this one changes ---------------------------------------------
@@ -176,20 +204,28 @@ class RobotBed(Bed):
         measured = self._measured_poses()
         if not np.isnan(self.references).any():
             self.metrics.references(self.references, measured, self.world.poses())
-        paths = []
-        # Robots not yet replanned this period stand where they are; those replanned drive
-        # their new paths: each new path must keep clear of both.
-        tracks = [standing(p) for p in measured]
+        refs = self._plan(t, measured)
         period = self.scenario.navigation.T_nav
+        paths = []
+        for i in range(self.n):
+            self.references[i] = refs[i]
+            paths.append(self.followers[i].set_reference(measured[i], refs[i], period))
+        if self.recorder is not None:
+            self._record_plans(t, [p.sample(0.01)[:, :2] for p in paths])
+
+    def _plan(self, t: float, measured: np.ndarray) -> np.ndarray:
+        """Each robot's next reference pose (n, 3), from the measured poses.
+
+        Robots not yet replanned this period stand where they are; those replanned drive
+        their new paths: each new path must keep clear of both.
+        """
+        refs = np.empty((self.n, 3))
+        tracks = [standing(p) for p in measured]
         for i in range(self.n):
             others = np.array(tracks[:i] + tracks[i + 1 :])
-            ref, path = self.planners[i].next_reference(measured[i], others)
-            self.references[i] = ref
-            self.followers[i].set_reference(measured[i], ref, period)
+            refs[i], path = self.planners[i].next_reference(measured[i], others)
             tracks[i] = positions_over_period(path)
-            paths.append(path.sample(0.01)[:, :2])
-        if self.recorder is not None:
-            self._record_plans(t, paths)
+        return refs
 
     def _control_task(self, t: float) -> None:
         executed = self.steppers.executed.tolist()
@@ -313,14 +349,18 @@ class RobotBed(Bed):
                 static=True,
             )
 
+    def side_views(self) -> list:
+        """The views beside the platform: the estimate error per robot."""
+        return [rrb.TimeSeriesView(origin="errors/estimate_cm", name="estimate error (cm)")]
+
     def blueprint(self) -> rrb.Blueprint:
-        """The platform in 3-D, the global eye's image, the estimate error per robot."""
+        """The platform in 3-D; the global eye's image and the bed's `side_views` beside."""
         return rrb.Blueprint(
             rrb.Horizontal(
-                rrb.Spatial3DView(origin="world", name="platform"),
+                rrb.Spatial3DView(origin="world", name=self.view_name),
                 rrb.Vertical(
                     rrb.Spatial2DView(origin=f"world/{GLOBAL_EYE}", name="global eye"),
-                    rrb.TimeSeriesView(origin="errors/estimate_cm", name="estimate error (cm)"),
+                    *self.side_views(),
                 ),
                 column_shares=[2, 1],
             ),

@@ -27,9 +27,7 @@ from rcsim.config.robot import RobotScenario
 # The test beds' schemas by their `testbed:` tag (the MCMC studies, `testbed: mcmc`, are
 # run by `rcsim sweep`: rcsim/study.py).
 SCHEMAS = {"robot": RobotScenario, "heli": HeliScenario, "auropas": AuropasScenario}
-Scenario = Annotated[
-    RobotScenario | HeliScenario | AuropasScenario, Field(discriminator="testbed")
-]
+Scenario = Annotated[RobotScenario | HeliScenario | AuropasScenario, Field(discriminator="testbed")]
 _UNION = TypeAdapter(Scenario)
 
 __all__ = [
@@ -58,8 +56,8 @@ def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
     if not isinstance(data, dict):
         raise ScenarioError(f"{source}: a scenario is a mapping, got {type(data).__name__}")
     testbed = data.get("testbed")
-    if testbed == "mcmc":
-        raise ScenarioError(f"{source}: testbed: 'mcmc' is a study: run it with `rcsim sweep`")
+    if testbed in ("mcmc", "robot_mcmc"):
+        raise ScenarioError(f"{source}: testbed: {testbed!r} is a study: run it with `rcsim sweep`")
     if testbed not in SCHEMAS:
         raise ScenarioError(
             f"{source}: testbed: unknown test bed {testbed!r} (known: {', '.join(SCHEMAS)}, mcmc)"

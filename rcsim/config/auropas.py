@@ -12,7 +12,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from rcsim.config.base import NonNegFloat, PositiveFloat, ScenarioError, Strict
+from rcsim.config.base import NonNegFloat, PositiveFloat, ScenarioError, Strict, UserClass
 from rcsim.config.robot import RandomWalkSection, RobotScenario
 
 Unit = Annotated[float, Field(ge=0, le=1)]
@@ -154,7 +154,8 @@ class AuropasScenario(RobotScenario):
     testbed: Literal["auropas"]  # type: ignore[assignment]
     planner: Literal["waypoints"] = "waypoints"  # type: ignore[assignment]
     random_walk: RandomWalkSection | None = None  # type: ignore[assignment]
-    strategy: Literal["rlp", "slp", "static", "track"]
+    # A shipped patrol, or a user's class (role PatrolStrategy, rcsim/user_code.py).
+    strategy: Literal["rlp", "slp", "static", "track"] | UserClass
     track: TrackSection | None = None
     rigs: list[RigSection] = Field(default=[CAM1, CAM2], min_length=1)
     ptz_image: PTZImageSection = PTZImageSection()
@@ -175,6 +176,10 @@ class AuropasScenario(RobotScenario):
         return self
 
     def check(self, source: str) -> None:
+        if isinstance(self.strategy, UserClass):
+            from rcsim.user_code import load
+
+            load(self.strategy, "patrol", f"{source}: strategy")
         super().check(source)
         from rcsim.world import platform_geometry
 

@@ -151,3 +151,11 @@ def as_config(section: BaseModel, cls: type, exclude: tuple[str, ...] = ()):
     """A controller's or device's config dataclass filled by name from the scenario
     section of the same field names (the scenario is the one source of the values)."""
     return cls(**section.model_dump(exclude=set(exclude)))
+
+
+class UserClass(Strict):
+    """A role filled by a class of the user's (rcsim/user_code.py): `python:
+    "module:Class"` or `"./file.py:Class"`, and the params its `Config` takes."""
+
+    python: Annotated[str, Field(min_length=3)]
+    params: dict = {}

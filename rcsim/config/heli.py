@@ -17,6 +17,7 @@ from rcsim.config.base import (
     RecordingSection,
     ScenarioBase,
     Strict,
+    UserClass,
 )
 
 Vec4 = tuple[float, float, float, float]
@@ -79,6 +80,9 @@ class HeliControllerSection(Strict):
     predict_delay: bool = True
     lti_weights: WeightsSection = WeightsSection(Q=LTI_Q, R=LTI_R)  # SPEC §4
     ltv_weights: WeightsSection = WeightsSection(Q=LTV_Q, R=LTV_R)  # §6.5.4
+    # A user's flight controller (role FlightControl, rcsim/user_code.py) in place of the
+    # shipped MPCs: it gets each Vicon pose and returns the stick inputs.
+    user: UserClass | None = None
 
     @model_validator(mode="after")
     def _check(self) -> HeliControllerSection:
@@ -227,4 +231,18 @@ class HeliScenario(ScenarioBase):
             raise ValueError("formation: a horizon sweep flies one helicopter")
         if any(t >= self.duration for t, _ in self.controller.switches):
             raise ValueError("controller.switches: a switch after the end of the run")
+        if self.controller.user is not None and (self.formation or self.sweep):
+            raise ValueError(
+                "controller.user: a user's flight controller flies one helicopter "
+                "(no formation, no horizon sweep)"
+            )
+        if self.controller.user is not None and self.controller.switches:
+            raise ValueError("controller.switches: a user's flight controller does not switch")
         return self
+
+    def check(self, source: str) -> None:
+        """A user's flight controller is imported and checked against its role."""
+        if self.controller.user is not None:
+            from rcsim.user_code import load
+
+            load(self.controller.user, "flight_controller", f"{source}: controller.user")

@@ -15,6 +15,7 @@ from rcsim.config.base import (
     ScenarioBase,
     ScenarioError,
     Strict,
+    UserClass,
 )
 
 RGB = tuple[
@@ -77,6 +78,8 @@ class NavigationSection(Strict):
     u2_max: PositiveFloat = 1.7  # rad/s, §4.5.3
     k_heading: NonNegFloat = 2.0  # 1/s
     k_lateral: NonNegFloat = 20.0  # 1/(m s)
+    # Dubins radius: the fastest arc the wheels allow at u2_max, or u1_min / u2_max (§4.5.3)
+    turn_radius: Literal["wheel_limit", "u1_min"] = "wheel_limit"
 
 
 class RandomWalkSection(Strict):
@@ -84,6 +87,74 @@ class RandomWalkSection(Strict):
     clearance: NonNegFloat = 0.12  # m, least centre distance between robots over a period
     time_margin: Annotated[float, Field(gt=0, le=1)] = 0.9
     tries: Annotated[int, Field(ge=1)] = 64
+
+
+class FieldSection(Strict):
+    """The virtual concentration field the PC evaluates at each robot's measured pose
+    (§4.5.3), and what is measured of the search: the histogram of the robots' positions
+    and κ over time (§3.4.2). Positions and rates in `unit`s from `origin`: (4.45) prints
+    cm from the search space's lower-left corner, with plain distance (SPEC §2)."""
+
+    kind: Literal["exponential", "gaussian"] = "exponential"  # (4.45) or (3.38)
+    unit: PositiveFloat = 0.01  # m per unit of `sources` (and of distance in the rates)
+    origin: Literal["corner", "centre"] = "corner"  # (0, 0) of `sources`
+    sources: Literal["random"] | list[tuple[float, float]]  # random: uniform on X per run
+    weights: list[Annotated[float, Field(gt=0, le=1)]]
+    rates: list[PositiveFloat] | None = None  # m_i per unit, exponential
+    m: PositiveFloat | None = None  # per unit², gaussian
+    sensor_sigma: NonNegFloat = 0.0  # σ_sens (3.22); the field is virtual
+    bins: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] = (24, 17)  # Fig. 4.14
+    # κ's grid: Figs. 4.14-4.15 give κ a resolution of "1 bin ≈ 2.1 % of X (900 cm²)",
+    # which 24 × 17 bins (103 cm², 0.25 %) are not; 8 × 6 bins are (875 cm², 2.1 %).
+    # κ is reported on both grids.
+    kappa_bins: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] = (8, 6)
+    xi: Annotated[float, Field(gt=0, le=1)] = 0.95  # Fig. 4.15
+    checkpoints_min: list[PositiveFloat] = [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0]
+
+    @model_validator(mode="after")
+    def _rates(self) -> FieldSection:
+        if self.kind == "exponential" and self.rates is None:
+            raise ValueError("an exponential field needs `rates` (m_i per source)")
+        if self.kind == "gaussian" and self.m is None:
+            raise ValueError("a gaussian field needs `m`")
+        return self
+
+
+class McmcSpeedSection(Strict):
+    """Variable velocity (Alg. 4.1) within the wheel limits: v ∈ [v_min, v̄T / T_s]."""
+
+    v_min: PositiveFloat = 0.026  # m/s: u1_min, §4.5.3
+    # σ_v as the AUV study's share of its speed range (0.05 of 1.8 m/s), a guess: 1 mm/s.
+    sigma: PositiveFloat = 0.001
+    accept: Annotated[float, Field(gt=0, le=1)] = 0.9
+
+
+class McmcBiasSection(Strict):
+    """Proposal bias NH (Alg. 4.2), §4.2.2's values."""
+
+    sigma_deg: PositiveFloat = 45.0
+    d1: Annotated[float, Field(gt=0, le=1)] = 0.98
+    d2: PositiveFloat = 35.0
+    eps: Annotated[float, Field(gt=0, lt=1)] = 2e-16
+
+
+class McmcSection(Strict):
+    """Algorithm 3.1 on the bed (§4.5.2–4.5.3); T_s is navigation.T_nav."""
+
+    step: PositiveFloat = 0.20  # m, v̄T
+    r_d: NonNegFloat = 0.05  # m, the twin's process noise; Xn = X ⊖ B_2rD
+    g1: NonNegFloat = 12.0  # (3.40), §4.5.3
+    g2: float = 0.51
+    delta: PositiveFloat = 0.0101
+    # m, kept between the robots' checked segments of a period; default: the step (§4.5.3).
+    clearance: PositiveFloat | None = None
+    variable_speed: McmcSpeedSection | None = None  # Alg. 4.1 (VV)
+    bias: McmcBiasSection | None = None  # Alg. 4.2 (NH)
+    share_best: bool = False  # Alg. 4.4: the group's best measurement to every robot
+
+    @property
+    def separation(self) -> float:
+        return self.step if self.clearance is None else self.clearance
 
 
 class RobotsSection(Strict):
@@ -101,7 +172,10 @@ class RobotScenario(ScenarioBase):
     """
 
     testbed: Literal["robot"]
-    planner: Literal["random_walk"] = "random_walk"
+    # A shipped high level, or a user's class (rcsim/user_code.py, role GroupPlanner).
+    planner: Literal["random_walk", "mcmc"] | UserClass = "random_walk"
+    # The PC's pose estimator: the shipped EKF tracker, or a user's (role PoseEstimator).
+    estimator: Literal["ekf"] | UserClass = "ekf"
     # False: the PC is handed ground-truth poses and nothing is rendered (physics-only runs).
     perception: bool = True
     physics: PhysicsConfig = PhysicsConfig()
@@ -112,8 +186,18 @@ class RobotScenario(ScenarioBase):
     ekf: EKFSection = EKFSection()
     tracker: TrackerSection = TrackerSection()
     navigation: NavigationSection
-    random_walk: RandomWalkSection
+    random_walk: RandomWalkSection | None = None  # planner: random_walk
+    mcmc: McmcSection | None = None  # planner: mcmc
+    field: FieldSection | None = None  # the virtual field and the search's metrics
     recording: RecordingSection = RecordingSection()
+
+    @model_validator(mode="after")
+    def _planner_section(self) -> RobotScenario:
+        if self.planner in ("random_walk", "mcmc") and getattr(self, self.planner) is None:
+            raise ValueError(f"planner: {self.planner} needs a `{self.planner}:` section")
+        if self.planner == "mcmc" and self.field is None:
+            raise ValueError("planner: mcmc needs a `field:` section to measure")
+        return self
 
     @model_validator(mode="after")
     def _start_count(self) -> RobotScenario:
@@ -148,6 +232,18 @@ class RobotScenario(ScenarioBase):
         if s.duration < s.navigation.T_nav:
             raise ScenarioError(f"{source}: duration: {s.duration} s is shorter than one T_nav")
 
+        if s.field is not None:
+            self._check_field(source)
+        if s.planner == "mcmc":
+            self._check_mcmc(source)
+        if isinstance(s.planner, UserClass):
+            from rcsim.user_code import load
+
+            load(s.planner, "planner", f"{source}: planner")
+        if isinstance(s.estimator, UserClass):
+            from rcsim.user_code import load
+
+            load(s.estimator, "estimator", f"{source}: estimator")
         hx, hy = plat.half_size
         r = robot.body_radius
         if s.robots.start == "random":
@@ -155,7 +251,7 @@ class RobotScenario(ScenarioBase):
             # Starts are drawn one after another at random: such a placement jams at 54.7 %
             # of the area covered (random sequential adsorption of discs) and slows long
             # before; 40 % keeps every seed's placement quick.
-            d = max(s.robots.min_separation, 2 * r)
+            d = max(self.start_separation, 2 * r)
             fit = int(0.40 * (2 * sx + d) * (2 * sy + d) / (math.pi * d * d / 4))
             if s.robots.count > fit:
                 raise ScenarioError(
@@ -176,3 +272,110 @@ class RobotScenario(ScenarioBase):
                         raise ScenarioError(
                             f"{source}: robots.start[{i}]: overlaps robots.start[{j}]"
                         )
+
+    def follower(self):
+        """The onboard Dubins follower these navigation and stepper values make."""
+        from controllers.epuck.navigation import DubinsFollower, NavigationConfig
+        from controllers.epuck.wheels import DiffDriveGeometry
+        from rcsim.config.base import as_config
+        from rcsim.world import epuck_geometry
+
+        robot, st = epuck_geometry(), self.stepper
+        geometry = DiffDriveGeometry(
+            robot.wheel_radius, robot.axle_length, st.steps_per_rev, st.max_steps_per_s
+        )
+        return DubinsFollower(
+            geometry, as_config(self.navigation, NavigationConfig, exclude=("T_nav",))
+        )
+
+    @property
+    def start_separation(self) -> float:
+        """Least distance between random starts: the MCMC clearance keeps robots this far."""
+        if self.planner == "mcmc" and self.mcmc is not None:
+            return max(self.robots.min_separation, self.mcmc.separation)
+        return self.robots.min_separation
+
+    def _check_field(self, source: str) -> None:
+        """The field's sources on the search space, as many weights and rates as sources."""
+        from rcsim.world import platform_geometry
+
+        f = self.field
+        bounds = platform_geometry().search_bounds
+        xmin, xmax, ymin, ymax = bounds
+        if f.sources != "random":
+            for name, values in (("weights", f.weights), ("rates", f.rates)):
+                if name == "rates" and f.kind != "exponential":
+                    continue
+                if len(values) != len(f.sources):
+                    raise ScenarioError(
+                        f"{source}: field.{name}: {len(values)} values for {len(f.sources)} sources"
+                    )
+            for i, p in enumerate(field_positions(f, bounds)):
+                if not (xmin <= p[0] <= xmax and ymin <= p[1] <= ymax):
+                    raise ScenarioError(
+                        f"{source}: field.sources[{i}]: {tuple(f.sources[i])} lies off "
+                        f"the {xmax - xmin:.2f} x {ymax - ymin:.2f} m search space"
+                    )
+
+    def _check_mcmc(self, source: str) -> None:
+        """§4.5.3's limits: the least T_s, the separation a step and the Dubins geometry
+        guarantee, and how many robots that leaves room for."""
+        from controllers.epuck.mcmc_planner import separation
+        from rcsim.world import epuck_geometry, platform_geometry
+
+        m, nav = self.mcmc, self.navigation
+        plat, robot = platform_geometry(), epuck_geometry()
+        xmin, xmax, ymin, ymax = plat.search_bounds
+        if m.r_d > m.step:
+            raise ScenarioError(f"{source}: mcmc.r_d: {m.r_d} m exceeds v̄T = {m.step} m")
+        if m.share_best and m.bias is None:
+            raise ScenarioError(f"{source}: mcmc.share_best: Alg. 4.4 needs mcmc.bias (Alg. 4.2)")
+        v_max = m.step / nav.T_nav
+        follower = self.follower()
+        radius, v_arc, wheel = follower.radius, follower.v_arc, follower.v_straight
+        if m.variable_speed is not None:
+            vv = m.variable_speed
+            if vv.v_min < nav.u1_min or vv.v_min >= v_max:
+                raise ScenarioError(
+                    f"{source}: mcmc.variable_speed.v_min: {vv.v_min} m/s must lie in "
+                    f"[u1_min = {nav.u1_min}, v̄ = {v_max:.4f}) m/s (the wheel limits)"
+                )
+            if m.r_d >= vv.v_min * nav.T_nav:
+                raise ScenarioError(
+                    f"{source}: mcmc.r_d: {m.r_d} m must stay below v_min T_s = "
+                    f"{vv.v_min * nav.T_nav:.3f} m (Assumption 4.1)"
+                )
+        sep = separation(m.step, m.separation, radius, wheel, v_arc)
+        field = "mcmc.clearance" if m.clearance is not None else "mcmc.step"
+        need = 2 * robot.body_radius + 2 * sep.deviation
+        if sep.guaranteed < 2 * robot.body_radius:
+            raise ScenarioError(
+                f"{source}: {field}: a clearance of {100 * m.separation:.1f} cm is smaller than "
+                f"the {100 * need:.1f} cm the robots need (diameter "
+                f"{200 * robot.body_radius:.0f} cm + twice the {100 * sep.deviation:.1f} cm a "
+                f"Dubins path of radius {100 * radius:.2f} cm strays from its segment, "
+                f"navigation.turn_radius: {nav.turn_radius})"
+            )
+        if nav.T_nav < sep.min_period:
+            raise ScenarioError(
+                f"{source}: navigation.T_nav: {nav.T_nav} s is below the {sep.min_period:.2f} s "
+                f"a robot needs to reach a reference {100 * m.step:.0f} cm ahead facing back "
+                f"(u1_min = {nav.u1_min} m/s, u2_max = {nav.u2_max} rad/s, "
+                f"turn_radius: {nav.turn_radius})"
+            )
+        # Robots a clearance apart on Xn = X eroded by 2 r_D: the random-start packing bound.
+        w, h = xmax - xmin - 4 * m.r_d, ymax - ymin - 4 * m.r_d
+        d = m.separation
+        fit = int(0.40 * (w + d) * (h + d) / (math.pi * d * d / 4))
+        if self.robots.count > fit:
+            raise ScenarioError(
+                f"{source}: robots.count: {self.robots.count} robots kept {100 * d:.0f} cm "
+                f"apart do not fit on the {w:.2f} x {h:.2f} m shrunk search space (at most {fit})"
+            )
+
+
+def field_positions(f: FieldSection, bounds) -> list[tuple[float, float]]:
+    """The field's source positions in the bed's frame (m)."""
+    xmin, _, ymin, _ = bounds
+    ox, oy = (xmin, ymin) if f.origin == "corner" else (0.0, 0.0)
+    return [(ox + f.unit * x, oy + f.unit * y) for x, y in f.sources]

@@ -1,0 +1,280 @@
+"""The robot bed searching a virtual field: Algorithm 3.1 on the robots (thesis
+§4.5.2–4.5.3, Figs. 4.13–4.15), or any group planner.
+
+The robot bed's pipeline (camera → blobs → association + EKF → planner → Dubins → steppers)
+with a field: every T_s the PC evaluates it at each robot's measured pose — the step
+start's measurement — and the high level issues the next reference poses: the MCMC group
+planner (controllers/epuck/mcmc_planner.py), a user's GroupPlanner (rcsim/user_code.py),
+or the random walk. The run keeps the histogram of the measured positions x_1, x_2, … on
+the 24 × 17 grid of Fig. 4.14 and κ over time (§3.4.2); ground truth gives only the
+separation and contact figures.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from controllers.epuck.mcmc_planner import MCMCPlanner, separation
+from controllers.epuck.mcmc_planner import bed_sampler as sampler_for
+from controllers.mcmc import kernel as K
+from controllers.mcmc.domains import Rectangle
+from controllers.mcmc.engine import encode_fields
+from controllers.mcmc.fields import ExponentialSources, GaussianSources
+from controllers.mcmc.metrics import bin_index, kappa
+from controllers.mcmc.streams import ENV, normal, states
+from rcsim.beds.robot import RobotBed
+from rcsim.config.base import UserClass
+from rcsim.config.robot import McmcSection, RobotScenario, field_positions
+from rcsim.user_code import Timed, build
+
+__all__ = ["FieldBed", "bed_field", "bed_sampler"]
+
+
+def bed_field(f, bounds, rng: np.random.Generator) -> GaussianSources | ExponentialSources:
+    """The scenario's field in the bed's frame and metres: (4.45)'s cm rates per metre."""
+    w = np.asarray(f.weights, dtype=float)
+    if f.sources == "random":
+        pos = Rectangle(*bounds).sample(rng, len(w))
+    else:
+        pos = np.asarray(field_positions(f, bounds), dtype=float)
+    if f.kind == "exponential":
+        return ExponentialSources(pos, w, np.asarray(f.rates, dtype=float) / f.unit)
+    return GaussianSources(pos, w, f.m / f.unit**2)
+
+
+def bed_sampler(m: McmcSection, period: float, bounds):
+    """The sampler of the scenario's chains (and of its point-vehicle twin)."""
+    from rcsim.user_code import make_config
+
+    return sampler_for(make_config(MCMCPlanner, m.model_dump(mode="json"), "mcmc"), period, bounds)
+
+
+def planner_spec(scenario: RobotScenario) -> UserClass:
+    """The planner to build: a user's class, or the shipped MCMC through the same loader."""
+    if isinstance(scenario.planner, UserClass):
+        return scenario.planner
+    return UserClass(
+        python="controllers.epuck.mcmc_planner:MCMCPlanner",
+        params=scenario.mcmc.model_dump(mode="json"),
+    )
+
+
+class FieldBed(RobotBed):
+    """The robot bed with a field to search: every robot running Algorithm 3.1 (or 4.1,
+    4.2, 4.4), a user's group planner, or the random walk."""
+
+    view_name = "platform and field"
+
+    def __init__(self, scenario: RobotScenario, recorder=None):
+        super().__init__(scenario, recorder)
+        fs, bounds = scenario.field, self.plat.search_bounds
+        self.fs = fs  # None: a user's planner on a bed without a field (no measurements)
+        self.field = bed_field(fs, bounds, self.rng) if fs else None
+        self._fld = encode_fields([self.field]) if fs else None
+        self.env = states(scenario.seed, [(0, i) for i in range(self.n)], ENV)
+        self.group: Timed | None = None
+        self.separation = None
+        period = scenario.navigation.T_nav
+        if scenario.planner == "mcmc":
+            m = scenario.mcmc
+            f = self.followers[0]
+            self.separation = separation(m.step, m.separation, f.radius, f.v_straight, f.v_arc)
+        if scenario.planner != "random_walk":
+            self.group = build(planner_spec(scenario), "planner", "planner", self.context(), period)
+            self.timed.append(self.group)
+        self.bounds = bounds
+        self.grid = fs.bins if fs else (1, 1)
+        self.counts = np.zeros(self.grid[0] * self.grid[1], dtype=np.int64)
+        self.coarse = fs.kappa_bins if fs else (1, 1)
+        self.counts_coarse = np.zeros(self.coarse[0] * self.coarse[1], dtype=np.int64)
+        self.maximiser = np.asarray(self.field.maximiser(), dtype=float) if fs else None
+        self.kappa_trace: list[tuple[float, float, float]] = []  # t, κ (kappa_bins), κ (bins)
+        self.measured: list[tuple[float, np.ndarray, np.ndarray]] = []  # last step's (t, x, y)
+        self.min_gap = np.inf  # m, least centre distance between two robots seen
+
+    def _make_planners(self, bounds) -> list:
+        if self.scenario.planner == "random_walk":
+            return super()._make_planners(bounds)
+        return []  # one group planner for all robots
+
+    def measure(self, poses: np.ndarray) -> np.ndarray:
+        """ȳ = clip(C(x) + η, 0, 1) at each measured pose (3.22), (3.23); None: no field."""
+        if self.field is None:
+            return None
+        fkind, src, w, rates = self._fld
+        sigma = self.fs.sensor_sigma
+        y = np.empty(self.n)
+        for i, (px, py) in enumerate(poses[:, :2]):
+            c = K.field_value(fkind, src[0], w, rates, float(px), float(py))
+            y[i] = min(max(c + sigma * normal(self.env, i), 0.0), 1.0) if sigma else min(c, 1.0)
+        return y
+
+    def _plan(self, t: float, measured: np.ndarray) -> np.ndarray:
+        y = self.measure(measured)
+        first = not self.measured
+        self.measured = [(t, measured.copy(), y)]
+        if not first and self.field is not None:  # x_1, x_2, …, as the engine counts
+            np.add.at(self.counts, bin_index(measured[:, :2], self.bounds, self.grid), 1)
+            np.add.at(self.counts_coarse, bin_index(measured[:, :2], self.bounds, self.coarse), 1)
+            self.kappa_trace.append((t, self._kappa(self.counts_coarse), self._kappa(self.counts)))
+        if self.scenario.planner == "random_walk":
+            refs = super()._plan(t, measured)
+        else:
+            refs = np.asarray(self.group.plan(measured, y), dtype=float)
+            self._check_references(refs)
+        if self.recorder is not None:
+            self._record_mcmc(t, y)
+        return refs
+
+    def _kappa(self, counts: np.ndarray) -> float:
+        """κ (§3.4.2) of a histogram on the rectangle (every bin in X)."""
+        grid = self.grid if len(counts) == len(self.counts) else self.coarse
+        target = int(bin_index(self.maximiser, self.bounds, grid))
+        in_x = np.ones(len(counts), dtype=bool)
+        return float(kappa(counts, target, 1.0, float(len(counts)), in_x))
+
+    def _contacts_task(self, t: float) -> None:
+        super()._contacts_task(t)
+        p = self.world.poses()[:, :2]
+        d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
+        d[np.diag_indices(self.n)] = np.inf
+        self.min_gap = min(self.min_gap, float(d.min()))
+
+    def _check_references(self, refs: np.ndarray) -> None:
+        if refs.shape != (self.n, 3) or not np.all(np.isfinite(refs)):
+            raise ValueError(
+                f"planner: plan() returned references of shape {refs.shape} (finite: "
+                f"{bool(np.all(np.isfinite(refs)))}) for {self.n} robots: it must return "
+                f"(n, 3) finite x, y (m), θ (rad)"
+            )
+
+    # -- recording ---------------------------------------------------------------------
+    def _record_mcmc(self, t: float, y: np.ndarray) -> None:
+        rec = self.recorder
+        rec.set_time(t)
+        if self.group is not None:
+            rec.log("mcmc/planner_ms", rr.Scalars(self.group.times.last_ms))
+        if self.field is None:
+            return
+        bx, by = self.grid
+        h = self.counts.reshape(bx, by).T[::-1].astype(float)
+        rec.log("mcmc/histogram", rr.Image((255 * h / max(h.max(), 1.0)).astype(np.uint8)))
+        if self.kappa_trace:
+            rec.log("mcmc/kappa_percent", rr.Scalars(100.0 * self.kappa_trace[-1][1]))
+        rec.log("mcmc/measurement", rr.Scalars(y))
+
+    def log_static(self) -> None:
+        super().log_static()
+        rec = self.recorder
+        if rec is None or self.field is None:
+            return
+        xmin, xmax, ymin, ymax = self.bounds
+        gx, gy = np.linspace(xmin, xmax, 97), np.linspace(ymin, ymax, 71)
+        X, Y = np.meshgrid(gx, gy, indexing="ij")
+        pts = np.stack([X.ravel(), Y.ravel()], -1)
+        c = np.clip(self.field(pts), 0.0, 1.0)
+        colours = np.stack([40 + 215 * c, 60 + 100 * c, 120 - 100 * c], -1).astype(np.uint8)
+        nx, ny = len(gx), len(gy)
+        idx = np.arange(nx * ny).reshape(nx, ny)
+        a, b, cc, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
+        tris = np.concatenate(
+            [np.stack([a, b, cc], -1).reshape(-1, 3), np.stack([a, cc, d], -1).reshape(-1, 3)]
+        )
+        rec.log(
+            "world/field",
+            rr.Mesh3D(
+                vertex_positions=np.c_[pts, np.full(len(pts), 0.0005)],
+                triangle_indices=tris,
+                vertex_colors=colours,
+            ),
+            static=True,
+        )
+        rec.log(
+            "world/field_maximum",
+            rr.Points3D([[*self.maximiser, 0.002]], radii=0.02, colors=[255, 255, 255]),
+            static=True,
+        )
+        rec.log("mcmc/measurement", rr.SeriesLines(names=self.world.names), static=True)
+        rec.log("mcmc/kappa_percent", rr.SeriesLines(names="κ (% of X)"), static=True)
+
+    def side_views(self) -> list:
+        """Beside the platform over the field: the histogram and κ."""
+        return [
+            rrb.Spatial2DView(origin="mcmc/histogram", name="histogram (Fig. 4.14)"),
+            rrb.TimeSeriesView(origin="mcmc/kappa_percent", name="κ (%)"),
+        ]
+
+    # -- results -----------------------------------------------------------------------
+    def planner_results(self) -> dict:
+        over_time = {}
+        for minutes in self.fs.checkpoints_min if self.fs else ():
+            k = self._kappa_index(minutes)
+            if k is not None:
+                over_time[f"{minutes:04.1f}"] = round(self.kappa_trace[k][1], 5)
+        per_minute, per_minute_fine = [], []
+        for minutes in range(1, int(self.sim_time // 60.0) + 1):
+            k = self._kappa_index(minutes)
+            if k is None:
+                break
+            per_minute.append(round(self.kappa_trace[k][1], 5))
+            per_minute_fine.append(round(self.kappa_trace[k][2], 5))
+        gap = self.min_gap if np.isfinite(self.min_gap) else None
+        out = super().planner_results() if self.scenario.planner == "random_walk" else {}
+        if self.field is not None:
+            out["field"] = self._field_results(over_time, per_minute, per_minute_fine)
+        sep = {
+            "robot_diameter_cm": round(200 * self.robot.body_radius, 2),
+            "min_seen_cm": None if gap is None else round(100 * gap, 2),
+        }
+        if self.separation is not None:
+            s = self.separation
+            sep.update(
+                clearance_cm=round(100 * s.clearance, 2),
+                path_deviation_cm=round(100 * s.deviation, 2),
+                guaranteed_cm=round(100 * s.guaranteed, 2),
+                min_period_s=round(s.min_period, 3),
+                period_s=self.scenario.navigation.T_nav,
+            )
+        out["separation"] = sep
+        if self.scenario.planner == "mcmc":
+            out["mcmc"] = self.group.report()
+        return out
+
+    def _field_results(self, over_time: dict, per_minute: list, per_minute_fine: list) -> dict:
+        fs = self.fs
+        some = bool(self.counts.sum())
+        return {
+            "samples": int(self.counts.sum()),
+            "kappa_bins": list(fs.kappa_bins),
+            "kappa": round(self._kappa(self.counts_coarse), 5) if some else None,
+            "kappa_at_min": over_time,
+            "kappa_per_minute": per_minute,  # κ after 1, 2, … min (Fig. 4.15 right)
+            "kappa_fine": round(self._kappa(self.counts), 5) if some else None,  # on `bins`
+            "kappa_fine_per_minute": per_minute_fine,
+            "histogram": {"bins": list(fs.bins), "counts": self.counts.tolist()},
+            "maximiser_m": [round(float(v), 4) for v in self.maximiser],
+        }
+
+    def _kappa_index(self, minutes: float) -> int | None:
+        """Index into the κ trace of the last step at or before `minutes`."""
+        k = int(np.floor(minutes * 60.0 / self.scenario.navigation.T_nav + 1e-9))
+        return k - 1 if 1 <= k <= len(self.kappa_trace) else None
+
+    def headline_figures(self, s: dict) -> str:
+        f, sep, tr = s.get("field"), s["separation"], s["tracking"]
+        parts = [f"κ {f['kappa']} after {f['samples']} samples"] if f else []
+        parts += [
+            f"robot contacts {s['robot_contacts']}, closest {sep['min_seen_cm']} cm"
+            + (f" (guaranteed {sep['guaranteed_cm']} cm)" if "guaranteed_cm" in sep else ""),
+        ]
+        if "mcmc" in s:
+            parts.append(f"forced {s['mcmc']['forced_turns_near_robots']}, "
+                         f"cornered {s['mcmc']['cornered']}")  # fmt: skip
+        for u in s["timing"].get("controllers", []):
+            parts.append(f"{u['class']}: {u['mean_ms']} ms a call, "
+                         f"{u['deadline_misses']} deadline misses")  # fmt: skip
+        parts.append(f"reference error {tr['position_error_cm']['mean']} cm / "
+                     f"{tr['heading_error_deg']['mean']} deg")  # fmt: skip
+        return "; ".join(parts)

@@ -1,0 +1,201 @@
+"""Bring your own controller: a user's class in a role, checked at load, timed, its errors
+kept (rcsim/user_code.py, docs/controllers.md)."""
+
+import json
+import shutil
+import textwrap
+from pathlib import Path
+
+import pytest
+import yaml
+
+from rcsim.beds import build_bed
+from rcsim.cli import main
+from rcsim.config import ScenarioError, load_scenario, parse_scenario
+from rcsim.config.base import UserClass, read_yaml
+from rcsim.user_code import Timed, load
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(tmp_path, scenario: str, *extra: str) -> tuple[int, dict]:
+    out = tmp_path / f"run{len(list(tmp_path.glob('run*')))}"
+    code = main(["run", scenario, "--out", str(out), "--quiet", *extra])
+    return code, json.loads((out / "summary.json").read_text())
+
+
+def test_the_two_worked_examples_run_from_a_folder_outside_the_repository(tmp_path, monkeypatch):
+    shutil.copytree(ROOT / "docs" / "examples", tmp_path / "docs" / "examples")
+    monkeypatch.chdir(tmp_path)
+    code, s = run(tmp_path, "docs/examples/epuck_greedy.yaml", "--duration", "40")
+    assert code == 0 and s["status"] == "completed", s["error"]
+    timing = s["timing"]["controllers"][0]
+    assert timing["class"] == "GreedyClimb" and timing["calls"] == 12
+    assert timing["deadline_misses"] == 0 and s["robot_contacts"] == 0
+    assert s["field"]["samples"] == 7 * 11
+    code, s = run(tmp_path, "docs/examples/heli_circle_lqr.yaml")
+    assert code == 0 and s["status"] == "completed", s["error"]
+    assert (
+        s["controller"].startswith("user ")
+        and s["timing"]["controllers"][0]["class"] == "LQRFlight"
+    )
+    assert max(s["rms_cm"].values()) < 1.5  # the LTV MPC: ~0.4 cm; a wrong gain: > 5 cm
+
+
+def user_file(tmp_path, body: str, name: str = "mine.py") -> Path:
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(body))
+    return path
+
+
+def with_planner(python: str, **params) -> dict:
+    _, data = read_yaml("epuck_mcmc")
+    return {**data, "perception": False, "planner": {"python": python, "params": params}}
+
+
+@pytest.mark.parametrize(
+    ("body", "match"),
+    [
+        ("class P:\n    def __init__(self, c, x): pass\n", r"P has no method plan\(\)"),
+        (
+            "class P:\n    def __init__(self, c, x): pass\n"
+            "    def plan(self, poses): return poses\n",
+            r"P.plan\(self, poses\) does not match the role planner",
+        ),
+        ("class Q:\n    pass\n", r"has no class 'P'"),
+        ("import not_a_module_anywhere\n", r"importing .* failed: ModuleNotFoundError"),
+    ],
+)
+def test_a_class_that_does_not_fit_its_role_is_refused_at_load_naming_it(tmp_path, body, match):
+    path = user_file(tmp_path, body)
+    with pytest.raises(ScenarioError, match=r"planner\.python: .*" + match):
+        parse_scenario(with_planner(f"{path}:P"))
+
+
+def test_params_the_class_config_refuses_are_refused_naming_the_field(tmp_path):
+    path = tmp_path / "planner.py"
+    assert main(["init-controller", "planner", "--out", str(path)]) == 0
+    parse_scenario(with_planner(f"{path}:Planner", step=0.15))
+    with pytest.raises(ScenarioError, match=r"planner\.params\.step: Input should be a valid"):
+        parse_scenario(with_planner(f"{path}:Planner", step="0.15"))
+    with pytest.raises(ScenarioError, match=r"planner\.params\.stride: not a field of Config"):
+        parse_scenario(with_planner(f"{path}:Planner", stride=0.1))
+    with pytest.raises(ScenarioError, match=r"planner\.python: no module 'no_such_pkg'"):
+        parse_scenario(with_planner("no_such_pkg.planners:Greedy"))
+
+
+def test_a_controller_that_sleeps_past_its_period_misses_its_deadline(tmp_path):
+    """Every 10th call of a 50 Hz flight controller sleeps 30 ms: those, and only those,
+    are counted as deadline misses (20 ms)."""
+    tpl = tmp_path / "flight.py"
+    assert main(["init-controller", "flight_controller", "--out", str(tpl)]) == 0
+    slow = user_file(
+        tmp_path,
+        f"""
+        import sys, time
+        sys.path.insert(0, {str(tmp_path)!r})
+        from flight import Flight
+
+        class Slow(Flight):
+            calls = 0
+
+            def step(self, pose, t):
+                Slow.calls += 1
+                if Slow.calls % 10 == 0:
+                    time.sleep(0.03)
+                return super().step(pose, t)
+        """,
+        "slow.py",
+    )
+    _, data = read_yaml("heli_hover_lti")
+    data["controller"] = {"user": {"python": f"{slow}:Slow"}}
+    s = build_bed(parse_scenario(data)).run(2.0, progress=False)
+    t = s["timing"]["controllers"][0]
+    assert t["calls"] == 100 and t["deadline_ms"] == pytest.approx(20.0)
+    assert t["deadline_misses"] == 10 and t["max_ms"] > 30.0
+
+
+def test_an_exception_in_user_code_fails_the_run_with_the_users_traceback(tmp_path):
+    path = user_file(
+        tmp_path,
+        """
+        import numpy as np
+
+        class Fragile:
+            def __init__(self, config, context):
+                self.calls = 0
+
+            def plan(self, poses, measurements, share=False):
+                self.calls += 1
+                if self.calls == 3:
+                    return np.zeros(3) + int("three")
+                return poses.copy()
+        """,
+    )
+    scenario = tmp_path / "fragile.yaml"
+    scenario.write_text(yaml.safe_dump(with_planner(f"{path}:Fragile")))
+    out = tmp_path / "out"
+    assert main(["run", str(scenario), "--out", str(out), "--quiet", "--duration", "30"]) == 1
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "UserCodeError: Fragile.plan raised ValueError" in s["error"]
+    assert f'File "{path}", line 11, in plan' in s["error"]
+    assert s["sim_time_s"] == pytest.approx(7.2, abs=0.01)  # the third call, t = 2 T_s
+    assert (out / "recording.rrd").stat().st_size > 0
+
+
+def test_the_shipped_planner_loads_through_the_same_path_and_flies_the_same(tmp_path):
+    """`planner: mcmc` is the class controllers.epuck.mcmc_planner:MCMCPlanner built by the
+    user-code loader; naming that class by hand gives the same run."""
+    shipped = load_scenario("epuck_mcmc").model_copy(update={"perception": False})
+    cls, config = load(
+        UserClass(python="controllers.epuck.mcmc_planner:MCMCPlanner",
+                  params=shipped.mcmc.model_dump(mode="json")),
+        "planner", "planner",
+    )  # fmt: skip
+    assert cls.__name__ == "MCMCPlanner" and config.step == 0.2
+    a_bed = build_bed(shipped)
+    assert isinstance(a_bed.group, Timed) and type(a_bed.group._obj) is cls
+    a = a_bed.run(60.0, progress=False)
+    by_hand = parse_scenario(
+        with_planner(
+            "controllers.epuck.mcmc_planner:MCMCPlanner", **shipped.mcmc.model_dump(mode="json")
+        )
+    )
+    b = build_bed(by_hand).run(60.0, progress=False)
+    assert a["field"] == b["field"] and a["tracking"] == b["tracking"]
+
+
+@pytest.mark.parametrize("role", ["planner", "estimator", "flight_controller", "patrol"])
+def test_every_template_is_a_working_controller_for_its_role(tmp_path, monkeypatch, role):
+    from rcsim.cli import TEMPLATE_USE
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["init-controller", role]) == 0
+    assert main(["init-controller", role]) == 2  # never overwritten
+    cls, line, scenario = TEMPLATE_USE[role]
+    data = {
+        "extends": scenario,
+        "name": f"try_{role}",
+        **yaml.safe_load(line.format(path=f"./{role}.py")),
+    }
+    (tmp_path / "try.yaml").write_text(yaml.safe_dump(data))
+    code, s = run(tmp_path, "try.yaml", "--duration", "4")
+    assert code == 0 and s["status"] == "completed", s["error"]
+    assert [t["class"] for t in s["timing"]["controllers"]][-1] == cls
+    assert s["timing"]["controllers"][-1]["calls"] > 0
+
+
+def test_a_sweep_takes_a_user_controller_like_any_field(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["init-controller", "planner"]) == 0
+    (tmp_path / "base.yaml").write_text(
+        yaml.safe_dump({"extends": "epuck_mcmc", "name": "base", "perception": False})
+    )
+    code = main(["sweep", "base.yaml", "--runs", "1", "--duration", "20", "--quiet",
+                 "--out", "sw", "--set", "planner.python=./planner.py:Planner"])  # fmt: skip
+    assert code == 0
+    summary = json.loads((tmp_path / "sw" / "summary.json").read_text())
+    (name,) = summary["settings"]
+    assert summary["settings"][name]["runs"] == 1 and summary["settings"][name]["failed"] == 0
+    run_file = next((tmp_path / "sw" / name).glob("seed_*.json"))
+    assert json.loads(run_file.read_text())["timing"]["controllers"][0]["class"] == "Planner"
