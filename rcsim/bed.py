@@ -92,6 +92,13 @@ class Bed:
         # time per call against their period goes to the summary's timing.
         self.timed: list = []
 
+    def track(self, timed) -> None:
+        """Report a timed controller (rcsim/user_code.py) in the summary, and record its
+        compute time per call and its deadline misses."""
+        self.timed.append(timed)
+        if self.recorder is not None:
+            timed.record(self.recorder, lambda: self.loop.time if self.loop else 0.0)
+
     # -- what a bed supplies ------------------------------------------------------------
     def results(self) -> dict:
         """The figures of the run that do not depend on the wall clock."""

@@ -94,6 +94,47 @@ def planar_arrows(
     )
 
 
+class ArrowColumns:
+    """Planar poses of several entities, buffered and sent as columns: one call per entity
+    every `every` ticks instead of one per tick (the robots' arrows were 15 % of a run's
+    time logged row by row). 50 ticks (5 s at the 10 Hz pose rate) keep the file as small
+    as row logging did (10 doubled it: a chunk per call); a live viewer sees the arrows
+    that much late. `flush` sends what is buffered; a bed calls it on close."""
+
+    def __init__(self, recorder: Recorder, paths: list[str], z: float, length: float,
+                 every: int = 50):  # fmt: skip
+        self.recorder, self.paths = recorder, paths
+        self.z, self.length, self.every = z, length, every
+        self.times: list[float] = []
+        self.poses: list[np.ndarray] = []
+
+    def add(self, t: float, poses: np.ndarray) -> None:
+        self.times.append(t)
+        self.poses.append(np.array(poses, dtype=float))
+        if len(self.times) >= self.every:
+            self.flush()
+
+    def flush(self) -> None:
+        if not self.times or self.recorder._closed:
+            return
+        times, poses = np.array(self.times), np.stack(self.poses)  # (k,), (k, n, 3)
+        index = [rr.TimeColumn(TIMELINE, duration=times)]
+        zs = np.full(len(times), self.z)
+        for i, path in enumerate(self.paths):
+            p = poses[:, i]
+            self.recorder.rec.send_columns(
+                path,
+                indexes=index,
+                columns=rr.Arrows3D.columns(
+                    origins=np.c_[p[:, :2], zs],
+                    vectors=np.c_[self.length * np.cos(p[:, 2]),
+                                  self.length * np.sin(p[:, 2]), np.zeros(len(p))],
+                ),
+            )  # fmt: skip
+        self.times.clear()
+        self.poses.clear()
+
+
 def stats(values: np.ndarray | list[float]) -> dict[str, float | int | None]:
     """Mean, max, 95th percentile and count of a sample, rounded for the summary."""
     a = np.asarray(values, dtype=float)

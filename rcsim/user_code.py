@@ -69,7 +69,7 @@ def _import(spec: str, where: str):
     if spec.count(":") != 1:
         raise ScenarioError(f"{where}: {spec!r} must be 'module:Class' or 'file.py:Class'")
     target, name = spec.split(":")
-    if target.endswith(".py") or os.sep in target or "/" in target:
+    if is_file_spec(target):
         path = Path(target).expanduser().resolve()
         if not path.is_file():
             raise ScenarioError(f"{where}: no file {target!r} (from {os.getcwd()})")
@@ -101,6 +101,25 @@ def _import(spec: str, where: str):
     if cls is None or not inspect.isclass(cls):
         raise ScenarioError(f"{where}: {target} has no class {name!r}")
     return cls
+
+
+def is_file_spec(target: str) -> bool:
+    return target.endswith(".py") or os.sep in target or "/" in target
+
+
+def absolute_user_paths(data):
+    """`data` with every `python: ./file.py:Class` made absolute against the working
+    directory, so a sweep's workers (other processes, Ray) find the same file."""
+    if isinstance(data, dict):
+        out = {k: absolute_user_paths(v) for k, v in data.items()}
+        spec = out.get("python")
+        if isinstance(spec, str) and spec.count(":") == 1 and is_file_spec(spec.split(":")[0]):
+            target, name = spec.split(":")
+            out["python"] = f"{Path(target).expanduser().resolve()}:{name}"
+        return out
+    if isinstance(data, list):
+        return [absolute_user_paths(v) for v in data]
+    return data
 
 
 def _positional(fn) -> list[str]:
@@ -242,8 +261,13 @@ class Timed:
         object.__setattr__(
             self, "times", CallTimes(role_name, type(obj).__qualname__, 1e3 * period)
         )
+        object.__setattr__(self, "_rec", None)
         for name in role.methods:
             object.__setattr__(self, name, self._wrap(getattr(obj, name), name))
+
+    def record(self, recorder, clock) -> None:
+        """Log every call's compute time, and each deadline miss, at the sim time `clock()`."""
+        object.__setattr__(self, "_rec", (recorder, clock))
 
     def _wrap(self, fn, name: str):
         times = self.times
@@ -266,9 +290,28 @@ class Timed:
             times.times.append(ms)
             if ms > times.deadline_ms:
                 times.misses += 1
+            if self._rec is not None:
+                self._log(ms, name)
             return out
 
         return call
+
+    def _log(self, ms: float, method: str) -> None:
+        import rerun as rr
+
+        rec, clock = self._rec
+        times = self.times
+        rec.set_time(clock())
+        rec.log(f"controllers/{times.role}/compute_ms", rr.Scalars(ms))
+        if ms > times.deadline_ms:
+            rec.log(
+                f"controllers/{times.role}/deadline",
+                rr.TextLog(
+                    f"{times.cls}.{method}: {ms:.1f} ms > {times.deadline_ms:.1f} ms "
+                    f"(miss {times.misses})",
+                    level="WARN",
+                ),
+            )
 
     def __getattr__(self, name: str):
         return getattr(self._obj, name)

@@ -214,3 +214,30 @@ def test_the_comparison_runs_bed_and_twin_resumes_and_engines_agree(tmp_path):
     assert other["rows"] == r["rows"] and other["bed_samples"] == r["bed_samples"]
     with pytest.raises(ScenarioError, match="minutes"):
         load_comparison(spec_file, {"minutes": [5]})
+
+
+def test_the_biased_proposal_on_its_grid_only_returns_admissible_headings():
+    """NH with its bias pointing out of X and robots on the other side: the 64 biased
+    draws fail and the truncated normal is drawn on the heading grid; every heading it
+    returns keeps the next-next position in Xn and the segment clear (an invalid one had
+    driven a robot off the table: the grid marked invalid headings with −inf, which
+    fast-math may not compare)."""
+    from controllers.mcmc import kernel as K
+    from controllers.mcmc.streams import PLANNER, states
+
+    dom = Rectangle(-1.2, 1.2, -0.875, 0.875)
+    sampler = Sampler(
+        dom, MCMCParams(0.2 / 3.6, 3.6, 0.05, 12.0, 0.51, 0.0101),
+        bias=HeadingBias(np.deg2rad(10.0)),
+    )  # fmt: skip
+    x, theta = np.array([-0.85, 0.0]), np.pi  # heading out: the turn is forced
+    obs = np.array([[-0.85 + 0.3 * np.cos(a), 0.3 * np.sin(a)] * 2 for a in (-0.4, 0.0, 0.4)])
+    stream = states(5, [(0, 0)], PLANNER)
+    best = ((-1.15, 0.0), 0.9)  # the memory lies beyond the edge: the bias points out
+    for _ in range(300):
+        s = sampler.step(x, theta, 0.2 / 3.6, best, 0.2, stream, 0, (0.2, x), obs, 0.2)
+        assert s is not None
+        nx, ny, th = s[K.S_X], s[K.S_Y], s[K.S_TH]
+        assert dom.contains(np.array([nx + 0.2 * np.cos(th), ny + 0.2 * np.sin(th)]), 0.1)
+        end = (nx + 0.2 * np.cos(th), ny + 0.2 * np.sin(th))
+        assert K.clear_of(obs, nx, ny, *end, 0.2)

@@ -13,6 +13,7 @@ from rcsim.beds import build_bed
 from rcsim.cli import main
 from rcsim.config import ScenarioError, load_scenario, parse_scenario
 from rcsim.config.base import UserClass, read_yaml
+from rcsim.record import Recorder, recorded_entities
 from rcsim.user_code import Timed, load
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -109,10 +110,17 @@ def test_a_controller_that_sleeps_past_its_period_misses_its_deadline(tmp_path):
     )
     _, data = read_yaml("heli_hover_lti")
     data["controller"] = {"user": {"python": f"{slow}:Slow"}}
-    s = build_bed(parse_scenario(data)).run(2.0, progress=False)
+    rec = Recorder(tmp_path / "rec", "rcsim_test")
+    try:
+        s = build_bed(parse_scenario(data), rec).run(2.0, progress=False)
+    finally:
+        rec.close()
     t = s["timing"]["controllers"][0]
     assert t["calls"] == 100 and t["deadline_ms"] == pytest.approx(20.0)
     assert t["deadline_misses"] == 10 and t["max_ms"] > 30.0
+    entities = set(recorded_entities(tmp_path / "rec" / "recording.rrd"))
+    assert {"/controllers/flight_controller/compute_ms",
+            "/controllers/flight_controller/deadline"} <= entities  # fmt: skip
 
 
 def test_an_exception_in_user_code_fails_the_run_with_the_users_traceback(tmp_path):

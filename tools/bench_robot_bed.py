@@ -21,7 +21,6 @@ import numpy as np
 
 import rcsim  # noqa: F401  (sets MUJOCO_GL before mujoco loads)
 from rcsim.beds import build_bed
-from rcsim.beds.robot import RobotBed
 from rcsim.config import load_scenario
 from rcsim.devices.camera import RenderedCamera
 from rcsim.record import Recorder
@@ -69,7 +68,7 @@ def recorded_run(scenario, duration: float) -> tuple[float, float, str]:
 
 
 def render_fps(scenario, frames: int = 200) -> tuple[float, float]:
-    bed = RobotBed(scenario.model_copy(update={"perception": False}))
+    bed = build_bed(scenario.model_copy(update={"perception": False}))
     w, h = scenario.camera.width, scenario.camera.height
     model = bed.world.model
 

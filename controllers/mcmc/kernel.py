@@ -65,7 +65,7 @@ def inside(kind, dpar, verts, px, py, margin):
         )
     n = verts.shape[0]
     crossings = 0
-    dmin = np.inf
+    dmin = 1e300  # not inf: fast-math `ninf` (see _truncated_on_grid)
     for a in range(n):
         b = (a + 1) % n
         ax, ay, bx, by = verts[a, 0], verts[a, 1], verts[b, 0], verts[b, 1]
@@ -131,26 +131,37 @@ def _truncated_on_grid(
     kind, dpar, verts, nx, ny, step, margin, bias, sigma, u, obs, length, clearance
 ):
     """Inverse-CDF draw of N(bias, σ²), wrapped, restricted to the valid headings of a
-    0.5° grid (log-weights, so tails 30 σ out still count). NaN if none is valid."""
-    logw = np.full(GRID, -np.inf)
-    top = -np.inf
+    0.5° grid (log-weights, so tails 30 σ out still count). Returns (found, heading).
+
+    No infinity or NaN marks an invalid heading: the kernel is compiled with fast-math
+    (`ninf`, `nnan`), under which comparisons with them are undefined — a mask does.
+    """
+    ok = np.zeros(GRID, dtype=np.bool_)
+    logw = np.zeros(GRID)
+    top, any_ok = 0.0, False
     for j in range(GRID):
         c = -math.pi + TWO_PI * (j + 0.5) / GRID
         if _valid(kind, dpar, verts, nx, ny, step, c, margin, obs, length, clearance):
             d = (c - bias + math.pi) % TWO_PI - math.pi
             logw[j] = -0.5 * (d / sigma) ** 2
-            top = max(top, logw[j])
-    if top == -np.inf:
-        return math.nan
+            ok[j] = True
+            if not any_ok or logw[j] > top:
+                top, any_ok = logw[j], True
+    if not any_ok:
+        return False, 0.0
     total = 0.0
     for j in range(GRID):
-        total += math.exp(logw[j] - top)
+        if ok[j]:
+            total += math.exp(logw[j] - top)
     target, acc = u * total, 0.0
+    last = 0
     for j in range(GRID):
-        acc += math.exp(logw[j] - top)
-        if acc >= target and logw[j] > -np.inf:
-            return -math.pi + TWO_PI * (j + 0.5) / GRID
-    return -math.pi + TWO_PI * (np.argmax(logw) + 0.5) / GRID
+        if ok[j]:
+            acc += math.exp(logw[j] - top)
+            last = j
+            if acc >= target:
+                return True, -math.pi + TWO_PI * (j + 0.5) / GRID
+    return True, -math.pi + TWO_PI * (last + 0.5) / GRID
 
 
 @_jit
@@ -274,11 +285,10 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc, obs):
                     found = True
                     break
             if not found:  # the valid headings lie far in the normal's tail: draw on a grid
-                c = _truncated_on_grid(
+                found, c = _truncated_on_grid(
                     kind, dpar, verts, nx, ny, step_max, margin, bias, P[SIGB], uniform(ps, i),
                     obs, length, clearance,
                 )  # fmt: skip
-                found = not math.isnan(c)
         else:  # Alg. 3.1: uniform on the valid headings (3.14)
             for n in range(MAX_DRAWS):
                 c = -math.pi + TWO_PI * uniform(ps, i)

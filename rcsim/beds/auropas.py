@@ -192,7 +192,7 @@ class AuropasBed(RobotBed):
                     seed=s.seed,
                 )
                 rig.strategy = build(s.strategy, "patrol", "strategy", ctx, s.encoder.period)
-                self.timed.append(rig.strategy)
+                self.track(rig.strategy)
                 continue
             if s.strategy == "track":
                 path = ground_path(s.track.path, s.track.speed)

@@ -97,7 +97,7 @@ class HeliBed(Bed):
             lead.controller = build(c.user, "flight_controller", "controller.user",
                                     self._context(params, period), period)  # fmt: skip
             self.user_timing = lead.controller.times
-            self.timed.append(lead.controller)
+            self.track(lead.controller)
         else:
             lead.controller = FlightController(
                 params,

@@ -31,7 +31,7 @@ from rcsim.config.base import UserClass
 from rcsim.config.robot import RobotScenario
 from rcsim.devices.camera import RenderedCamera
 from rcsim.devices.stepper import StepperConfig, StepperWheels
-from rcsim.record import Recorder, planar_arrows
+from rcsim.record import ArrowColumns, Recorder, planar_arrows
 from rcsim.runner import MultiRateLoop, Task
 from rcsim.user_code import build
 from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometry
@@ -97,7 +97,7 @@ class RobotBed(Bed):
         if isinstance(s.estimator, UserClass):
             self.tracker = build(s.estimator, "estimator", "estimator", self.context(),
                                  1.0 / s.camera.fps)  # fmt: skip
-            self.timed.append(self.tracker)
+            self.track(self.tracker)
         else:
             self.tracker = MultiRobotTracker(
                 guess, as_config(s.tracker, TrackerConfig), as_config(s.ekf, EKFConfig)
@@ -117,6 +117,7 @@ class RobotBed(Bed):
                 cal, self.robot.marker_height, as_config(s.detector, BlobDetectorConfig)
             )
         self.references = np.full((self.n, 3), np.nan)
+        self._arrows: tuple[ArrowColumns, ArrowColumns] | None = None  # buffered truth, estimate
         self.commands = np.zeros((self.n, 2), dtype=np.int64)
         self.metrics = Metrics(self.n)
         self._predicted_to = 0.0
@@ -260,12 +261,17 @@ class RobotBed(Bed):
         if rec is None:
             return
         rec.set_time(t)
-        z = self.robot.marker_height
         truth, est = self.world.poses(), self._measured_poses()
         err = np.hypot(*(est[:, :2] - truth[:, :2]).T)
-        for i in range(self.n):
-            rec.log(f"{self._robot(i)}/truth", planar_arrows(truth[i : i + 1], z, 0.05))
-            rec.log(f"{self._robot(i)}/estimate", planar_arrows(est[i : i + 1], z, 0.05))
+        if self._arrows is None:
+            z = self.robot.marker_height
+            names = [self._robot(i) for i in range(self.n)]
+            self._arrows = (
+                ArrowColumns(rec, [f"{p}/truth" for p in names], z, 0.05),
+                ArrowColumns(rec, [f"{p}/estimate" for p in names], z, 0.05),
+            )
+        self._arrows[0].add(t, truth)
+        self._arrows[1].add(t, est)
         rec.log("errors/estimate_cm", rr.Scalars(100.0 * err))  # a named series per robot
 
     def _record_frame(self, t: float, image: np.ndarray, detections: list) -> None:
@@ -369,6 +375,8 @@ class RobotBed(Bed):
 
     # -- results -----------------------------------------------------------------------
     def close(self) -> None:
+        for arrows in self._arrows or ():
+            arrows.flush()
         if self.camera is not None:
             self.camera.close()
 

@@ -83,7 +83,7 @@ class FieldBed(RobotBed):
             self.separation = separation(m.step, m.separation, f.radius, f.v_straight, f.v_arc)
         if scenario.planner != "random_walk":
             self.group = build(planner_spec(scenario), "planner", "planner", self.context(), period)
-            self.timed.append(self.group)
+            self.track(self.group)
         self.bounds = bounds
         self.grid = fs.bins if fs else (1, 1)
         self.counts = np.zeros(self.grid[0] * self.grid[1], dtype=np.int64)
@@ -154,8 +154,6 @@ class FieldBed(RobotBed):
     def _record_mcmc(self, t: float, y: np.ndarray) -> None:
         rec = self.recorder
         rec.set_time(t)
-        if self.group is not None:
-            rec.log("mcmc/planner_ms", rr.Scalars(self.group.times.last_ms))
         if self.field is None:
             return
         bx, by = self.grid
