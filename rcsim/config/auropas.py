@@ -12,7 +12,14 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from rcsim.config.base import NonNegFloat, PositiveFloat, ScenarioError, Strict, UserClass
+from rcsim.config.base import (
+    NonNegFloat,
+    PositiveFloat,
+    ScenarioError,
+    Strict,
+    UserClass,
+    check_user_classes,
+)
 from rcsim.config.robot import RandomWalkSection, RobotScenario
 
 Unit = Annotated[float, Field(ge=0, le=1)]
@@ -176,10 +183,7 @@ class AuropasScenario(RobotScenario):
         return self
 
     def check(self, source: str) -> None:
-        if isinstance(self.strategy, UserClass):
-            from rcsim.user_code import load
-
-            load(self.strategy, "patrol", f"{source}: strategy")
+        check_user_classes(source, [(self.strategy, "patrol", "strategy")])
         super().check(source)
         from rcsim.world import platform_geometry
 

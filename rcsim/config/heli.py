@@ -18,6 +18,7 @@ from rcsim.config.base import (
     ScenarioBase,
     Strict,
     UserClass,
+    check_user_classes,
 )
 
 Vec4 = tuple[float, float, float, float]
@@ -242,7 +243,4 @@ class HeliScenario(ScenarioBase):
 
     def check(self, source: str) -> None:
         """A user's flight controller is imported and checked against its role."""
-        if self.controller.user is not None:
-            from rcsim.user_code import load
-
-            load(self.controller.user, "flight_controller", f"{source}: controller.user")
+        check_user_classes(source, [(self.controller.user, "flight_controller", "controller.user")])

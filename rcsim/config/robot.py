@@ -16,6 +16,7 @@ from rcsim.config.base import (
     ScenarioError,
     Strict,
     UserClass,
+    check_user_classes,
 )
 
 RGB = tuple[
@@ -236,14 +237,9 @@ class RobotScenario(ScenarioBase):
             self._check_field(source)
         if s.planner == "mcmc":
             self._check_mcmc(source)
-        if isinstance(s.planner, UserClass):
-            from rcsim.user_code import load
-
-            load(s.planner, "planner", f"{source}: planner")
-        if isinstance(s.estimator, UserClass):
-            from rcsim.user_code import load
-
-            load(s.estimator, "estimator", f"{source}: estimator")
+        check_user_classes(
+            source, [(s.planner, "planner", "planner"), (s.estimator, "estimator", "estimator")]
+        )
         hx, hy = plat.half_size
         r = robot.body_radius
         if s.robots.start == "random":
