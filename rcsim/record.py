@@ -96,10 +96,10 @@ def planar_arrows(
 
 class ArrowColumns:
     """Planar poses of several entities, buffered and sent as columns: one call per entity
-    every `every` ticks instead of one per tick (the robots' arrows were 15 % of a run's
-    time logged row by row). 50 ticks (5 s at the 10 Hz pose rate) keep the file as small
-    as row logging did (10 doubled it: a chunk per call); a live viewer sees the arrows
-    that much late. `flush` sends what is buffered; a bed calls it on close."""
+    every `every` ticks instead of one per tick (logged row by row, the robots' arrows took
+    about 15 % of a profiled run's time). 50 ticks (5 s at the 10 Hz pose rate) keep the
+    file as small as row logging did (10 doubled it: a chunk per call); a live viewer sees
+    the arrows that much late. `flush` sends what is buffered; a bed calls it on close."""
 
     def __init__(self, recorder: Recorder, paths: list[str], z: float, length: float,
                  every: int = 50):  # fmt: skip

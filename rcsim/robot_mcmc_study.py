@@ -146,10 +146,10 @@ def compare(spec: ComparisonSpec, out: Path, engine=None, log=print) -> dict:
     bins, xi = tuple(bed.field.bins), bed.field.xi
     coarse = tuple(bed.field.kappa_bins)
     tables = {}
-    for key, grid in (("kappa_per_minute", coarse), ("kappa_fine_per_minute", bins)):
+    for key in ("kappa_per_minute", "kappa_fine_per_minute"):
         bed_k = np.array([s["field"][key] for s in done]) if done else np.zeros((0, 0))
-        tables[key] = (grid, bed_k, np.array(tw[key]), rows_of(spec, bed_k, np.array(tw[key]), xi))
-    grid, bed_k, twin_k, rows = tables["kappa_per_minute"]
+        tables[key] = (bed_k, np.array(tw[key]), rows_of(spec, bed_k, np.array(tw[key]), xi))
+    bed_k, twin_k, rows = tables["kappa_per_minute"]
     hist_bed = np.sum([s["field"]["histogram"]["counts"] for s in done], axis=0) if done else None
     contacts = [s["robot_contacts"] for s in done]
     gaps = [s["separation"]["min_seen_cm"] for s in done]
@@ -171,7 +171,7 @@ def compare(spec: ComparisonSpec, out: Path, engine=None, log=print) -> dict:
         "kappa_bins": list(coarse),
         "rows": rows,
         "bins": list(bins),
-        "rows_fine": tables["kappa_fine_per_minute"][3],
+        "rows_fine": tables["kappa_fine_per_minute"][2],
         "xi": xi,
         "wall_time_s": None,
     }

@@ -230,10 +230,7 @@ class CallTimes:
     deadline_ms: float
     calls: int = 0
     misses: int = 0
-    total_ms: float = 0.0
-    max_ms: float = 0.0
-    last_ms: float = 0.0
-    times: list[float] = field(default_factory=list)
+    times: list[float] = field(default_factory=list)  # ms of every call
 
     def report(self) -> dict:
         import numpy as np
@@ -245,9 +242,9 @@ class CallTimes:
             "deadline_ms": round(self.deadline_ms, 3),
             "calls": self.calls,
             "deadline_misses": self.misses,
-            "mean_ms": round(self.total_ms / self.calls, 4) if self.calls else None,
+            "mean_ms": round(float(t.mean()), 4) if self.calls else None,
             "p99_ms": round(float(np.percentile(t, 99)), 4) if self.calls else None,
-            "max_ms": round(self.max_ms, 4),
+            "max_ms": round(float(t.max()), 4),
         }
 
 
@@ -284,9 +281,6 @@ class Timed:
                 ) from None
             ms = 1e3 * (time.perf_counter() - t0)
             times.calls += 1
-            times.total_ms += ms
-            times.max_ms = max(times.max_ms, ms)
-            times.last_ms = ms
             times.times.append(ms)
             if ms > times.deadline_ms:
                 times.misses += 1

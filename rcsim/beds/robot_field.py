@@ -118,7 +118,13 @@ class FieldBed(RobotBed):
         if not first and self.field is not None:  # x_1, x_2, …, as the engine counts
             np.add.at(self.counts, bin_index(measured[:, :2], self.bounds, self.grid), 1)
             np.add.at(self.counts_coarse, bin_index(measured[:, :2], self.bounds, self.coarse), 1)
-            self.kappa_trace.append((t, self._kappa(self.counts_coarse), self._kappa(self.counts)))
+            self.kappa_trace.append(
+                (
+                    t,
+                    self._kappa(self.counts_coarse, self.coarse),
+                    self._kappa(self.counts, self.grid),
+                )
+            )
         if self.scenario.planner == "random_walk":
             refs = super()._plan(t, measured)
         else:
@@ -128,9 +134,8 @@ class FieldBed(RobotBed):
             self._record_mcmc(t, y)
         return refs
 
-    def _kappa(self, counts: np.ndarray) -> float:
+    def _kappa(self, counts: np.ndarray, grid: tuple[int, int]) -> float:
         """κ (§3.4.2) of a histogram on the rectangle (every bin in X)."""
-        grid = self.grid if len(counts) == len(self.counts) else self.coarse
         target = int(bin_index(self.maximiser, self.bounds, grid))
         in_x = np.ones(len(counts), dtype=bool)
         return float(kappa(counts, target, 1.0, float(len(counts)), in_x))
@@ -246,10 +251,10 @@ class FieldBed(RobotBed):
         return {
             "samples": int(self.counts.sum()),
             "kappa_bins": list(fs.kappa_bins),
-            "kappa": round(self._kappa(self.counts_coarse), 5) if some else None,
+            "kappa": round(self._kappa(self.counts_coarse, self.coarse), 5) if some else None,
             "kappa_at_min": over_time,
             "kappa_per_minute": per_minute,  # κ after 1, 2, … min (Fig. 4.15 right)
-            "kappa_fine": round(self._kappa(self.counts), 5) if some else None,  # on `bins`
+            "kappa_fine": round(self._kappa(self.counts, self.grid), 5) if some else None,
             "kappa_fine_per_minute": per_minute_fine,
             "histogram": {"bins": list(fs.bins), "counts": self.counts.tolist()},
             "maximiser_m": [round(float(v), 4) for v in self.maximiser],
