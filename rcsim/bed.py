@@ -143,6 +143,8 @@ class Bed:
             raise
         finally:
             self.wall_time = time.perf_counter() - start
+            for timed in self.timed:
+                timed.flush()
             self.close()
         return self.summary()
 

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from pydantic import BaseModel, TypeAdapter, ValidationError
 
 from controllers.common import roles
@@ -228,16 +229,16 @@ class CallTimes:
     role: str
     cls: str
     deadline_ms: float
+    name: str | None = None  # which one, where a bed has several in the role
     calls: int = 0
     misses: int = 0
     times: list[float] = field(default_factory=list)  # ms of every call
 
     def report(self) -> dict:
-        import numpy as np
-
         t = np.array(self.times) if self.times else np.zeros(1)
         return {
             "role": self.role,
+            **({"name": self.name} if self.name else {}),
             "class": self.cls,
             "deadline_ms": round(self.deadline_ms, 3),
             "calls": self.calls,
@@ -248,17 +249,23 @@ class CallTimes:
         }
 
 
+# Compute times buffered per call and sent as a column: row by row, the shipped EKF's
+# 60 calls a second would cost more to record than to run.
+FLUSH_EVERY = 500
+
+
 class Timed:
     """A role's object with its timed methods measured and its exceptions made readable:
     every other attribute passes through."""
 
-    def __init__(self, obj: Any, role_name: str, period: float):
+    def __init__(self, obj: Any, role_name: str, period: float, name: str | None = None):
         role = ROLES[role_name]
         object.__setattr__(self, "_obj", obj)
         object.__setattr__(
-            self, "times", CallTimes(role_name, type(obj).__qualname__, 1e3 * period)
+            self, "times", CallTimes(role_name, type(obj).__qualname__, 1e3 * period, name)
         )
         object.__setattr__(self, "_rec", None)
+        object.__setattr__(self, "_pending", ([], []))  # sim times, ms not yet sent
         for name in role.methods:
             object.__setattr__(self, name, self._wrap(getattr(obj, name), name))
 
@@ -295,17 +302,43 @@ class Timed:
 
         rec, clock = self._rec
         times = self.times
-        rec.set_time(clock())
-        rec.log(f"controllers/{times.role}/compute_ms", rr.Scalars(ms))
+        at, values = self._pending
+        at.append(clock())
+        values.append(ms)
+        if len(at) >= FLUSH_EVERY:
+            self.flush()
         if ms > times.deadline_ms:
+            rec.set_time(at[-1] if at else clock())
             rec.log(
-                f"controllers/{times.role}/deadline",
+                f"{self.entity}/deadline",
                 rr.TextLog(
                     f"{times.cls}.{method}: {ms:.1f} ms > {times.deadline_ms:.1f} ms "
                     f"(miss {times.misses})",
                     level="WARN",
                 ),
             )
+
+    @property
+    def entity(self) -> str:
+        t = self.times
+        return f"controllers/{t.role}" + (f"/{t.name}" if t.name else "")
+
+    def flush(self) -> None:
+        """Send the buffered compute times as one column (the bed calls it at the end)."""
+        import rerun as rr
+
+        from rcsim.record import TIMELINE
+
+        at, values = self._pending
+        if self._rec is None or not at or self._rec[0]._closed:
+            return
+        self._rec[0].rec.send_columns(
+            f"{self.entity}/compute_ms",
+            indexes=[rr.TimeColumn(TIMELINE, duration=np.array(at))],
+            columns=rr.Scalars.columns(scalars=np.array(values)),
+        )
+        at.clear()
+        values.clear()
 
     def __getattr__(self, name: str):
         return getattr(self._obj, name)
@@ -314,8 +347,11 @@ class Timed:
         setattr(self._obj, name, value)
 
 
-def build(spec: UserClass, role_name: str, where: str, context, period: float) -> Timed:
-    """The user's object for a role, built with its config and the role's context, timed."""
+def build(
+    spec: UserClass, role_name: str, where: str, context, period: float, name: str | None = None
+) -> Timed:
+    """The object for a role (shipped or the user's), built with its config and the role's
+    context, timed; `name` tells apart several in one role (a formation's helicopters)."""
     cls, config = load(spec, role_name, where)
     try:
         obj = cls(config, context)
@@ -326,4 +362,4 @@ def build(spec: UserClass, role_name: str, where: str, context, period: float) -
             + "".join(tb[1:])
         ) from None
     check_attributes(obj, ROLES[role_name], f"{where}.python")
-    return Timed(obj, role_name, period)
+    return Timed(obj, role_name, period, name)

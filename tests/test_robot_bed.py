@@ -78,7 +78,7 @@ def test_a_robot_leaving_the_platform_stops_the_run_with_the_recording_kept(tmp_
         ref = np.array([current[0] + 0.3, current[1], 0.0])
         return ref, shortest_path(current, ref, bed.followers[0].radius)
 
-    bed.planners[0].next_reference = eastwards  # the walk all robots share
+    bed.group.walk.next_reference = eastwards  # the walk all robots share
     try:
         with pytest.raises(RobotLeftPlatform, match=r"epuck\d left the platform at t = "):
             bed.run(60.0, progress=False)

@@ -25,12 +25,17 @@ def run(tmp_path, scenario: str, *extra: str) -> tuple[int, dict]:
     return code, json.loads((out / "summary.json").read_text())
 
 
+def timing_of(summary: dict, role: str) -> dict:
+    """The timing of the (last) controller in `role`: every bed's controllers are timed."""
+    return [t for t in summary["timing"]["controllers"] if t["role"] == role][-1]
+
+
 def test_the_two_worked_examples_run_from_a_folder_outside_the_repository(tmp_path, monkeypatch):
     shutil.copytree(ROOT / "docs" / "examples", tmp_path / "docs" / "examples")
     monkeypatch.chdir(tmp_path)
     code, s = run(tmp_path, "docs/examples/epuck_greedy.yaml", "--duration", "40")
     assert code == 0 and s["status"] == "completed", s["error"]
-    timing = s["timing"]["controllers"][0]
+    timing = timing_of(s, "planner")
     assert timing["class"] == "GreedyClimb" and timing["calls"] == 12
     assert timing["deadline_misses"] == 0 and s["robot_contacts"] == 0
     assert s["field"]["samples"] == 7 * 11
@@ -38,7 +43,7 @@ def test_the_two_worked_examples_run_from_a_folder_outside_the_repository(tmp_pa
     assert code == 0 and s["status"] == "completed", s["error"]
     assert (
         s["controller"].startswith("user ")
-        and s["timing"]["controllers"][0]["class"] == "LQRFlight"
+        and timing_of(s, "flight_controller")["class"] == "LQRFlight"
     )
     assert max(s["rms_cm"].values()) < 1.5  # the LTV MPC: ~0.4 cm; a wrong gain: > 5 cm
 
@@ -115,7 +120,7 @@ def test_a_controller_that_sleeps_past_its_period_misses_its_deadline(tmp_path):
         s = build_bed(parse_scenario(data), rec).run(2.0, progress=False)
     finally:
         rec.close()
-    t = s["timing"]["controllers"][0]
+    t = timing_of(s, "flight_controller")
     assert t["calls"] == 100 and t["deadline_ms"] == pytest.approx(20.0)
     assert t["deadline_misses"] == 10 and t["max_ms"] > 30.0
     entities = set(recorded_entities(tmp_path / "rec" / "recording.rrd"))
@@ -173,6 +178,76 @@ def test_the_shipped_planner_loads_through_the_same_path_and_flies_the_same(tmp_
     assert a["field"] == b["field"] and a["tracking"] == b["tracking"]
 
 
+@pytest.mark.parametrize(
+    ("scenario", "shipped"),
+    [
+        ("epuck_random_walk", {"planner": "RandomWalk", "estimator": "EKFTracker"}),
+        ("epuck_mcmc", {"planner": "MCMCPlanner", "estimator": "EKFTracker"}),
+        ("heli_formation", {"flight_controller": "MPCFlight"}),
+        ("ptz_patrol_rlp", {"estimator": "EKFTracker", "patrol": "RLPPatrol"}),
+        ("ptz_patrol_slp", {"patrol": "SLPPatrol"}),
+        ("ptz_patrol_static", {"patrol": "StaticPatrol"}),
+        ("ptz_track_straight", {"patrol": "TrackPatrol"}),
+    ],
+)
+def test_every_shipped_controller_is_built_and_timed_by_the_loader(scenario, shipped):
+    bed = build_bed(load_scenario(scenario))
+    built = {t.times.role: set() for t in bed.timed}
+    for t in bed.timed:
+        assert isinstance(t, Timed)
+        built[t.times.role].add(t.times.cls)
+    assert {role: {cls} for role, cls in shipped.items()}.items() <= built.items()
+    if scenario == "heli_formation":  # the leader and both followers, each its own entry
+        assert [t.times.name for t in bed.timed] == ["h1", "h2", "h3"]
+    bed.close()
+
+
+def test_naming_the_shipped_classes_by_hand_flies_the_same(tmp_path):
+    """The estimator, the flight controller and a patrol, named as a user would, give the
+    shipped run's figures (the planner: the test above)."""
+    _, data = read_yaml("epuck_random_walk")
+    shipped = parse_scenario(data)
+    by_hand = parse_scenario({**data, "estimator": {
+        "python": "controllers.epuck.association:EKFTracker",
+        "params": {"tracker": shipped.tracker.model_dump(mode="json"),
+                   "ekf": shipped.ekf.model_dump(mode="json")}}})  # fmt: skip
+    a, b = (build_bed(s).run(15.0, progress=False) for s in (shipped, by_hand))
+    assert a["tracking"] == b["tracking"] and a["perception"] == b["perception"]
+    assert a["tracking"]["position_error_cm"]["n"] > 0
+
+    _, data = read_yaml("heli_hover_lti")
+    shipped = parse_scenario(data)
+    c = shipped.controller
+    params = {"kind": "lti", "horizon": c.horizon, "solver": c.qp_solver,
+              **shipped.estimator.model_dump(mode="json")}  # fmt: skip
+    data["controller"] = {"user": {"python": "controllers.heli.flight:MPCFlight",
+                                   "params": params}}  # fmt: skip
+    a, b = (build_bed(s).run(6.0, progress=False) for s in (shipped, parse_scenario(data)))
+    assert a["rms_cm"] == b["rms_cm"] and a["rms_cm"]["z"] is not None
+
+    _, data = read_yaml("ptz_patrol_rlp")
+    shipped = parse_scenario(data)
+    data["strategy"] = {"python": "controllers.ptz.patrol:RLPPatrol"}
+    a, b = (build_bed(s).run(20.0, progress=False) for s in (shipped, parse_scenario(data)))
+    assert a["cameras"] == b["cameras"]
+
+
+def test_a_users_flight_controller_leads_a_formation(tmp_path):
+    """The followers keep their places behind a leader whose controller has no plan,
+    from its measured pose, and the summary says so."""
+    _, data = read_yaml("heli_formation")
+    lqr = ROOT / "docs" / "examples" / "lqr_flight.py"
+    data["controller"] = {"user": {"python": f"{lqr}:LQRFlight"}}
+    s = build_bed(parse_scenario(data)).run(10.0, progress=False)
+    assert s["status"] == "completed", s["error"]
+    f = s["formation"]
+    assert f["follows"] == "the leader's measured pose"
+    for name in ("h2", "h3"):  # within a few cm of their places (the plan's: ~0.3 cm x, y)
+        assert max(f[name]["rms_cm"].values()) < 4.0 and f[name]["solver_fallbacks"] == 0
+    assert [t["class"] for t in s["timing"]["controllers"]] == ["LQRFlight", "MPCFlight",
+                                                                 "MPCFlight"]  # fmt: skip
+
+
 @pytest.mark.parametrize("role", ["planner", "estimator", "flight_controller", "patrol"])
 def test_every_template_is_a_working_controller_for_its_role(tmp_path, monkeypatch, role):
     from rcsim.cli import TEMPLATE_USE
@@ -189,8 +264,7 @@ def test_every_template_is_a_working_controller_for_its_role(tmp_path, monkeypat
     (tmp_path / "try.yaml").write_text(yaml.safe_dump(data))
     code, s = run(tmp_path, "try.yaml", "--duration", "4")
     assert code == 0 and s["status"] == "completed", s["error"]
-    assert [t["class"] for t in s["timing"]["controllers"]][-1] == cls
-    assert s["timing"]["controllers"][-1]["calls"] > 0
+    assert timing_of(s, role)["class"] == cls and timing_of(s, role)["calls"] > 0
 
 
 def test_a_sweep_takes_a_user_controller_like_any_field(tmp_path, monkeypatch):
@@ -206,4 +280,4 @@ def test_a_sweep_takes_a_user_controller_like_any_field(tmp_path, monkeypatch):
     (name,) = summary["settings"]
     assert summary["settings"][name]["runs"] == 1 and summary["settings"][name]["failed"] == 0
     run_file = next((tmp_path / "sw" / name).glob("seed_*.json"))
-    assert json.loads(run_file.read_text())["timing"]["controllers"][0]["class"] == "Planner"
+    assert timing_of(json.loads(run_file.read_text()), "planner")["class"] == "Planner"

@@ -119,6 +119,7 @@ class RobotBedContext:
     robot_diameter: float  # m
     turn_radius: float  # m, the onboard followers' Dubins radius
     v_max: float  # m/s, the fastest wheel speed
+    v_arc: float  # m/s, the followers' speed on a Dubins arc
     u1_min: float  # m/s
     u2_max: float  # rad/s
     camera_period: float  # s between update() calls
@@ -148,3 +149,12 @@ class PatrolContext:
     tilt_range: tuple[float, float]  # rad
     pan_tilt_for: object  # (x, y) on the ground (m) -> (pan, tilt) (rad) that centres it
     seed: int
+    index: int = 0  # the camera's number, from 0
+    duration: float = 0.0  # s, the run's length (an offline reference covers it)
+    # The importance squares this camera can centre: their pan-tilts (k, 2) (rad) and
+    # importances (k,) (§5.2.4)
+    targets: np.ndarray | None = None
+    priorities: np.ndarray | None = None
+    box: tuple[float, float] = (0.0, 0.0)  # rad, (b_pan, b_tilt): a target counts as reached
+    grid: object = None  # controllers.ptz.coverage.Grid: the camera's pan-tilt grid
+    guidance: np.ndarray | None = None  # ξ on `grid` (§5.2.3), the surveillance PC's map

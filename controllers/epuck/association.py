@@ -84,3 +84,19 @@ class MultiRobotTracker:
                 self.missed[i] += 1
                 self.ekf.P[i] += self._lost
         return used
+
+
+@dataclass(frozen=True)
+class EKFTrackerConfig:
+    tracker: TrackerConfig
+    ekf: EKFConfig
+
+
+class EKFTracker(MultiRobotTracker):
+    """The shipped tracker as the bed's estimator role (PoseEstimator, rcsim/user_code.py):
+    built from the operator's start poses."""
+
+    Config = EKFTrackerConfig
+
+    def __init__(self, config: EKFTrackerConfig, context):
+        super().__init__(context.starts, config.tracker, config.ekf)

@@ -13,12 +13,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from controllers.common.roles import SetpointMPC, TrackingMPC
-from controllers.heli.estimator import EstimatorConfig, PoseVelocityKF
+from controllers.heli.estimator import ACCEL_NOISE, MEAS_NOISE, EstimatorConfig, PoseVelocityKF
+from controllers.heli.ltv import LTV_Q, LTV_R, LTVMPC, CondensedLTVMPC, SparseLTIMPC
 from controllers.heli.model import HeliParams, dynamics
+from controllers.heli.mpc import LTI_Q, LTI_R, LTIMPC, SLACK_LINEAR, SLACK_QUADRATIC, MPCConfig
 from controllers.heli.trajectory import FlatTrajectory
 
 Timeline = list[tuple[float, str]]  # (t, "lti" | "ltv") from t = 0
@@ -123,3 +126,79 @@ class FlightController:
         self.integrators += self.period * self.p.ki * (x[:3] - ref[:3])
         self.u_last = u
         return u
+
+
+# -- the shipped flight controller as the bed builds every role (rcsim/user_code.py) ------
+@dataclass(frozen=True)
+class Weights:
+    """An MPC's weights on the scaled state and input (6.21), and its soft-box penalties."""
+
+    Q: tuple[float, ...] = LTI_Q
+    R: tuple[float, ...] = LTI_R
+    slack_quadratic: float = SLACK_QUADRATIC
+    slack_linear: float = SLACK_LINEAR
+
+
+@dataclass(frozen=True)
+class MPCFlightConfig:
+    """The MPCs a flight uses and when (the scenario's `controller:` section)."""
+
+    kind: str = "lti"  # flying from t = 0: "lti" | "ltv"
+    horizon: int = 18  # N
+    solver: str = "qpoases"  # resolved: qpoases, daqp, proxqp, osqp (LTI) or hpipm
+    switches: tuple[tuple[float, str], ...] = ()  # (t, kind), t ascending
+    blend: float = 1.0  # s
+    predict_delay: bool = True  # over the context's known delay, with the model (6.5)
+    lti_weights: Weights = Weights()
+    ltv_weights: Weights = Weights(LTV_Q, LTV_R)
+    accel_noise: tuple[float, float, float, float] = ACCEL_NOISE
+    meas_noise: tuple[float, float, float, float] = MEAS_NOISE
+
+
+def mpc_factories(config: MPCFlightConfig, params: HeliParams, period: float):
+    """(make_lti(yaw), make_ltv(horizon)): the form the solver picks (condensed for
+    qpOASES and the dense QP solvers, stage-wise for HPIPM), the config's weights."""
+    solver = config.solver
+
+    def mpc_config(w: Weights, horizon: int) -> MPCConfig:
+        return replace(
+            MPCConfig(),
+            horizon=horizon,
+            period=period,
+            solver=solver,
+            Q=tuple(w.Q),
+            R=tuple(w.R),
+            slack_quadratic=w.slack_quadratic,
+            slack_linear=w.slack_linear,
+        )
+
+    def make_lti(yaw: float) -> SetpointMPC:
+        cls = SparseLTIMPC if solver == "hpipm" else LTIMPC
+        return cls(params, mpc_config(config.lti_weights, config.horizon), yaw=yaw)
+
+    def make_ltv(horizon: int = config.horizon) -> TrackingMPC:
+        cls = CondensedLTVMPC if solver == "qpoases" else LTVMPC
+        return cls(params, mpc_config(config.ltv_weights, horizon))
+
+    return make_lti, make_ltv
+
+
+class MPCFlight(FlightController):
+    """The shipped LTI/LTV MPC flight controller in the FlightControl role, built as every
+    role's class is: from its config and the bed's HeliContext."""
+
+    Config = MPCFlightConfig
+
+    def __init__(self, config: MPCFlightConfig, context):
+        make_lti, make_ltv = mpc_factories(config, context.params, context.period)
+        super().__init__(
+            context.params,
+            context.trajectory,
+            make_lti,
+            make_ltv,
+            EstimatorConfig(context.period, config.accel_noise, config.meas_noise),
+            np.asarray(context.start, dtype=float),
+            [(0.0, config.kind), *config.switches],
+            config.blend,
+            delay=context.delay if config.predict_delay else 0.0,
+        )

@@ -30,18 +30,34 @@ def omega(phi: float) -> np.ndarray:
 
 
 class FollowReference:
-    """The follower's reference from its leader's controller (a FlightController)."""
+    """The follower's reference from its leader's controller: its state estimate and plan
+    (the shipped FlightController's `last_x`, `mpc.plan_x`, `mpc.plan_u`). A leader flown
+    by a controller without them (a user's) is followed from its last measured pose
+    `leader_pose()`, as if hovering there: the followers keep their places, (6.41) without
+    the leader's prediction."""
 
     def __init__(
         self,
         leader,
         offsets: list[tuple[float, float, float, float, float]],
         params: HeliParams,
+        leader_pose=None,
     ):
         if not offsets or offsets[0][0] != 0.0:
             raise ValueError("a follower's offsets start at t = 0")
         self.leader, self.offsets, self.p = leader, offsets, params
+        self.leader_pose = leader_pose
         self.u_hover = np.array([0.0, 0.0, params.hover_uz, 0.0])
+        self.has_plan = hasattr(leader, "last_x") and hasattr(leader, "mpc")
+        if not self.has_plan and leader_pose is None:
+            raise ValueError("a leader without a plan needs leader_pose")
+
+    def _state(self) -> np.ndarray:
+        if self.has_plan:
+            return self.leader.last_x.copy()
+        x = np.zeros(NX)
+        x[:4] = self.leader_pose()
+        return x
 
     def offset(self, t: float) -> np.ndarray:
         d = self.offsets[0][1:]
@@ -53,9 +69,10 @@ class FollowReference:
     def _leader(self, horizon: int) -> tuple[np.ndarray, np.ndarray]:
         """The leader's state and plan: states x_0…x_N (N+1, 11), inputs (N, 4); before
         its first solve, hovering where it is."""
-        lead = self.leader
-        x0 = lead.last_x.copy()
-        plan_x, plan_u = lead.mpc.plan_x, lead.mpc.plan_u
+        x0 = self._state()
+        plan_x, plan_u = (
+            (self.leader.mpc.plan_x, self.leader.mpc.plan_u) if self.has_plan else (None, None)
+        )
         if plan_x is None or plan_u is None:
             xs = np.tile(x0, (horizon + 1, 1))
             xs[:, 4:8] = 0.0
@@ -66,7 +83,7 @@ class FollowReference:
         return xs, us
 
     def setpoint(self, t: float) -> np.ndarray:
-        return self.leader.last_x[:4] + self.offset(t)
+        return self._state()[:4] + self.offset(t)
 
     def window(self, p: HeliParams, t: float, horizon: int) -> tuple[np.ndarray, np.ndarray]:
         """(6.41): Ω(φ) x*_L,i + d for the states, the rotated leader inputs for u."""

@@ -16,6 +16,7 @@ A strategy gives the MPC its reference window (N, 2) of pan-tilt angles (rad) ev
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -189,3 +190,82 @@ def ground_path(kind: str, speed: float, start: float = 2.0):
 
     at.duration = start + arc[-1] / speed  # type: ignore[attr-defined]
     return at
+
+
+# -- the shipped strategies as the bed builds every role: Class(config, PatrolContext) ---
+@dataclass(frozen=True)
+class SLPConfig:
+    """Alg. 5.1's chain on the pan-tilt rectangle (§5.4.2)."""
+
+    speed_deg_s: float = 0.08  # v̄ as printed
+    g1: float = 9.0
+    g2: float = 0.35
+    delta: float = 0.0101
+    border_deg: float = 0.5  # d1 of (3.43): the border ramp's width
+    burn_in: int = 10_000
+    offline: bool = True  # the run's whole reference generated before it starts
+
+
+def slp_params(c: SLPConfig, period: float) -> MCMCParams:
+    """Algorithm 3.1's parameters on the pan-tilt rectangle (degrees, no process noise)."""
+    return MCMCParams(
+        c.speed_deg_s, period, 0.0, c.g1, c.g2, c.delta, d1=c.border_deg, d2=math.pi / 36
+    )
+
+
+class SLPPatrol:
+    """SLP (Alg. 5.1) as the patrol role: the chain as the MPC's reference window, a chain
+    step per T_m, generated for the whole run beforehand (`offline`) or a step at a time."""
+
+    Config = SLPConfig
+
+    def __init__(self, config: SLPConfig, context):
+        self.slp = SLP(
+            context.guidance, context.grid, slp_params(config, context.period), context.seed,
+            context.index, config.burn_in,
+        )  # fmt: skip
+        self.horizon = context.horizon
+        steps = math.ceil(context.duration / context.period) + context.horizon + 2
+        self.table = self.slp.trajectory(steps) if config.offline else None
+        self.k = 0
+
+    def references(self, plan_z) -> np.ndarray:
+        if self.table is None:
+            return self.slp.references(self.horizon)
+        self.k += 1
+        rows = np.minimum(np.arange(self.k, self.k + self.horizon), len(self.table) - 1)
+        return self.table[rows]
+
+
+class RLPPatrol(RLP):
+    """RLP (Alg. 5.2) as the patrol role, over the importance squares this camera centres;
+    its draws from its own stream of the scenario's seed."""
+
+    def __init__(self, config, context):
+        rng = np.random.default_rng([context.seed, 200 + context.index])
+        super().__init__(context.targets, context.priorities, context.horizon, context.box, rng)
+
+
+class StaticPatrol(Static):
+    """Static as the patrol role: camera i on the i-th most important square it centres."""
+
+    def __init__(self, config, context):
+        order = np.argsort(-np.asarray(context.priorities), kind="stable")
+        pick = order[min(context.index, len(order) - 1)]
+        super().__init__(np.asarray(context.targets)[pick], context.horizon)
+
+
+@dataclass(frozen=True)
+class TrackConfig:
+    path: str  # straight, curved, edged (ground_path)
+    speed: float = 0.03  # m/s on the ground
+
+
+class TrackPatrol(TrackPath):
+    """The tracking check (Table 5.2) as the patrol role."""
+
+    Config = TrackConfig
+
+    def __init__(self, config: TrackConfig, context):
+        path = ground_path(config.path, config.speed)
+        super().__init__(path, context.pan_tilt_for, context.period, context.horizon)

@@ -24,8 +24,7 @@ from controllers.epuck.waypoints import WaypointPlanner
 from controllers.perception.blobs import colour_blobs
 from controllers.ptz.detect import count_markers
 from controllers.ptz.mpc import PanTiltMPC, PanTiltMPCConfig
-from controllers.ptz.patrol import RLP, SLP, Static, TrackPath, ground_path
-from rcsim.beds.auropas_maps import PatrolMaps, calibrated, patrol_grid, slp_params
+from rcsim.beds.auropas_maps import PatrolMaps, calibrated, patrol_grid
 from rcsim.beds.robot import RobotBed
 from rcsim.config.auropas import AuropasScenario, RigSection
 from rcsim.config.base import UserClass
@@ -61,6 +60,23 @@ def rig_part(spec: RigSection) -> Part:
         free=False,
         edit=edit,
     )
+
+
+SHIPPED_PATROLS = {
+    "slp": "controllers.ptz.patrol:SLPPatrol",
+    "rlp": "controllers.ptz.patrol:RLPPatrol",
+    "static": "controllers.ptz.patrol:StaticPatrol",
+    "track": "controllers.ptz.patrol:TrackPatrol",
+}
+
+
+def patrol_spec(s: AuropasScenario) -> UserClass:
+    """The patrol strategy to build: a user's class, or a shipped one with its section."""
+    if isinstance(s.strategy, UserClass):
+        return s.strategy
+    section = {"slp": s.slp, "track": s.track}.get(s.strategy)
+    params = section.model_dump(mode="json") if section is not None else {}
+    return UserClass(python=SHIPPED_PATROLS[s.strategy], params=params)
 
 
 class Rig:
@@ -129,14 +145,14 @@ class AuropasBed(RobotBed):
     def _extra_parts(self) -> tuple:
         return tuple(rig_part(r) for r in self.scenario.rigs)
 
-    def _make_planners(self, bounds) -> list:
+    def _make_planners(self) -> list:
         e = self.scenario.evaders
         pts = np.array([w[:2] for w in e.waypoints])
         lik = np.array([w[2] for w in e.waypoints])
         return [
             WaypointPlanner(
                 pts, lik, np.random.default_rng([self.scenario.seed, 300 + i]),
-                self.followers[i].radius, e.step, e.clearance, bounds,
+                self.followers[i].radius, e.step, e.clearance, self.plat.search_bounds,
                 avoid=self._watched if e.smart else None,
             )
             for i in range(self.n)
@@ -152,7 +168,7 @@ class AuropasBed(RobotBed):
             if len(poly):
                 c = poly.mean(axis=0)
                 discs.append((*c, np.max(np.hypot(*(poly - c).T)) + margin))
-            if isinstance(rig.strategy, RLP):
+            if hasattr(rig.strategy, "targets"):  # an RLP's current target (its own list)
                 g = rig.cam.centre_ground(*rig.strategy.targets[rig.strategy.index])
                 if g is not None:
                     discs.append((*g, 0.2 + margin))
@@ -178,40 +194,28 @@ class AuropasBed(RobotBed):
 
     def _strategies(self) -> None:
         s = self.scenario
-        N = s.mpc.horizon
-        top_used = 0
         for i, rig in enumerate(self.rigs):
-            if isinstance(s.strategy, UserClass):
-                ctx = PatrolContext(
-                    camera=rig.name,
-                    period=s.encoder.period,
-                    horizon=N,
-                    pan_range=(float(rig.grid.lo[0]), float(rig.grid.hi[0])),
-                    tilt_range=(float(rig.grid.lo[1]), float(rig.grid.hi[1])),
-                    pan_tilt_for=rig.cam.pan_tilt_for,
-                    seed=s.seed,
-                )
-                rig.strategy = build(s.strategy, "patrol", "strategy", ctx, s.encoder.period)
-                self.track(rig.strategy)
-                continue
-            if s.strategy == "track":
-                path = ground_path(s.track.path, s.track.speed)
-                rig.strategy = TrackPath(path, rig.cam.pan_tilt_for, s.encoder.period, N)
-                continue
-            if s.strategy == "slp":
-                slp = SLP(self.xi[i], rig.grid, slp_params(s), s.seed, i, s.slp.burn_in)
-                steps = math.ceil(s.duration / s.encoder.period) + N + 2
-                rig.strategy = _SLPWindow(slp, N, steps if s.slp.offline else None)
-                continue
             zs, pr = self._targets(rig)
-            if s.strategy == "rlp":
-                rng = np.random.default_rng([s.seed, 200 + i])
-                rig.strategy = RLP(zs, pr, N, (s.mpc.b_pan, s.mpc.b_tilt), rng)
-            else:  # static: on the top importance, a different square for each rig
-                order = np.argsort(-pr, kind="stable")
-                pick = order[min(top_used, len(order) - 1)]
-                top_used += 1
-                rig.strategy = Static(zs[pick], N)
+            ctx = PatrolContext(
+                camera=rig.name,
+                period=s.encoder.period,
+                horizon=s.mpc.horizon,
+                pan_range=(float(rig.grid.lo[0]), float(rig.grid.hi[0])),
+                tilt_range=(float(rig.grid.lo[1]), float(rig.grid.hi[1])),
+                pan_tilt_for=rig.cam.pan_tilt_for,
+                seed=s.seed,
+                index=i,
+                duration=s.duration,
+                targets=zs,
+                priorities=pr,
+                box=(s.mpc.b_pan, s.mpc.b_tilt),
+                grid=rig.grid,
+                guidance=self.xi[i],
+            )
+            # The shipped strategies load through the same path as a user's.
+            rig.strategy = build(patrol_spec(s), "patrol", "strategy", ctx, s.encoder.period,
+                                 name=rig.name)  # fmt: skip
+            self.track(rig.strategy)
 
     # -- tasks ---------------------------------------------------------------------------
     def _read_task(self, t: float) -> None:
@@ -234,7 +238,7 @@ class AuropasBed(RobotBed):
             err = rig.z - window[0]
             err[0] = wrap(err[0])
             rig.ref_err_deg.append(float(np.degrees(np.hypot(*err))))
-            if isinstance(rig.strategy, TrackPath):
+            if hasattr(rig.strategy, "now"):  # a path to follow: Table 5.2's errors
                 self._score_track(rig, t)
 
     def _score_track(self, rig: Rig, t: float) -> None:
@@ -374,7 +378,7 @@ class AuropasBed(RobotBed):
                     "tilt": [round(math.degrees(v), 3) for v in (rig.grid.lo[1], rig.grid.hi[1])],
                 },
             }
-            if isinstance(rig.strategy, RLP):
+            if hasattr(rig.strategy, "switches"):
                 cams[rig.name]["rlp_switches"] = rig.strategy.switches
             if rig.track_deg:
                 cams[rig.name]["tracking"] = {
@@ -411,23 +415,6 @@ class AuropasBed(RobotBed):
     def headline_figures(self, s: dict) -> str:
         cams = ", ".join(f"{n} {c['detection_events']}" for n, c in s["cameras"].items())
         return f"{s['strategy']}: detection events {cams}"
-
-
-class _SLPWindow:
-    """SLP's chain as the MPC's reference window, a chain step per T_m: generated for the
-    whole run beforehand (`offline` steps), or a step at a time."""
-
-    def __init__(self, slp: SLP, horizon: int, offline: int | None):
-        self.slp, self.horizon = slp, horizon
-        self.table = slp.trajectory(offline) if offline else None
-        self.k = 0
-
-    def references(self, plan_z) -> np.ndarray:
-        if self.table is None:
-            return self.slp.references(self.horizon)
-        self.k += 1
-        rows = np.minimum(np.arange(self.k, self.k + self.horizon), len(self.table) - 1)
-        return self.table[rows]
 
 
 # Thesis Table 5.2 (camera 2): mean / max errors, pan-tilt (deg) and on the ground (cm).

@@ -12,6 +12,7 @@ import os
 import numpy as np
 
 from controllers.mcmc.samplers import MCMCParams
+from controllers.ptz import patrol
 from controllers.ptz.camera import PTZCamera
 from controllers.ptz.coverage import Grid, cache_dir, cached_coverage
 from controllers.ptz.guidance import (
@@ -62,12 +63,8 @@ def patrol_grid(cam: PTZCamera, spec: RigSection, bounds, shape) -> Grid:
 
 
 def slp_params(s: AuropasScenario) -> MCMCParams:
-    """Algorithm 3.1's parameters on the pan-tilt rectangle (degrees, no process noise)."""
-    p = s.slp
-    return MCMCParams(
-        p.speed_deg_s, s.encoder.period, 0.0, p.g1, p.g2, p.delta, d1=p.border_deg,
-        d2=math.pi / 36,
-    )  # fmt: skip
+    """Algorithm 3.1's parameters on the pan-tilt rectangle (controllers/ptz/patrol.py)."""
+    return patrol.slp_params(patrol.SLPConfig(**s.slp.model_dump()), s.encoder.period)
 
 
 def cached_lp(b: list, goal: np.ndarray) -> tuple[list[np.ndarray], float]:

@@ -19,13 +19,11 @@ import rerun.blueprint as rrb
 
 from controllers.common.angles import wrap
 from controllers.common.roles import HeliContext
-from controllers.heli.estimator import EstimatorConfig
-from controllers.heli.flight import FlightController
 from controllers.heli.formation import FollowReference
 from controllers.heli.model import HeliParams
 from rcsim.bed import Bed
 from rcsim.beds.heli_craft import Craft
-from rcsim.beds.heli_reference import mpc_factories, reference_trajectory
+from rcsim.beds.heli_reference import flight_spec, reference_trajectory
 from rcsim.config import as_config
 from rcsim.config.heli import HeliScenario
 from rcsim.devices.helicopter import Gusts, HelicopterPlant
@@ -88,39 +86,21 @@ class HeliBed(Bed):
         c = s.controller
         period = 1.0 / s.vicon.rate
         self.trajectory = reference_trajectory(s.reference, s.duration, period)
-        delay = s.dsm2.phase if c.predict_delay else 0.0
-        make_lti, make_ltv = mpc_factories(c, params, period)
-        estimator = EstimatorConfig(period=period, **s.estimator.model_dump())
         lead = self.craft[0]
-        self.user_timing = None
-        if c.user is not None:
-            lead.controller = build(c.user, "flight_controller", "controller.user",
-                                    self._context(params, period), period)  # fmt: skip
-            self.user_timing = lead.controller.times
-            self.track(lead.controller)
-        else:
-            lead.controller = FlightController(
-                params,
-                self.trajectory,
-                make_lti,
-                make_ltv,
-                estimator,
-                np.array(s.start),
-                [(0.0, c.kind), *c.switches],
-                c.blend,
-                delay=delay,
-            )
+        # The shipped MPCs load through the same path as a user's controller.
+        lead.controller = build(
+            flight_spec(s), "flight_controller", "controller.user" if c.user else "controller",
+            self._context(params, period, self.trajectory, s.start), period,
+            name="h1" if s.formation else None,
+        )  # fmt: skip
+        self.track(lead.controller)
         for craft, f in zip(self.craft[1:], followers, strict=True):
-            craft.controller = FlightController(
-                params,
-                FollowReference(lead.controller, f.offsets, params),
-                make_lti,
-                lambda: make_ltv(s.formation.horizon),
-                estimator,
-                np.array(f.start),
-                [(0.0, "ltv")],
-                delay=delay,
-            )
+            follow = FollowReference(lead.controller, f.offsets, params, lambda: lead.measured)
+            craft.controller = build(
+                flight_spec(s, follower=True), "flight_controller", f"formation.{craft.name}",
+                self._context(params, period, follow, f.start), period, name=craft.name,
+            )  # fmt: skip
+            self.track(craft.controller)
         self.dt = float(self.model.opt.timestep)
         self._at: tuple | None = None
         v = s.vicon
@@ -153,19 +133,19 @@ class HeliBed(Bed):
             pose = craft.vicon.receive(t)
             if pose is None:
                 continue
+            craft.measured = pose
             t0 = time.perf_counter()
             craft.u = self._checked(craft.controller.step(pose, t))
             craft.solve_ms.append(1e3 * (time.perf_counter() - t0))
             craft.commands.append(craft.u)
 
     def _checked(self, u) -> np.ndarray:
-        """A user's controller must give four finite sticks."""
-        if self.user_timing is None:
-            return u
+        """A flight controller must give four finite sticks."""
         u = np.asarray(u, dtype=float)
         if u.shape != (4,) or not np.all(np.isfinite(u)):
+            where = "controller.user" if self.scenario.controller.user else "controller"
             raise ValueError(
-                f"controller.user: step() returned {u.shape} values (finite: "
+                f"{where}: step() returned {u.shape} values (finite: "
                 f"{bool(np.all(np.isfinite(u)))}): it must return 4 finite sticks "
                 "u_x, u_y, u_z, u_ψ"
             )
@@ -305,14 +285,14 @@ class HeliBed(Bed):
             return []
         return [*fc.lti.values(), *([fc.ltv] if fc.ltv is not None else [])]
 
-    def _context(self, params, period: float) -> HeliContext:
+    def _context(self, params, period: float, trajectory, start) -> HeliContext:
         from controllers.heli.model import U_HIGH, U_LOW
 
         return HeliContext(
             period=period,
-            start=np.array(self.scenario.start, dtype=float),
+            start=np.array(start, dtype=float),
             params=params,
-            trajectory=self.trajectory,
+            trajectory=trajectory,
             u_low=U_LOW.copy(),
             u_high=U_HIGH.copy(),
             delay=self.scenario.dsm2.phase,
@@ -344,6 +324,9 @@ class HeliBed(Bed):
         if len(self.craft) == 1:
             return None
         out = {c.name: self.craft_results(i) for i, c in enumerate(self.craft) if i}
+        plan = self.craft[1].controller.trajectory.has_plan
+        # What the followers' reference (6.41) is made from: a user's leader has no plan.
+        out["follows"] = "the leader's plan" if plan else "the leader's measured pose"
         if len(self.craft) == 3:
             e = np.array(self.craft[2].errors) - np.array(self.craft[1].errors)
             if len(e):
@@ -376,10 +359,9 @@ class HeliBed(Bed):
 
     def headline_figures(self, s: dict) -> str:
         r, t = s["rms_cm"], s["timing"]["solver_ms"]
-        who = "MPC" if self.user_timing is None else self.craft[0].controller.times.cls
-        misses = "" if self.user_timing is None else (
-            f", {self.user_timing.misses} deadline misses"
-        )  # fmt: skip
+        times = self.craft[0].controller.times
+        who = times.cls if self.scenario.controller.user else "MPC"
+        misses = f", {times.misses} deadline misses"
         return (
             f"RMS x {r['x']} / y {r['y']} / z {r['z']} cm; "
             f"{who} {t['mean']} ms mean, {t['max']} ms max{misses}"

@@ -38,6 +38,7 @@ class Craft:
         self.controller: FlightController | None = None
         self.u = np.asarray(hover, dtype=float)
         self.received = self.u.copy()
+        self.measured = np.asarray(start, dtype=float)  # the last Vicon pose the PC got
         self.errors: list[np.ndarray] = []
         self.solve_ms: list[float] = []
         self.commands: list[np.ndarray] = []

@@ -1,20 +1,15 @@
 """What a heli scenario asks the lab PC to fly, and with which MPCs (thesis §6.5).
 
 The scenario's reference section becomes a flat-output trajectory table at the
-controller's period; its controller section the factories of the LTI and LTV MPCs the
-flight controller builds ahead (one LTI per heading on its grid).
+controller's period; its controller section the shipped flight controller's params
+(controllers/heli/flight.py MPCFlight), or the user's class.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import replace
-
-from controllers.heli.ltv import LTVMPC, CondensedLTVMPC, SparseLTIMPC
-from controllers.heli.model import HeliParams
-from controllers.heli.mpc import LTIMPC, MPCConfig
 from controllers.heli.trajectory import FlatTrajectory, held_setpoints, periodic, ruckig_moves
-from rcsim.config.heli import HeliControllerSection, ReferenceSection, WeightsSection
+from rcsim.config.base import UserClass
+from rcsim.config.heli import HeliScenario, ReferenceSection
 
 
 def reference_trajectory(r: ReferenceSection, duration: float, period: float) -> FlatTrajectory:
@@ -39,32 +34,21 @@ def reference_trajectory(r: ReferenceSection, duration: float, period: float) ->
     )
 
 
-def _config(w: WeightsSection, horizon: int, period: float, solver: str) -> MPCConfig:
-    return replace(
-        MPCConfig(),
-        horizon=horizon,
-        period=period,
-        solver=solver,
-        Q=w.Q,
-        R=w.R,
-        slack_quadratic=w.slack_quadratic,
-        slack_linear=w.slack_linear,
-    )
-
-
-def mpc_factories(
-    c: HeliControllerSection, params: HeliParams, period: float
-) -> tuple[Callable, Callable]:
-    """(make_lti(yaw), make_ltv(horizon)) for the scenario's controller section: the form
-    and solver `c.qp_solver` picks, the weights the scenario gives."""
-    solver = c.qp_solver
-
-    def make_lti(yaw: float):
-        cls = SparseLTIMPC if solver == "hpipm" else LTIMPC
-        return cls(params, _config(c.lti_weights, c.horizon, period, solver), yaw=yaw)
-
-    def make_ltv(horizon: int = c.horizon):
-        cls = CondensedLTVMPC if solver == "qpoases" else LTVMPC
-        return cls(params, _config(c.ltv_weights, horizon, period, solver))
-
-    return make_lti, make_ltv
+def flight_spec(s: HeliScenario, follower: bool = False) -> UserClass:
+    """The flight controller to build: a user's class, or the shipped MPCs with the
+    controller section as params (a follower: the LTV MPC at the formation's horizon)."""
+    c = s.controller
+    if c.user is not None and not follower:
+        return c.user
+    params = {
+        "kind": "ltv" if follower else c.kind,
+        "horizon": s.formation.horizon if follower else c.horizon,
+        "solver": c.qp_solver,
+        "switches": [] if follower else [list(sw) for sw in c.switches],
+        "blend": c.blend,
+        "predict_delay": c.predict_delay,
+        "lti_weights": c.lti_weights.model_dump(mode="json"),
+        "ltv_weights": c.ltv_weights.model_dump(mode="json"),
+        **s.estimator.model_dump(mode="json"),
+    }
+    return UserClass(python="controllers.heli.flight:MPCFlight", params=params)

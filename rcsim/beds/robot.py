@@ -12,15 +12,8 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from controllers.common.roles import RobotBedContext
-from controllers.epuck.association import MultiRobotTracker, TrackerConfig
-from controllers.epuck.ekf import EKFConfig
 from controllers.epuck.navigation import DubinsFollower, NavigationConfig
-from controllers.epuck.random_walk import (
-    RandomWalkConfig,
-    RandomWalkPlanner,
-    positions_over_period,
-    standing,
-)
+from controllers.epuck.random_walk import plan_in_turn
 from controllers.epuck.wheels import DiffDriveGeometry
 from controllers.perception.blobs import BlobDetector, BlobDetectorConfig
 from controllers.perception.pinhole import PinholeCamera
@@ -56,6 +49,35 @@ def random_starts(rng: np.random.Generator, n: int, bounds, min_sep: float) -> n
     raise ValueError(f"could not place {n} robots {min_sep} m apart; lower robots.count")
 
 
+SHIPPED_PLANNERS = {
+    "random_walk": "controllers.epuck.random_walk:RandomWalk",
+    "mcmc": "controllers.epuck.mcmc_planner:MCMCPlanner",
+}
+
+
+def planner_spec(scenario: RobotScenario) -> UserClass:
+    """The planner to build: a user's class, or a shipped one with its section as params."""
+    if isinstance(scenario.planner, UserClass):
+        return scenario.planner
+    section = getattr(scenario, scenario.planner)
+    return UserClass(
+        python=SHIPPED_PLANNERS[scenario.planner], params=section.model_dump(mode="json")
+    )
+
+
+def estimator_spec(scenario: RobotScenario) -> UserClass:
+    """The estimator to build: a user's class, or the shipped EKF tracker."""
+    if isinstance(scenario.estimator, UserClass):
+        return scenario.estimator
+    return UserClass(
+        python="controllers.epuck.association:EKFTracker",
+        params={
+            "tracker": scenario.tracker.model_dump(mode="json"),
+            "ekf": scenario.ekf.model_dump(mode="json"),
+        },
+    )
+
+
 class RobotBed(Bed):
     """Builds the world, devices and controllers of a robot-bed scenario and runs it."""
 
@@ -89,19 +111,20 @@ class RobotBed(Bed):
         )
         nav = as_config(s.navigation, NavigationConfig, exclude=("T_nav",))
         self.followers = [DubinsFollower(self.geometry, nav) for _ in range(self.n)]
-        self.planners = self._make_planners(bounds)
+        self.planners = self._make_planners()
         # The operator inserts each robot at a known spot (the lab's GUI), to about 1 cm.
         spread = [s.ekf.initial_pos, s.ekf.initial_pos, s.ekf.initial_heading]
         guess = starts + self.rng.normal(0.0, spread, size=starts.shape)
         self.start_guess = guess
-        if isinstance(s.estimator, UserClass):
-            self.tracker = build(s.estimator, "estimator", "estimator", self.context(),
-                                 1.0 / s.camera.fps)  # fmt: skip
-            self.track(self.tracker)
-        else:
-            self.tracker = MultiRobotTracker(
-                guess, as_config(s.tracker, TrackerConfig), as_config(s.ekf, EKFConfig)
-            )
+        # The shipped controllers load as a user's do (rcsim/user_code.py): one path.
+        self.tracker = build(estimator_spec(s), "estimator", "estimator", self.context(),
+                             1.0 / s.camera.fps)  # fmt: skip
+        self.track(self.tracker)
+        self.group = None
+        if not self.planners:
+            self.group = build(planner_spec(s), "planner", "planner", self.context(),
+                               s.navigation.T_nav)  # fmt: skip
+            self.track(self.group)
         self.camera: RenderedCamera | None = None
         if s.perception:
             c = s.camera
@@ -151,6 +174,7 @@ class RobotBed(Bed):
             robot_diameter=2 * self.robot.body_radius,
             turn_radius=f.radius,
             v_max=f.v_straight,
+            v_arc=f.v_arc,
             u1_min=s.navigation.u1_min,
             u2_max=s.navigation.u2_max,
             camera_period=1.0 / s.camera.fps,
@@ -161,17 +185,10 @@ class RobotBed(Bed):
         """Models attached beside the robots (AuRoPaS: the camera rigs)."""
         return ()
 
-    def _make_planners(self, bounds) -> list:
-        """Each robot's high level (ReferencePlanner): here one random walk for all."""
-        s = self.scenario
-        walk = RandomWalkPlanner(
-            self.rng,
-            bounds,
-            self.followers[0],
-            s.navigation.T_nav,
-            as_config(s.random_walk, RandomWalkConfig),
-        )
-        return [walk] * self.n
+    def _make_planners(self) -> list:
+        """Each robot's own high level (ReferencePlanner), planned in turn: none here, the
+        scenario's `planner` plans the group (AuRoPaS' evaders have their own)."""
+        return []
 
     # -- tasks -------------------------------------------------------------------------
     def _measured_poses(self) -> np.ndarray:
@@ -215,18 +232,20 @@ class RobotBed(Bed):
             self._record_plans(t, [p.sample(0.01)[:, :2] for p in paths])
 
     def _plan(self, t: float, measured: np.ndarray) -> np.ndarray:
-        """Each robot's next reference pose (n, 3), from the measured poses.
-
-        Robots not yet replanned this period stand where they are; those replanned drive
-        their new paths: each new path must keep clear of both.
-        """
-        refs = np.empty((self.n, 3))
-        tracks = [standing(p) for p in measured]
-        for i in range(self.n):
-            others = np.array(tracks[:i] + tracks[i + 1 :])
-            refs[i], path = self.planners[i].next_reference(measured[i], others)
-            tracks[i] = positions_over_period(path)
+        """Each robot's next reference pose (n, 3), from the measured poses."""
+        if self.planners:
+            return plan_in_turn(self.planners, measured)
+        refs = np.asarray(self.group.plan(measured, None), dtype=float)
+        self._check_references(refs)
         return refs
+
+    def _check_references(self, refs: np.ndarray) -> None:
+        if refs.shape != (self.n, 3) or not np.all(np.isfinite(refs)):
+            raise ValueError(
+                f"planner: plan() returned references of shape {refs.shape} (finite: "
+                f"{bool(np.all(np.isfinite(refs)))}) for {self.n} robots: it must return "
+                f"(n, 3) finite x, y (m), θ (rad)"
+            )
 
     def _control_task(self, t: float) -> None:
         executed = self.steppers.executed.tolist()
@@ -390,7 +409,12 @@ class RobotBed(Bed):
         }
 
     def planner_results(self) -> dict:
-        return {"planner_stops": self.planners[0].stops}
+        """The shipped planner's own figures (a user's planner reports none)."""
+        planner = self.scenario.planner
+        if self.group is None or isinstance(planner, UserClass):
+            return {}
+        report = self.group.report()
+        return report if planner == "random_walk" else {planner: report}
 
     def headline_figures(self, s: dict) -> str:
         t = s["tracking"]

@@ -25,9 +25,7 @@ from controllers.mcmc.fields import ExponentialSources, GaussianSources
 from controllers.mcmc.metrics import bin_index, kappa
 from controllers.mcmc.streams import ENV, normal, states
 from rcsim.beds.robot import RobotBed
-from rcsim.config.base import UserClass
 from rcsim.config.robot import McmcSection, RobotScenario, field_positions
-from rcsim.user_code import Timed, build
 
 __all__ = ["FieldBed", "bed_field", "bed_sampler"]
 
@@ -51,16 +49,6 @@ def bed_sampler(m: McmcSection, period: float, bounds):
     return sampler_for(make_config(MCMCPlanner, m.model_dump(mode="json"), "mcmc"), period, bounds)
 
 
-def planner_spec(scenario: RobotScenario) -> UserClass:
-    """The planner to build: a user's class, or the shipped MCMC through the same loader."""
-    if isinstance(scenario.planner, UserClass):
-        return scenario.planner
-    return UserClass(
-        python="controllers.epuck.mcmc_planner:MCMCPlanner",
-        params=scenario.mcmc.model_dump(mode="json"),
-    )
-
-
 class FieldBed(RobotBed):
     """The robot bed with a field to search: every robot running Algorithm 3.1 (or 4.1,
     4.2, 4.4), a user's group planner, or the random walk."""
@@ -74,16 +62,11 @@ class FieldBed(RobotBed):
         self.field = bed_field(fs, bounds, self.rng) if fs else None
         self._fld = encode_fields([self.field]) if fs else None
         self.env = states(scenario.seed, [(0, i) for i in range(self.n)], ENV)
-        self.group: Timed | None = None
         self.separation = None
-        period = scenario.navigation.T_nav
         if scenario.planner == "mcmc":
             m = scenario.mcmc
             f = self.followers[0]
             self.separation = separation(m.step, m.separation, f.radius, f.v_straight, f.v_arc)
-        if scenario.planner != "random_walk":
-            self.group = build(planner_spec(scenario), "planner", "planner", self.context(), period)
-            self.track(self.group)
         self.bounds = bounds
         self.grid = fs.bins if fs else (1, 1)
         self.counts = np.zeros(self.grid[0] * self.grid[1], dtype=np.int64)
@@ -93,11 +76,6 @@ class FieldBed(RobotBed):
         self.kappa_trace: list[tuple[float, float, float]] = []  # t, κ (kappa_bins), κ (bins)
         self.measured: list[tuple[float, np.ndarray, np.ndarray]] = []  # last step's (t, x, y)
         self.min_gap = np.inf  # m, least centre distance between two robots seen
-
-    def _make_planners(self, bounds) -> list:
-        if self.scenario.planner == "random_walk":
-            return super()._make_planners(bounds)
-        return []  # one group planner for all robots
 
     def measure(self, poses: np.ndarray) -> np.ndarray:
         """ȳ = clip(C(x) + η, 0, 1) at each measured pose (3.22), (3.23); None: no field."""
@@ -125,11 +103,8 @@ class FieldBed(RobotBed):
                     self._kappa(self.counts, self.grid),
                 )
             )
-        if self.scenario.planner == "random_walk":
-            refs = super()._plan(t, measured)
-        else:
-            refs = np.asarray(self.group.plan(measured, y), dtype=float)
-            self._check_references(refs)
+        refs = np.asarray(self.group.plan(measured, y), dtype=float)
+        self._check_references(refs)
         if self.recorder is not None:
             self._record_mcmc(t, y)
         return refs
@@ -146,14 +121,6 @@ class FieldBed(RobotBed):
         d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
         d[np.diag_indices(self.n)] = np.inf
         self.min_gap = min(self.min_gap, float(d.min()))
-
-    def _check_references(self, refs: np.ndarray) -> None:
-        if refs.shape != (self.n, 3) or not np.all(np.isfinite(refs)):
-            raise ValueError(
-                f"planner: plan() returned references of shape {refs.shape} (finite: "
-                f"{bool(np.all(np.isfinite(refs)))}) for {self.n} robots: it must return "
-                f"(n, 3) finite x, y (m), θ (rad)"
-            )
 
     # -- recording ---------------------------------------------------------------------
     def _record_mcmc(self, t: float, y: np.ndarray) -> None:
@@ -224,7 +191,7 @@ class FieldBed(RobotBed):
             per_minute.append(round(self.kappa_trace[k][1], 5))
             per_minute_fine.append(round(self.kappa_trace[k][2], 5))
         gap = self.min_gap if np.isfinite(self.min_gap) else None
-        out = super().planner_results() if self.scenario.planner == "random_walk" else {}
+        out = super().planner_results()
         if self.field is not None:
             out["field"] = self._field_results(over_time, per_minute, per_minute_fine)
         sep = {
@@ -241,8 +208,6 @@ class FieldBed(RobotBed):
                 period_s=self.scenario.navigation.T_nav,
             )
         out["separation"] = sep
-        if self.scenario.planner == "mcmc":
-            out["mcmc"] = self.group.report()
         return out
 
     def _field_results(self, over_time: dict, per_minute: list, per_minute_fine: list) -> dict:

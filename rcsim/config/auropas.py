@@ -12,6 +12,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
+from controllers.ptz.patrol import SLPConfig, TrackConfig
 from rcsim.config.base import (
     NonNegFloat,
     PositiveFloat,
@@ -89,19 +90,23 @@ class PTZMPCSection(Strict):
     v_max: PositiveFloat = 1.0  # deg/s, smooth images
 
 
+_SLP = SLPConfig()
+
+
 class SLPSection(Strict):
     """Alg. 5.1 (§5.4.2): Algorithm 3.1 on the pan-tilt rectangle."""
 
-    speed_deg_s: PositiveFloat = 0.08  # v̄ as printed
-    g1: NonNegFloat = 9.0
-    g2: float = 0.35
-    delta: PositiveFloat = 0.0101
-    border_deg: PositiveFloat = 0.5  # d1 of (3.43): the border ramp's width
-    burn_in: Annotated[int, Field(ge=0)] = 10_000
+    # The values: controllers/ptz/patrol.py SLPConfig, their one source.
+    speed_deg_s: PositiveFloat = _SLP.speed_deg_s  # v̄ as printed
+    g1: NonNegFloat = _SLP.g1
+    g2: float = _SLP.g2
+    delta: PositiveFloat = _SLP.delta
+    border_deg: PositiveFloat = _SLP.border_deg  # d1 of (3.43): the border ramp's width
+    burn_in: Annotated[int, Field(ge=0)] = _SLP.burn_in
     # The thesis generates the reference offline, the run's whole trajectory before it
     # starts; online advances the chain a step per T_m. The chain does not depend on the
     # camera, so both give the same references.
-    offline: bool = True
+    offline: bool = _SLP.offline
 
 
 class GridSection(Strict):
@@ -152,7 +157,7 @@ class TrackSection(Strict):
     """The tracking check (Table 5.2): every rig's image centre led along a ground path."""
 
     path: Literal["straight", "curved", "edged"]
-    speed: PositiveFloat = 0.03  # m/s on the ground: ~0.5 deg/s, within the 1 deg/s limit
+    speed: PositiveFloat = TrackConfig.speed  # m/s on the ground: ~0.5 deg/s, within 1 deg/s
 
 
 class AuropasScenario(RobotScenario):

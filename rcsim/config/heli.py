@@ -8,6 +8,7 @@ from typing import Annotated, Literal
 from pydantic import Field, model_validator
 
 from controllers.heli.estimator import ACCEL_NOISE, MEAS_NOISE
+from controllers.heli.flight import MPCFlightConfig
 from controllers.heli.ltv import LTV_Q, LTV_R
 from controllers.heli.mpc import LTI_Q, LTI_R, SLACK_LINEAR, SLACK_QUADRATIC
 from rcsim.config.base import (
@@ -68,17 +69,17 @@ LTV_SOLVERS = ("hpipm", "osqp", "qpoases")  # qpoases: condensed each step
 
 class HeliControllerSection(Strict):
     kind: Literal["lti", "ltv"] = "lti"  # the controller flying from t = 0
-    horizon: Annotated[int, Field(ge=1, le=200)] = 18  # N (thesis)
+    horizon: Annotated[int, Field(ge=1, le=200)] = MPCFlightConfig.horizon  # N (thesis)
     # auto: qpOASES on the condensed problem up to N = 30, HPIPM on the stage-wise one
     # beyond, for the LTI and the LTV alike. The figures behind it: tools/bench_heli_mpc.py.
     solver: Literal["auto", "qpoases", "daqp", "proxqp", "osqp", "hpipm"] = "auto"
     model: str = "mcx2_identified.json"  # gains of (6.5), written by tools/identify_heli.py
     # Mid-flight switches (t, kind), t ascending and > 0; the inputs blend over `blend` s.
     switches: list[tuple[PositiveFloat, Literal["lti", "ltv"]]] = []
-    blend: NonNegFloat = 1.0  # s
+    blend: NonNegFloat = MPCFlightConfig.blend  # s
     # Predict the pose over the known delay from exposure to the DSM2 frame (dsm2.phase)
     # with the model (6.5) and the command in flight, before solving.
-    predict_delay: bool = True
+    predict_delay: bool = MPCFlightConfig.predict_delay
     lti_weights: WeightsSection = WeightsSection(Q=LTI_Q, R=LTI_R)  # SPEC §4
     ltv_weights: WeightsSection = WeightsSection(Q=LTV_Q, R=LTV_R)  # §6.5.4
     # A user's flight controller (role FlightControl, rcsim/user_code.py) in place of the
@@ -232,10 +233,10 @@ class HeliScenario(ScenarioBase):
             raise ValueError("formation: a horizon sweep flies one helicopter")
         if any(t >= self.duration for t, _ in self.controller.switches):
             raise ValueError("controller.switches: a switch after the end of the run")
-        if self.controller.user is not None and (self.formation or self.sweep):
+        if self.controller.user is not None and self.sweep:
             raise ValueError(
-                "controller.user: a user's flight controller flies one helicopter "
-                "(no formation, no horizon sweep)"
+                "controller.user: a horizon sweep varies the shipped MPC's N; a user's "
+                "flight controller has none"
             )
         if self.controller.user is not None and self.controller.switches:
             raise ValueError("controller.switches: a user's flight controller does not switch")
