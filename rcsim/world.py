@@ -56,9 +56,13 @@ def compose(
     parts: list[Part],
     timestep: float | None = None,
     offscreen: tuple[int, int] | None = None,
+    edit: Callable | None = None,
 ) -> Scene:
-    """The base model with every part attached in order, compiled."""
+    """The base model with every part attached in order, compiled; `edit` is applied to
+    the base's MJCF first (the true camera mount)."""
     root = mjcf.from_path(str(model_file(base)))
+    if edit is not None:
+        edit(root)
     if offscreen is not None:
         g = getattr(root.visual, "global")
         g.offwidth, g.offheight = offscreen
@@ -196,6 +200,27 @@ def epuck_geometry() -> EpuckGeometry:
     )
 
 
+def _wheel_edit(left: float, right: float, half_axle: float) -> Callable:
+    def edit(robot) -> None:
+        for name, radius, side in ((WHEEL_GEOM[0], left, 1.0), (WHEEL_GEOM[1], right, -1.0)):
+            robot.find("geom", name).size = [radius]
+            robot.find("body", name).pos = [0.0, side * half_axle, radius]
+
+    return edit
+
+
+def _eye_edit(offset, rpy_deg) -> Callable:
+    from scipy.spatial.transform import Rotation
+
+    def edit(root) -> None:
+        cam = root.find("camera", GLOBAL_EYE)
+        cam.pos = list(np.asarray(cam.pos, dtype=float) + np.asarray(offset, dtype=float))
+        x, y, z, w = Rotation.from_euler("xyz", rpy_deg, degrees=True).as_quat()
+        cam.quat = [w, x, y, z]
+
+    return edit
+
+
 class EpuckWorld(Scene):
     """The platform with N e-pucks at planar start poses (x, y, θ), named epuck0…"""
 
@@ -205,13 +230,20 @@ class EpuckWorld(Scene):
         image_size: tuple[int, int] = (960, 540),
         timestep: float | None = None,
         extra: tuple[Part, ...] = (),
+        wheels: np.ndarray | None = None,
+        eye_mount: tuple[tuple[float, ...], tuple[float, ...]] | None = None,
     ):
+        """`wheels` (n, 3): each robot's true left and right wheel radius and half wheel
+        spacing (m), in place of the model file's; `eye_mount`: the global eye's offset (m)
+        and roll, pitch, yaw (deg) from its nominal mount."""
         starts = np.atleast_2d(np.asarray(starts, dtype=float))
         parts = [
-            Part(f"epuck{i}", EPUCK_XML, CHASSIS, (x, y, 0.0), th)
+            Part(f"epuck{i}", EPUCK_XML, CHASSIS, (x, y, 0.0), th,
+                 edit=None if wheels is None else _wheel_edit(*wheels[i]))
             for i, (x, y, th) in enumerate(starts)
-        ]
-        s = compose(PLATFORM_XML, [*parts, *extra], timestep, image_size)
+        ]  # fmt: skip
+        edit = None if eye_mount is None else _eye_edit(*eye_mount)
+        s = compose(PLATFORM_XML, [*parts, *extra], timestep, image_size, edit)
         super().__init__(s.model, s.names, s.mjcf_model)
         m = self.model
         self.n = len(starts)
@@ -228,6 +260,13 @@ class EpuckWorld(Scene):
 
     def heights(self) -> np.ndarray:
         return self.data.qpos[self.qpos_adr[: self.n] + 2].copy()
+
+    def park(self, i: int) -> None:
+        """Put robot i out of the scene, far off the table and at rest, where it can neither
+        be seen nor touch another; called again it puts it back after its fall since."""
+        self.set_pose(i, 50.0 + 2.0 * i, 50.0, 1.0, 0.0)
+        a = self.qvel_adr[i]
+        self.data.qvel[a : a + 6] = 0.0
 
     def set_wheel_speeds(self, rad_per_s: np.ndarray) -> None:
         """Command every wheel's speed (n, 2) in rad/s: the steppers' ctrl."""

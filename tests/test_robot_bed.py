@@ -70,15 +70,39 @@ def short_scenario(**update):
     return load_scenario("epuck_random_walk").model_copy(update={"duration": 10.0, **update})
 
 
-def test_a_robot_leaving_the_platform_stops_the_run_with_the_recording_kept(tmp_path):
-    bed = RobotBed(short_scenario(), Recorder(tmp_path, "rcsim_test"))
+def eastwards(bed):
+    """A faulty high level that sends a robot 30 cm further east each period."""
 
-    # A faulty high level that sends every robot 30 cm further east each period.
-    def eastwards(current, others):
+    def step(current, others):
         ref = np.array([current[0] + 0.3, current[1], 0.0])
         return ref, shortest_path(current, ref, bed.followers[0].radius)
 
-    bed.group.walk.next_reference = eastwards  # the walk all robots share
+    return step
+
+
+def test_a_robot_leaving_the_platform_is_taken_off_and_the_others_go_on(tmp_path):
+    bed = RobotBed(short_scenario(), Recorder(tmp_path, "rcsim_test"))
+
+    class East:  # epuck0's faulty high level; the others keep the walk
+        next_reference = staticmethod(eastwards(bed))
+
+    bed.planners = [East(), *[bed.group.walk] * (bed.n - 1)]
+    try:
+        s = bed.run(60.0, progress=False)
+    finally:
+        bed.recorder.close()
+    assert s["status"] == "completed", s["error"]
+    assert s["robots_removed"] == 1 and s["events"][0]["robot"] == "epuck0"
+    assert "left the platform" in s["events"][0]["event"]
+    assert s["identity_swaps"] == 0 and s["robot_contacts"] == 0  # it is nobody's now
+    assert bed.world.poses()[0, 0] > 40.0 and bed.world.heights()[0] > 0.5  # parked, held
+    assert "/world/robots/epuck0/truth" in recorded_entities(tmp_path / "recording.rrd")
+
+
+def test_a_robot_leaving_under_a_planner_that_cannot_drop_it_ends_the_run(tmp_path):
+    bed = RobotBed(short_scenario(), Recorder(tmp_path, "rcsim_test"))
+    bed.group.walk.next_reference = eastwards(bed)
+    object.__setattr__(bed, "_can_remove", lambda: False)  # a group planner without remove()
     try:
         with pytest.raises(RobotLeftPlatform, match=r"epuck\d left the platform at t = "):
             bed.run(60.0, progress=False)

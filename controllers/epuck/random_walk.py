@@ -52,16 +52,20 @@ def standing(position: np.ndarray) -> np.ndarray:
     return np.repeat(np.asarray(position, float)[None, :2], SAMPLES_PER_PERIOD, axis=0)
 
 
-def plan_in_turn(planners: list, poses: np.ndarray) -> np.ndarray:
+def plan_in_turn(planners: list, poses: np.ndarray, removed=()) -> np.ndarray:
     """Each robot's next reference pose (n, 3) from its ReferencePlanner, robot by robot.
 
     Robots not yet replanned this period stand where they are; those replanned drive
-    their new paths: each new path must keep clear of both.
+    their new paths: each new path must keep clear of both. A robot in `removed` (taken
+    off the table) is no one's obstacle and stays where it is.
     """
-    refs = np.empty((len(poses), 3))
-    tracks = [standing(p) for p in poses]
+    refs = np.array(poses, dtype=float)
+    tracks = {i: standing(p) for i, p in enumerate(poses) if i not in removed}
     for i, planner in enumerate(planners):
-        others = np.array(tracks[:i] + tracks[i + 1 :])
+        if i in removed:
+            continue
+        others = [tr for j, tr in tracks.items() if j != i]
+        others = np.array(others) if others else np.zeros((0, SAMPLES_PER_PERIOD, 2))
         refs[i], path = planner.next_reference(poses[i], others)
         tracks[i] = positions_over_period(path)
     return refs
@@ -173,13 +177,18 @@ class RandomWalk:
         drive = DriveLimits(context.turn_radius, context.v_max, context.v_arc)
         rng = np.random.default_rng([context.seed, 2])
         self.walk = RandomWalkPlanner(rng, context.search_bounds, drive, context.period, config)
+        self.removed: set[int] = set()
 
     @property
     def stops(self) -> int:
         return self.walk.stops
 
     def plan(self, poses: np.ndarray, measurements=None, share: bool = False) -> np.ndarray:
-        return plan_in_turn([self.walk] * len(poses), poses)
+        return plan_in_turn([self.walk] * len(poses), poses, self.removed)
+
+    def remove(self, i: int) -> None:
+        """Robot i was taken off the table: plan the others without it."""
+        self.removed.add(i)
 
     def report(self) -> dict:
         return {"planner_stops": self.walk.stops, "planner_to_centre": self.walk.to_centre}

@@ -80,6 +80,16 @@ class BlobDetector:
             dark = (roi.max(axis=2) <= cfg.dark_max) & (filled > 0)
             n_dot = int(dark.sum())
             if n_dot < cfg.min_dot_px:
+                # At a low resolution the blue rim beyond the dot breaks and the dot falls
+                # outside the contour: the disc's convex hull holds it again.
+                filled[:] = 0
+                hull = cv2.convexHull(contour)
+                cv2.drawContours(filled, [hull], -1, 255, thickness=cv2.FILLED, offset=(-x0, -y0))
+                m = cv2.moments(filled, binaryImage=True)
+                area = m["m00"]
+                dark = (roi.max(axis=2) <= cfg.dark_max) & (filled > 0)
+                n_dot = int(dark.sum())
+            if n_dot < cfg.min_dot_px or not area:
                 continue  # no heading without the dot: not a marker we can use
             rows, cols = np.nonzero(dark)
             centres.append((x0 + m["m10"] / area, y0 + m["m01"] / area))

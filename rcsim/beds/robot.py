@@ -12,6 +12,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from controllers.common.roles import RobotBedContext
+from controllers.epuck.dubins import shortest_path
 from controllers.epuck.navigation import DubinsFollower, NavigationConfig
 from controllers.epuck.random_walk import plan_in_turn
 from controllers.epuck.wheels import DiffDriveGeometry
@@ -23,6 +24,8 @@ from rcsim.config import as_config
 from rcsim.config.base import UserClass
 from rcsim.config.robot import RobotScenario
 from rcsim.devices.camera import RenderedCamera
+from rcsim.devices.imaging import Sensor, SensorConfig
+from rcsim.devices.links import DelayConfig, DelayLink
 from rcsim.devices.stepper import StepperConfig, StepperWheels
 from rcsim.record import ArrowColumns, Recorder, planar_arrows
 from rcsim.runner import MultiRateLoop, Task
@@ -48,6 +51,8 @@ def random_starts(rng: np.random.Generator, n: int, bounds, min_sep: float) -> n
                 return np.array(starts)
     raise ValueError(f"could not place {n} robots {min_sep} m apart; lower robots.count")
 
+
+LINK_POLL = 0.005  # s: how often late messages (frames, references) are looked for
 
 SHIPPED_PLANNERS = {
     "random_walk": "controllers.epuck.random_walk:RandomWalk",
@@ -96,9 +101,15 @@ class RobotBed(Bed):
         else:
             starts = np.array(s.robots.start, dtype=float)
         self.n = len(starts)
+        # The true robots and camera (realism): drawn once per run from their own streams.
+        self.true_wheels = self._true_wheels(np.random.default_rng([s.seed, 3]))
+        m = s.camera.mount
+        mounted = m.offset_m != (0.0, 0.0, 0.0) or m.rpy_deg != (0.0, 0.0, 0.0)
         self.world = EpuckWorld(
-            starts, (s.camera.width, s.camera.height), s.physics.timestep, self._extra_parts()
-        )
+            starts, (s.camera.width, s.camera.height), s.physics.timestep, self._extra_parts(),
+            self.true_wheels, (m.offset_m, m.rpy_deg) if mounted else None,
+        )  # fmt: skip
+        self._slip = np.random.default_rng([s.seed, 7]) if s.wheels.slip_std else None
         self.dt = float(self.world.model.opt.timestep)
         self.steppers = StepperWheels(
             self.n, as_config(s.stepper, StepperConfig, exclude=("control_rate",))
@@ -126,15 +137,33 @@ class RobotBed(Bed):
                                s.navigation.T_nav)  # fmt: skip
             self.track(self.group)
         self.camera: RenderedCamera | None = None
+        c = s.camera
+        self.frames_link = DelayLink(
+            DelayConfig(c.latency_s, c.latency_jitter_s, c.drop_probability),
+            np.random.default_rng([s.seed, 5]),
+        )
+        b = s.bluetooth
+        bt_rng = np.random.default_rng([s.seed, 6])
+        self.bluetooth = [
+            DelayLink(DelayConfig(b.latency_s, b.latency_jitter_s, b.drop_probability), bt_rng)
+            for _ in range(self.n)
+        ]
+        self._exposure_start: np.ndarray | None = None
         if s.perception:
-            c = s.camera
             self.camera = RenderedCamera(self.world.model, GLOBAL_EYE, c.width, c.height)
+            fovy = float(self.world.model.cam_fovy[self.camera.camera_id])
+            self.sensor = Sensor(
+                SensorConfig(c.distortion, c.vignetting, c.blur_px, c.gain, c.noise_dn, c.stream,
+                             c.jpeg_quality),
+                c.width, c.height, fovy, np.random.default_rng([s.seed, 4]),
+            )  # fmt: skip
             cal = PinholeCamera.from_fov(
                 c.width,
                 c.height,
                 c.calibration.fovy_deg,
                 c.calibration.position,
                 c.calibration.rpy_deg,
+                c.calibration.distortion,
             )
             self.detector = BlobDetector(
                 cal, self.robot.marker_height, as_config(s.detector, BlobDetectorConfig)
@@ -142,7 +171,9 @@ class RobotBed(Bed):
         self.references = np.full((self.n, 3), np.nan)
         self._arrows: tuple[ArrowColumns, ArrowColumns] | None = None  # buffered truth, estimate
         self.commands = np.zeros((self.n, 2), dtype=np.int64)
-        self.metrics = Metrics(self.n)
+        self.active = np.ones(self.n, dtype=bool)  # robots still on the table
+        self.events: list[dict] = []  # robots taken off, when and why
+        self.metrics = Metrics(self.n, active=self.active)
         self._predicted_to = 0.0
         self._last_image_log = -np.inf
         self._control_dt = 1.0 / s.stepper.control_rate
@@ -160,6 +191,15 @@ class RobotBed(Bed):
                 Task("record", s.recording.pose_period, self._record_task),
             ],
         )
+        if s.perception and c.exposure_s > 0:
+            self.loop.tasks.append(
+                Task("exposure", frame, self._exposure_task, offset=frame - c.exposure_s)
+            )
+        # Messages that arrive late are looked for every 5 ms (their delivery's resolution).
+        if not self.frames_link.ideal:
+            self.loop.tasks.append(Task("pc_frames", LINK_POLL, self._frames_task))
+        if not self.bluetooth[0].ideal:
+            self.loop.tasks.append(Task("bluetooth", LINK_POLL, self._bluetooth_task))
 
     def context(self) -> RobotBedContext:
         """What a planner or estimator of the user's is built with: the bed as the lab PC
@@ -203,17 +243,45 @@ class RobotBed(Bed):
             self.tracker.predict(u1, u2, dt)
             self._predicted_to = t
 
+    def _true_wheels(self, rng: np.random.Generator) -> np.ndarray | None:
+        """Each robot's true wheel radii and half spacing (n, 3), m; None: the nominal."""
+        w, g = self.scenario.wheels, self.robot
+        if not (w.radius_std or w.axle_std):
+            return None
+        r = g.wheel_radius * (1.0 + w.radius_std * rng.standard_normal((self.n, 2)))
+        half = 0.5 * g.axle_length * (1.0 + w.axle_std * rng.standard_normal(self.n))
+        return np.c_[r, half]
+
+    def _exposure_task(self, t: float) -> None:
+        self._exposure_start = self.camera.capture(self.world.data, count=False)
+
     def _camera_task(self, t: float) -> None:
-        """The PC's perception: a frame, its detections, the tracker's update."""
+        """The PC's perception: a frame, its detections, the tracker's update (when the
+        frame reaches the PC: now, or after the USB stream's latency)."""
         if self.camera is None:
             return
-        self._predict_task(t)
-        image = self.camera.capture(self.world.data)
+        renders = [] if self._exposure_start is None else [self._exposure_start]
+        renders.append(self.camera.capture(self.world.data))
+        self._exposure_start = None
+        image = self.sensor.frame(renders)
         detections = self.detector.detect(image)
-        used = self.tracker.update(detections)
-        self.metrics.frame(detections, len(used), self.tracker.poses, self.world.poses())
+        truth = self.world.poses()
+        if self.frames_link.ideal:
+            self._update(t, detections, truth)
+        else:
+            self.frames_link.send(t, (detections, truth))
         if self.recorder is not None:
             self._record_frame(t, image, detections)
+
+    def _frames_task(self, t: float) -> None:
+        for detections, truth in self.frames_link.receive(t):
+            self._update(t, detections, truth)
+
+    def _update(self, t: float, detections: list, truth: np.ndarray) -> None:
+        """One frame's detections (taken when the truth was `truth`) fused at t."""
+        self._predict_task(t)
+        used = self.tracker.update(detections)
+        self.metrics.frame(detections, len(used), self.tracker.poses, truth, self.world.poses())
 
     def _contacts_task(self, t: float) -> None:
         self.metrics.touching(self.world.touching_pairs())
@@ -227,14 +295,24 @@ class RobotBed(Bed):
         paths = []
         for i in range(self.n):
             self.references[i] = refs[i]
-            paths.append(self.followers[i].set_reference(measured[i], refs[i], period))
+            if self.bluetooth[i].ideal:
+                paths.append(self.followers[i].set_reference(measured[i], refs[i], period))
+            else:  # the reference and the pose it starts from, over Bluetooth
+                self.bluetooth[i].send(t, (measured[i].copy(), refs[i].copy()))
+                paths.append(shortest_path(measured[i], refs[i], self.followers[i].radius))
         if self.recorder is not None:
             self._record_plans(t, [p.sample(0.01)[:, :2] for p in paths])
+
+    def _bluetooth_task(self, t: float) -> None:
+        period = self.scenario.navigation.T_nav
+        for follower, link in zip(self.followers, self.bluetooth, strict=True):
+            for start, ref in link.receive(t):
+                follower.set_reference(start, ref, period)
 
     def _plan(self, t: float, measured: np.ndarray) -> np.ndarray:
         """Each robot's next reference pose (n, 3), from the measured poses."""
         if self.planners:
-            return plan_in_turn(self.planners, measured)
+            return plan_in_turn(self.planners, measured, set(np.flatnonzero(~self.active)))
         refs = np.asarray(self.group.plan(measured, None), dtype=float)
         self._check_references(refs)
         return refs
@@ -250,26 +328,51 @@ class RobotBed(Bed):
     def _control_task(self, t: float) -> None:
         executed = self.steppers.executed.tolist()
         dt = self._control_dt
-        self.steppers.command(
-            [f.step(e, dt) for f, e in zip(self.followers, executed, strict=True)]
-        )
+        steps = [f.step(e, dt) for f, e in zip(self.followers, executed, strict=True)]
+        if not self.active.all():
+            steps = [s if on else (0, 0) for s, on in zip(steps, self.active, strict=True)]
+        self.steppers.command(steps)
         self.commands = self.steppers.commanded.copy()
-        self.world.set_wheel_speeds(self.steppers.update(dt))
+        speeds = self.steppers.update(dt)
+        if self._slip is not None:  # what the wheels roll differs from what they turn
+            speeds = speeds * (
+                1.0 + self.scenario.wheels.slip_std * self._slip.standard_normal(speeds.shape)
+            )
+        self.world.set_wheel_speeds(speeds)
 
     def _health_task(self, t: float) -> None:
-        """A robot off the table top, or an unstable simulation, ends the run."""
+        """A robot off the table top is taken off (an event, the others go on) where the
+        planner can plan without it, else it ends the run; so does an unstable simulation."""
         truth = self.world.poses()
         hx, hy = self.plat.half_size
         off = (
             (np.abs(truth[:, 0]) > hx) | (np.abs(truth[:, 1]) > hy) | (self.world.heights() < -0.02)
-        )
-        if off.any():
-            i = int(np.argmax(off))
-            raise RobotLeftPlatform(
+        ) & self.active
+        for i in np.flatnonzero(~self.active):
+            self.world.park(int(i))  # back from its fall since the last look
+        for i in np.flatnonzero(off):
+            what = (
                 f"{self.world.names[i]} left the platform at t = {t:.2f} s, "
                 f"at ({truth[i, 0]:.3f}, {truth[i, 1]:.3f}) m"
             )
+            if not self._can_remove():
+                raise RobotLeftPlatform(what)
+            self._remove(int(i), t, truth[i], what)
         self.world.check_warnings()
+
+    def _can_remove(self) -> bool:
+        if self.planners:  # robots planned one by one (AuRoPaS' evaders)
+            return True
+        return self.group is not None and hasattr(self.group, "remove")
+
+    def _remove(self, i: int, t: float, at: np.ndarray, what: str) -> None:
+        """What the lab does when a robot falls: it is picked up and out of the run."""
+        self.events.append({"t": round(t, 3), "robot": self.world.names[i], "event": what})
+        self.active[i] = False
+        if self.group is not None:
+            self.group.remove(i)
+        self.world.park(i)
+        self.followers[i].set_reference(at, at, self.scenario.navigation.T_nav)
 
     # -- recording ---------------------------------------------------------------------
     def _robot(self, i: int) -> str:
@@ -406,7 +509,36 @@ class RobotBed(Bed):
             "perception_in_loop": s.perception,
             **self.metrics.report(),
             **self.planner_results(),
+            "realism": self.realism_results(),
+            "robots_removed": int((~self.active).sum()),
+            "events": self.events,
         }
+
+    def realism_results(self) -> dict:
+        """The imperfections this run had: the profile, what was drawn, what was seen."""
+        out: dict = {"profile": self.scenario.realism}
+        if self.true_wheels is not None:
+            g = self.robot
+            out["wheels_mm"] = {
+                name: {
+                    "left_radius": round(1e3 * w[0], 4),
+                    "right_radius": round(1e3 * w[1], 4),
+                    "spacing": round(2e3 * w[2], 4),
+                }
+                for name, w in zip(self.world.names, self.true_wheels, strict=False)
+            }
+            out["nominal_mm"] = {"radius": round(1e3 * g.wheel_radius, 4),
+                                 "spacing": round(1e3 * g.axle_length, 4)}  # fmt: skip
+        if not self.frames_link.ideal:
+            out["camera_frames"] = self.frames_link.report()
+        if not self.bluetooth[0].ideal:
+            reports = [b.report() for b in self.bluetooth]
+            out["bluetooth"] = {
+                "sent": sum(r["sent"] for r in reports),
+                "dropped": sum(r["dropped"] for r in reports),
+                "latency_ms_max": max(r["latency_ms"]["max"] for r in reports),
+            }
+        return out
 
     def planner_results(self) -> dict:
         """The shipped planner's own figures (a user's planner reports none)."""

@@ -35,14 +35,21 @@ class Metrics:
     missed: int = 0  # robot-frames without an associated detection
     swaps: int = 0
     _swapped: np.ndarray | None = None
+    active: np.ndarray = None  # robots still on the table (the bed's own mask)
     _touching: set = field(default_factory=set)
 
-    def frame(self, detections: list, used: int, est: np.ndarray, truth: np.ndarray) -> None:
-        """One camera frame: detections and the tracker's estimates against the truth."""
+    def frame(
+        self, detections: list, used: int, est: np.ndarray, truth: np.ndarray,
+        truth_now: np.ndarray | None = None,
+    ) -> None:  # fmt: skip
+        """One camera frame: its detections against the truth when it was taken, the
+        tracker's estimates against the truth when it fused them (`truth_now`)."""
+        now = truth if truth_now is None else truth_now
+        on = self.active
         self.frames += 1
-        self.missed += self.n - used
-        self.est_pos_err.extend(np.hypot(*(est[:, :2] - truth[:, :2]).T))
-        self.est_head_err.extend(np.abs(wrap_angle(est[:, 2] - truth[:, 2])))
+        self.missed += int(on.sum()) - used
+        self.est_pos_err.extend(np.hypot(*(est[on, :2] - now[on, :2]).T))
+        self.est_head_err.extend(np.abs(wrap_angle(est[on, 2] - now[on, 2])))
         if detections:
             z = np.array([(d.x, d.y, d.theta) for d in detections])
             dist = np.hypot(z[:, None, 0] - truth[None, :, 0], z[:, None, 1] - truth[None, :, 1])
@@ -50,11 +57,16 @@ class Metrics:
             self.det_pos_err.extend(dist[np.arange(len(z)), j])
             self.det_head_err.extend(np.abs(wrap_angle(z[:, 2] - truth[j, 2])))
         # A swap: a track's estimate is nearer another robot than its own.
-        gaps = np.hypot(est[:, None, 0] - truth[None, :, 0], est[:, None, 1] - truth[None, :, 1])
-        swapped = np.argmin(gaps, axis=1) != np.arange(self.n)
+        gaps = np.hypot(est[:, None, 0] - now[None, :, 0], est[:, None, 1] - now[None, :, 1])
+        gaps[:, ~on] = np.inf  # a robot taken off the table is nobody's
+        swapped = (np.argmin(gaps, axis=1) != np.arange(self.n)) & on
         before = self._swapped if self._swapped is not None else np.zeros(self.n, dtype=bool)
         self.swaps += int(np.sum(swapped & ~before))
         self._swapped = swapped
+
+    def __post_init__(self) -> None:
+        if self.active is None:
+            self.active = np.ones(self.n, dtype=bool)
 
     def touching(self, pairs: set[tuple[int, int]]) -> None:
         """Count the contacts that began since the last look."""
@@ -63,7 +75,8 @@ class Metrics:
 
     def references(self, refs: np.ndarray, measured: np.ndarray, truth: np.ndarray) -> None:
         """When the next references are issued: how far each robot is from its last one."""
-        for ref, meas, true in zip(refs, measured, truth, strict=True):
+        on = self.active
+        for ref, meas, true in zip(refs[on], measured[on], truth[on], strict=True):
             self.ref_pos_err.append(float(np.hypot(*(meas[:2] - ref[:2]))))
             self.ref_head_err.append(float(abs(wrap_angle(meas[2] - ref[2]))))
             self.ref_pos_err_true.append(float(np.hypot(*(true[:2] - ref[:2]))))

@@ -10,12 +10,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated
 
+import yaml
 from pydantic import Field, TypeAdapter
 
 from rcsim.config.auropas import AuropasScenario
 from rcsim.config.base import (
     ScenarioError,
     as_config,
+    merged,
     read_yaml,
     registry,
     resolve,
@@ -23,6 +25,7 @@ from rcsim.config.base import (
 )
 from rcsim.config.heli import HeliScenario
 from rcsim.config.robot import RobotScenario
+from rcsim.paths import scenarios_dir
 
 # The test beds' schemas by their `testbed:` tag (the MCMC studies, `testbed: mcmc`, are
 # run by `rcsim sweep`: rcsim/study.py).
@@ -62,9 +65,35 @@ def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
         raise ScenarioError(
             f"{source}: testbed: unknown test bed {testbed!r} (known: {', '.join(SCHEMAS)}, mcmc)"
         )
+    data = with_profile(data, source)
     scenario = validate(_Union, data, source, skip=tuple(SCHEMAS))  # type: ignore[arg-type]
     scenario.check(source)
     return scenario
+
+
+# Which profiles of scenarios/profiles/ a test bed reads (AuRoPaS runs the robot bed).
+PROFILE_OF = {"robot": "robot", "auropas": "robot"}
+
+
+def known_profiles() -> list[str]:
+    return sorted(p.stem for p in (scenarios_dir() / "profiles").glob("*.yaml"))
+
+
+def with_profile(data: dict, source: str) -> dict:
+    """`realism: NAME` puts scenarios/profiles/<bed>_<NAME>.yaml beneath the scenario's own
+    values (`ideal`: none, every imperfection at its ideal default)."""
+    name = data.get("realism", "ideal")
+    if name == "ideal" or not isinstance(name, str):
+        return data  # a wrong type is the schema's to refuse
+    bed = PROFILE_OF.get(data.get("testbed"))
+    path = scenarios_dir() / "profiles" / f"{bed}_{name}.yaml"
+    if bed is None or not path.is_file():
+        raise ScenarioError(
+            f"{source}: realism: no profile {name!r} for testbed {data.get('testbed')!r} "
+            f"(known: ideal, {', '.join(known_profiles())})"
+        )
+    profile = yaml.safe_load(path.read_text()) or {}
+    return merged(profile, data)
 
 
 def load_scenario(name_or_path: str | Path, overrides: dict | None = None) -> Scenario:

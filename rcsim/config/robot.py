@@ -26,12 +26,27 @@ RGB = tuple[
 ]
 
 
+Distortion = tuple[
+    Annotated[float, Field(ge=-0.5, le=0.5)], Annotated[float, Field(ge=-0.5, le=0.5)]
+]
+Fraction = Annotated[float, Field(ge=0, lt=1)]
+
+
 class CalibrationConfig(Strict):
-    """The global eye as the lab calibrated it (not read from MuJoCo)."""
+    """The global eye as the lab calibrated it (not read from MuJoCo): the detector
+    back-projects (and undistorts) with these, whatever the true camera is."""
 
     fovy_deg: Annotated[float, Field(gt=0, lt=180)] = 43.3  # C920, 16:9 modes
     position: tuple[float, float, float] = (0.0, 0.0, 2.5)  # §4.5.1: 2.5 m above the centre
     rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)  # looking straight down
+    distortion: Distortion = (0.0, 0.0)  # k1, k2 the calibration estimated
+
+
+class MountSection(Strict):
+    """Where the true camera hangs, against the nominal mount the model file gives."""
+
+    offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 class CameraConfig(Strict):
@@ -39,6 +54,37 @@ class CameraConfig(Strict):
     width: Annotated[int, Field(ge=16, le=4096)] = 960
     height: Annotated[int, Field(ge=16, le=4096)] = 540
     calibration: CalibrationConfig = CalibrationConfig()
+    # -- the true camera's imperfections (rcsim/devices/imaging.py); each off at its default
+    mount: MountSection = MountSection()
+    distortion: Distortion = (0.0, 0.0)  # k1, k2 of the true lens, in the render
+    blur_px: Annotated[float, Field(ge=0, le=5)] = 0.0  # σ of the optics' point spread, px
+    vignetting: Fraction = 0.0  # brightness lost at the corners
+    gain: Annotated[float, Field(gt=0, le=4)] = 1.0
+    noise_dn: Annotated[float, Field(ge=0, le=50)] = 0.0  # read noise σ, 8-bit DN
+    stream: Literal["rgb", "yuyv", "mjpeg"] = "rgb"  # what reaches the PC over USB
+    jpeg_quality: Annotated[int, Field(ge=1, le=100)] = 90  # stream: mjpeg
+    exposure_s: Annotated[float, Field(ge=0, le=0.2)] = 0.0  # motion blur: 0 = a still
+    latency_s: Annotated[float, Field(ge=0, le=1)] = 0.0  # exposure → the PC's update
+    latency_jitter_s: Annotated[float, Field(ge=0, le=0.5)] = 0.0  # σ, truncated at 0
+    drop_probability: Fraction = 0.0  # of a frame never reaching the PC
+
+
+class WheelsSection(Strict):
+    """The true wheels against the nominal geometry the controllers use (the model
+    file's): each robot's drawn once per run from the seed (Monte Carlo validation)."""
+
+    radius_std: Annotated[float, Field(ge=0, le=0.1)] = 0.0  # relative σ, each wheel
+    axle_std: Annotated[float, Field(ge=0, le=0.1)] = 0.0  # relative σ of the wheel spacing
+    slip_std: Annotated[float, Field(ge=0, le=0.5)] = 0.0  # relative σ of a wheel's speed
+    # over each control period: the table and the tyres do not give every step's travel
+
+
+class BluetoothSection(Strict):
+    """The PC → robot link that carries each reference and the pose it starts from."""
+
+    latency_s: Annotated[float, Field(ge=0, le=1)] = 0.0
+    latency_jitter_s: Annotated[float, Field(ge=0, le=0.5)] = 0.0  # σ, truncated at 0
+    drop_probability: Fraction = 0.0  # of a reference never arriving (the robot stays)
 
 
 class StepperSection(Strict):
@@ -173,6 +219,10 @@ class RobotScenario(ScenarioBase):
     """
 
     testbed: Literal["robot"]
+    # The imperfections: `ideal` (every one off, the regression baseline) or a profile of
+    # scenarios/profiles/ (`lab`: calibrated against the thesis' hardware), beneath the
+    # scenario's own values: any field the scenario sets overrides the profile's.
+    realism: Literal["ideal", "lab"] = "ideal"
     # A shipped high level, or a user's class (rcsim/user_code.py, role GroupPlanner).
     planner: Literal["random_walk", "mcmc"] | UserClass = "random_walk"
     # The PC's pose estimator: the shipped EKF tracker, or a user's (role PoseEstimator).
@@ -187,6 +237,8 @@ class RobotScenario(ScenarioBase):
     ekf: EKFSection = EKFSection()
     tracker: TrackerSection = TrackerSection()
     navigation: NavigationSection
+    wheels: WheelsSection = WheelsSection()
+    bluetooth: BluetoothSection = BluetoothSection()
     random_walk: RandomWalkSection | None = None  # planner: random_walk
     mcmc: McmcSection | None = None  # planner: mcmc
     field: FieldSection | None = None  # the virtual field and the search's metrics

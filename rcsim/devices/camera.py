@@ -20,10 +20,11 @@ class RenderedCamera:
         self._renderer = mujoco.Renderer(model, height=height, width=width)
         self.frames = 0
 
-    def capture(self, data: mujoco.MjData) -> np.ndarray:
-        """One (H, W, 3) uint8 RGB frame of the current state; row 0 is the image top."""
+    def capture(self, data: mujoco.MjData, count: bool = True) -> np.ndarray:
+        """One (H, W, 3) uint8 RGB frame of the current state; row 0 is the image top.
+        `count`: a frame of its own (not the first sample of an exposure)."""
         self._renderer.update_scene(data, camera=self.camera_id)
-        self.frames += 1
+        self.frames += count
         return self._renderer.render()
 
     def close(self) -> None:

@@ -76,3 +76,57 @@ class Vicon:
         if out is not None:
             self._last = out
         return getattr(self, "_last", None)
+
+
+@dataclass(frozen=True)
+class DelayConfig:
+    latency: float  # s, mean
+    jitter: float  # s, σ of the latency (truncated at 0)
+    drop_probability: float
+
+
+class DelayLink:
+    """Messages (a camera's frames, the robots' references) delivered after a random
+    latency, some lost; order is kept (a USB or serial stream does not overtake itself)."""
+
+    def __init__(self, config: DelayConfig, rng: np.random.Generator):
+        self.config, self.rng = config, rng
+        self._queue: deque[tuple[float, object]] = deque()
+        self.sent = self.dropped = 0
+        self.latencies: list[float] = []  # s, of each delivered message
+
+    @property
+    def ideal(self) -> bool:
+        c = self.config
+        return c.latency == 0.0 and c.jitter == 0.0 and c.drop_probability == 0.0
+
+    def send(self, t: float, item) -> None:
+        c = self.config
+        self.sent += 1
+        if c.drop_probability and self.rng.random() < c.drop_probability:
+            self.dropped += 1
+            return
+        lat = max(0.0, c.latency + (c.jitter * self.rng.standard_normal() if c.jitter else 0.0))
+        due = t + lat
+        if self._queue and due < self._queue[-1][0]:
+            due = self._queue[-1][0]  # behind the message before it
+        self.latencies.append(due - t)
+        self._queue.append((due, item))
+
+    def receive(self, t: float) -> list:
+        """Every message delivered by time t, oldest first."""
+        out = []
+        while self._queue and self._queue[0][0] <= t + 1e-12:
+            out.append(self._queue.popleft()[1])
+        return out
+
+    def report(self) -> dict:
+        lat = np.array(self.latencies) if self.latencies else np.zeros(1)
+        return {
+            "sent": self.sent,
+            "dropped": self.dropped,
+            "latency_ms": {
+                "mean": round(1e3 * float(lat.mean()), 3),
+                "max": round(1e3 * float(lat.max()), 3),
+            },
+        }
