@@ -7,6 +7,9 @@ testbed: robot
 name: epuck_random_walk
 description: 6 e-pucks random-walking, poses from the overhead camera (Fig. 4.12)
 seed: 0
+# The lab's imperfections (scenarios/profiles/robot_lab.yaml: camera mode, lens, noise,
+# latencies, wheels); `realism: ideal` is the clean bed, kept for regression.
+realism: lab
 duration: 4800.0        # s: the thesis' 80 min experiment
 planner: random_walk
 robots:

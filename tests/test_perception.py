@@ -14,17 +14,22 @@ from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometr
 
 
 def detector_for(width: int, height: int) -> BlobDetector:
-    cal = load_scenario("epuck_random_walk").camera.calibration
+    cal = load_scenario("epuck_random_walk", {"realism": "ideal"}).camera.calibration
     cam = PinholeCamera.from_fov(width, height, cal.fovy_deg, cal.position, cal.rpy_deg)
     return BlobDetector(cam, epuck_geometry().marker_height, configs()["detector"])
 
 
 def test_default_calibration_matches_the_model():
-    """The scenario's calibration is the lab's knowledge of the camera: keep it in step."""
-    cal = load_scenario("epuck_random_walk").camera.calibration
+    """The scenario's calibration is the lab's knowledge of the camera: keep it in step,
+    exactly on the ideal bed, within a calibration's error with the lab's imperfections."""
     plat = platform_geometry()
-    assert cal.position == pytest.approx(plat.camera_position)
-    assert cal.fovy_deg == pytest.approx(plat.camera_fovy_deg)
+    ideal = load_scenario("epuck_random_walk", {"realism": "ideal"}).camera.calibration
+    assert ideal.position == pytest.approx(plat.camera_position)
+    assert ideal.fovy_deg == pytest.approx(plat.camera_fovy_deg)
+    lab = load_scenario("epuck_random_walk", {"realism": "lab"}).camera
+    assert lab.calibration.fovy_deg == pytest.approx(plat.camera_fovy_deg, rel=0.01)
+    assert max(abs(v) for v in lab.mount.offset_m) < 0.02  # the true mount, near nominal
+    assert lab.calibration.distortion != lab.distortion  # an estimate, not the truth
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

@@ -38,14 +38,20 @@ def test_default_scenario_runs_records_and_reports(tmp_path):
     assert t["position_error_cm"]["n"] == 6 * 6  # references issued at 3.125 s … 18.75 s
     assert 0.05 < t["position_error_cm"]["mean"] < 3.0
     assert t["heading_error_deg"]["mean"] < 10.0
-    p = s["perception"]
-    assert p["frames"] == 201 and p["missed_detections"] == 0
-    assert p["estimate_position_error_cm"]["max"] < 1.0
-    assert p["detection_heading_error_deg"]["p95"] < 5.0
+    p, r = s["perception"], s["realism"]
+    assert r["profile"] == "lab"  # the shipped scenario runs with the lab's imperfections
+    frames = r["camera_frames"]  # 201 taken; the PC gets those not lost, ~80 ms late
+    assert frames["sent"] == 201
+    assert 0 <= frames["sent"] - frames["dropped"] - p["frames"] <= 1  # one still on its way
+    assert 60.0 < frames["latency_ms"]["mean"] < 100.0
+    # Lost frames, and a marker now and then at 640 x 480 (~1 % of the lab run's)
+    assert p["missed_detections"] <= 6 * frames["dropped"] + 0.03 * 6 * p["frames"]
+    assert p["estimate_position_error_cm"]["max"] < 5.0
+    assert p["detection_heading_error_deg"]["p95"] < 8.0
     assert s["identity_swaps"] == 0
     assert s["timing"]["real_time_factor"] > 0
     images = sorted((tmp_path / "a" / "images" / "global_eye").glob("*.png"))
-    assert len(images) == p["frames"]
+    assert len(images) == frames["sent"]
     entities = recorded_entities(tmp_path / "a" / "recording.rrd")
     for robot in range(6):  # one entity per robot, so one can be selected and hidden
         for part in ("truth", "estimate", "reference", "path"):

@@ -5,7 +5,9 @@ Prints, in one run:
   PC, nothing rendered) and with the full perception loop, and where the loop's time goes;
 - frames/s of the global eye at the scenario's resolution, against the baseline of the
   same scene rendered the MuJoCo default way (a shadow-casting light, 4x multisampling).
-Bars (issue 2): physics-only ≥ 50x, full perception loop ≥ 10x real time on 2 cores.
+- the perception loop with `realism: ideal` and `lab`, for 6 and 20 robots.
+Bars (issue 2): physics-only ≥ 50x, full perception loop ≥ 10x real time on 2 cores;
+(issue 12) with `lab`: 6 robots ≥ 10x, 20 robots ≥ 4x.
 
     python tools/bench_robot_bed.py [--duration 120]
 """
@@ -123,6 +125,21 @@ def main() -> None:
         parts = ", ".join(f"{k} {1e3 * v / args.duration:.1f}" for k, v in spent.items() if v)
         print(f"{label:16s} real-time factor {rtf:7.1f}x  (bar {bar}x: {verdict})")
         print(f"{'':16s} ms of wall time per simulated s: {parts}")
+    # Issue 12's bars: with the lab's imperfections, 6 robots ≥ 10x and 20 robots ≥ 4x, both
+    # profiles measured (the ideal one is the baseline of the same run).
+    for robots, bar in ((6, 10), (20, 4)):
+        for realism in ("ideal", "lab"):
+            s = load_scenario(args.scenario, {"realism": realism})
+            s = s.model_copy(update={"robots": s.robots.model_copy(update={"count": robots})})
+            rtf, _ = timed_run(s, args.duration)
+            verdict = (
+                ""
+                if realism == "ideal"
+                else f" (bar {bar}x: {'meets' if rtf >= bar else 'MISSES'})"
+            )
+            print(
+                f"{robots:2d} robots, realism {realism:5s}: real-time factor {rtf:6.1f}x{verdict}"
+            )
     ours, baseline = render_fps(scenario)
     print(
         f"render {scenario.camera.width}x{scenario.camera.height}: {ours:6.1f} frames/s "
