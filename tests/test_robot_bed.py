@@ -49,6 +49,11 @@ def test_default_scenario_runs_records_and_reports(tmp_path):
     assert p["estimate_position_error_cm"]["max"] < 5.0
     assert p["detection_heading_error_deg"]["p95"] < 8.0
     assert s["identity_swaps"] == 0
+    per = s["per_robot"]  # each robot's own figures
+    assert sorted(per) == [f"epuck{i}" for i in range(6)]
+    assert all(r["position_error_cm"]["n"] == 6 for r in per.values())
+    assert sum(r["missed_frames"] for r in per.values()) == p["missed_detections"]
+    assert sum(s["contacts_by_pair"].values()) == s["robot_contacts"]
     assert s["timing"]["real_time_factor"] > 0
     images = sorted((tmp_path / "a" / "images" / "global_eye").glob("*.png"))
     assert len(images) == frames["sent"]

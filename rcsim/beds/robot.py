@@ -281,6 +281,9 @@ class RobotBed(Bed):
         """One frame's detections (taken when the truth was `truth`) fused at t."""
         self._predict_task(t)
         used = self.tracker.update(detections)
+        seen = np.zeros(self.n, dtype=bool)
+        seen[list(used)] = True
+        self.metrics.robot_missed += ~seen & self.active
         self.metrics.frame(detections, len(used), self.tracker.poses, truth, self.world.poses())
 
     def _contacts_task(self, t: float) -> None:
@@ -510,6 +513,8 @@ class RobotBed(Bed):
             **self.metrics.report(),
             **self.planner_results(),
             "realism": self.realism_results(),
+            "per_robot": self.metrics.per_robot(self.world.names[: self.n]),
+            "contacts_by_pair": self.metrics.contacts_by_pair(self.world.names[: self.n]),
             "robots_removed": int((~self.active).sum()),
             "events": self.events,
         }

@@ -36,6 +36,9 @@ class Metrics:
     swaps: int = 0
     _swapped: np.ndarray | None = None
     active: np.ndarray = None  # robots still on the table (the bed's own mask)
+    pair_contacts: dict = field(default_factory=dict)  # (i, j) → contacts begun
+    robot_ref_err: list = None  # per robot: m, measured vs reference
+    robot_missed: np.ndarray = None  # per robot: frames without its detection
     _touching: set = field(default_factory=set)
 
     def frame(
@@ -67,15 +70,21 @@ class Metrics:
     def __post_init__(self) -> None:
         if self.active is None:
             self.active = np.ones(self.n, dtype=bool)
+        self.robot_ref_err = [[] for _ in range(self.n)]
+        self.robot_missed = np.zeros(self.n, dtype=int)
 
     def touching(self, pairs: set[tuple[int, int]]) -> None:
-        """Count the contacts that began since the last look."""
-        self.contacts += len(pairs - self._touching)
+        """Count the contacts that began since the last look, in all and per pair."""
+        for pair in pairs - self._touching:
+            self.contacts += 1
+            self.pair_contacts[pair] = self.pair_contacts.get(pair, 0) + 1
         self._touching = pairs
 
     def references(self, refs: np.ndarray, measured: np.ndarray, truth: np.ndarray) -> None:
         """When the next references are issued: how far each robot is from its last one."""
         on = self.active
+        for i in np.flatnonzero(on):
+            self.robot_ref_err[i].append(float(np.hypot(*(measured[i, :2] - refs[i, :2]))))
         for ref, meas, true in zip(refs[on], measured[on], truth[on], strict=True):
             self.ref_pos_err.append(float(np.hypot(*(meas[:2] - ref[:2]))))
             self.ref_head_err.append(float(abs(wrap_angle(meas[2] - ref[2]))))
@@ -106,3 +115,16 @@ class Metrics:
             "identity_swaps": self.swaps,
             "robot_contacts": self.contacts,
         }
+
+    def per_robot(self, names: list[str]) -> dict:
+        """Each robot's own figures: its reference error (cm), the frames it was missed in."""
+        return {
+            name: {
+                "position_error_cm": stats([100.0 * e for e in self.robot_ref_err[i]]),
+                "missed_frames": int(self.robot_missed[i]),
+            }
+            for i, name in enumerate(names)
+        }
+
+    def contacts_by_pair(self, names: list[str]) -> dict:
+        return {f"{names[i]}-{names[j]}": n for (i, j), n in sorted(self.pair_contacts.items())}
