@@ -7,6 +7,8 @@ Ground truth goes only to the metrics (robot_metrics.py) and the recording.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
@@ -53,6 +55,16 @@ def random_starts(rng: np.random.Generator, n: int, bounds, min_sep: float) -> n
 
 
 LINK_POLL = 0.005  # s: how often late messages (frames, references) are looked for
+
+
+def delay_of(section) -> DelayConfig:
+    """A link's delay from a section's `latency_s`, `latency_jitter_s`, `drop_probability`."""
+    return DelayConfig(
+        latency=section.latency_s,
+        jitter=section.latency_jitter_s,
+        drop_probability=section.drop_probability,
+    )
+
 
 SHIPPED_PLANNERS = {
     "random_walk": "controllers.epuck.random_walk:RandomWalk",
@@ -138,25 +150,17 @@ class RobotBed(Bed):
             self.track(self.group)
         self.camera: RenderedCamera | None = None
         c = s.camera
-        self.frames_link = DelayLink(
-            DelayConfig(c.latency_s, c.latency_jitter_s, c.drop_probability),
-            np.random.default_rng([s.seed, 5]),
-        )
-        b = s.bluetooth
+        self.frames_link = DelayLink(delay_of(c), np.random.default_rng([s.seed, 5]))
         bt_rng = np.random.default_rng([s.seed, 6])
-        self.bluetooth = [
-            DelayLink(DelayConfig(b.latency_s, b.latency_jitter_s, b.drop_probability), bt_rng)
-            for _ in range(self.n)
-        ]
+        self.bluetooth = [DelayLink(delay_of(s.bluetooth), bt_rng) for _ in range(self.n)]
         self._exposure_start: np.ndarray | None = None
         if s.perception:
             self.camera = RenderedCamera(self.world.model, GLOBAL_EYE, c.width, c.height)
             fovy = float(self.world.model.cam_fovy[self.camera.camera_id])
+            sensor = {f.name: getattr(c, f.name) for f in dataclasses.fields(SensorConfig)}
             self.sensor = Sensor(
-                SensorConfig(c.distortion, c.vignetting, c.blur_px, c.gain, c.noise_dn, c.stream,
-                             c.jpeg_quality),
-                c.width, c.height, fovy, np.random.default_rng([s.seed, 4]),
-            )  # fmt: skip
+                SensorConfig(**sensor), c.width, c.height, fovy, np.random.default_rng([s.seed, 4])
+            )
             cal = PinholeCamera.from_fov(
                 c.width,
                 c.height,
