@@ -106,7 +106,6 @@ def test_unequal_wheels_curve_a_straight_run_as_the_kinematics_say():
     s = scenario({"robots": {"count": 1, "start": [[-0.5, 0.0, 0.0]]}}, perception=False)
     bed = build_bed(s)
     r, half = bed.robot.wheel_radius, bed.robot.axle_length / 2
-    bed.true_wheels = None
     from rcsim.world import EpuckWorld
 
     bed.world = EpuckWorld(np.array([[-0.5, 0.0, 0.0]]), timestep=s.physics.timestep,

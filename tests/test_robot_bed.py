@@ -44,15 +44,16 @@ def test_default_scenario_runs_records_and_reports(tmp_path):
     assert frames["sent"] == 201
     assert 0 <= frames["sent"] - frames["dropped"] - p["frames"] <= 1  # one still on its way
     assert 60.0 < frames["latency_ms"]["mean"] < 100.0
-    # Lost frames, and a marker now and then at 640 x 480 (~1 % of the lab run's)
-    assert p["missed_detections"] <= 6 * frames["dropped"] + 0.03 * 6 * p["frames"]
+    # A stale fix gated out, a marker lost at 640 x 480: ~1 % of the lab run's robot-frames
+    assert p["missed_detections"] <= 0.03 * 6 * p["frames"]
     assert p["estimate_position_error_cm"]["max"] < 5.0
     assert p["detection_heading_error_deg"]["p95"] < 8.0
     assert s["identity_swaps"] == 0
     per = s["per_robot"]  # each robot's own figures
     assert sorted(per) == [f"epuck{i}" for i in range(6)]
     assert all(r["position_error_cm"]["n"] == 6 for r in per.values())
-    assert sum(r["missed_frames"] for r in per.values()) == p["missed_detections"]
+    # Each robot is found in at least 95 % of the frames that reach the PC.
+    assert all(r["missed_frames"] <= 0.05 * p["frames"] for r in per.values())
     assert sum(s["contacts_by_pair"].values()) == s["robot_contacts"]
     assert s["timing"]["real_time_factor"] > 0
     images = sorted((tmp_path / "a" / "images" / "global_eye").glob("*.png"))

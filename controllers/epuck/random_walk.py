@@ -179,10 +179,6 @@ class RandomWalk:
         self.walk = RandomWalkPlanner(rng, context.search_bounds, drive, context.period, config)
         self.removed: set[int] = set()
 
-    @property
-    def stops(self) -> int:
-        return self.walk.stops
-
     def plan(self, poses: np.ndarray, measurements=None, share: bool = False) -> np.ndarray:
         return plan_in_turn([self.walk] * len(poses), poses, self.removed)
 

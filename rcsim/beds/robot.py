@@ -285,10 +285,7 @@ class RobotBed(Bed):
         """One frame's detections (taken when the truth was `truth`) fused at t."""
         self._predict_task(t)
         used = self.tracker.update(detections)
-        seen = np.zeros(self.n, dtype=bool)
-        seen[list(used)] = True
-        self.metrics.robot_missed += ~seen & self.active
-        self.metrics.frame(detections, len(used), self.tracker.poses, truth, self.world.poses())
+        self.metrics.frame(detections, used, self.tracker.poses, truth, self.world.poses())
 
     def _contacts_task(self, t: float) -> None:
         self.metrics.touching(self.world.touching_pairs())

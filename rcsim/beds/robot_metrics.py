@@ -22,7 +22,6 @@ class Metrics:
     """What the summary reports, gathered while the run goes."""
 
     n: int
-    ref_pos_err: list[float] = field(default_factory=list)  # m, measured vs reference
     ref_head_err: list[float] = field(default_factory=list)  # rad
     ref_pos_err_true: list[float] = field(default_factory=list)  # m, ground truth vs reference
     ref_head_err_true: list[float] = field(default_factory=list)
@@ -32,25 +31,27 @@ class Metrics:
     det_head_err: list[float] = field(default_factory=list)
     contacts: int = 0  # robot-robot contacts begun (bodies touching), seen at camera rate
     frames: int = 0
-    missed: int = 0  # robot-frames without an associated detection
     swaps: int = 0
     _swapped: np.ndarray | None = None
     active: np.ndarray = None  # robots still on the table (the bed's own mask)
     pair_contacts: dict = field(default_factory=dict)  # (i, j) → contacts begun
     robot_ref_err: list = None  # per robot: m, measured vs reference
-    robot_missed: np.ndarray = None  # per robot: frames without its detection
+    robot_missed: np.ndarray = None  # per robot: frames without an associated detection
     _touching: set = field(default_factory=set)
 
     def frame(
-        self, detections: list, used: int, est: np.ndarray, truth: np.ndarray,
+        self, detections: list, used: dict, est: np.ndarray, truth: np.ndarray,
         truth_now: np.ndarray | None = None,
     ) -> None:  # fmt: skip
         """One camera frame: its detections against the truth when it was taken, the
-        tracker's estimates against the truth when it fused them (`truth_now`)."""
+        tracker's estimates against the truth when it fused them (`truth_now`); `used` the
+        tracker's {robot: detection} of the frame."""
         now = truth if truth_now is None else truth_now
         on = self.active
         self.frames += 1
-        self.missed += int(on.sum()) - used
+        seen = np.zeros(self.n, dtype=bool)
+        seen[list(used)] = True
+        self.robot_missed += ~seen & on
         self.est_pos_err.extend(np.hypot(*(est[on, :2] - now[on, :2]).T))
         self.est_head_err.extend(np.abs(wrap_angle(est[on, 2] - now[on, 2])))
         if detections:
@@ -73,6 +74,16 @@ class Metrics:
         self.robot_ref_err = [[] for _ in range(self.n)]
         self.robot_missed = np.zeros(self.n, dtype=int)
 
+    @property
+    def missed(self) -> int:
+        """Robot-frames without an associated detection."""
+        return int(self.robot_missed.sum())
+
+    @property
+    def ref_pos_err(self) -> list[float]:
+        """m, measured vs reference, every robot's."""
+        return [e for errs in self.robot_ref_err for e in errs]
+
     def touching(self, pairs: set[tuple[int, int]]) -> None:
         """Count the contacts that began since the last look, in all and per pair."""
         for pair in pairs - self._touching:
@@ -86,7 +97,6 @@ class Metrics:
         for i in np.flatnonzero(on):
             self.robot_ref_err[i].append(float(np.hypot(*(measured[i, :2] - refs[i, :2]))))
         for ref, meas, true in zip(refs[on], measured[on], truth[on], strict=True):
-            self.ref_pos_err.append(float(np.hypot(*(meas[:2] - ref[:2]))))
             self.ref_head_err.append(float(abs(wrap_angle(meas[2] - ref[2]))))
             self.ref_pos_err_true.append(float(np.hypot(*(true[:2] - ref[:2]))))
             self.ref_head_err_true.append(float(abs(wrap_angle(true[2] - ref[2]))))

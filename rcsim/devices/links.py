@@ -45,40 +45,6 @@ class Dsm2Link:
 
 
 @dataclass(frozen=True)
-class ViconConfig:
-    """Vicon's settings (values: the scenario's `vicon` section)."""
-
-    rate: float  # Hz (the system gives up to 240 Hz; the lab used 50, §6.2)
-    position_noise: float  # m, std
-    yaw_noise: float  # rad, std
-    latency: float  # s, from exposure to the controller
-
-
-class Vicon:
-    """Poses (x, y, z, ψ) sampled at the frame rate, with noise, delivered after a latency."""
-
-    def __init__(self, config: ViconConfig, rng: np.random.Generator):
-        if config.rate <= 0 or config.rate > 240 or config.latency < 0:
-            raise ValueError("Vicon: rate in (0, 240] Hz and a non-negative latency")
-        self.config, self.rng = config, rng
-        self._queue: deque[tuple[float, np.ndarray]] = deque()
-
-    def capture(self, t: float, pose: np.ndarray) -> None:
-        c = self.config
-        noise = self.rng.normal(0.0, [c.position_noise] * 3 + [c.yaw_noise])
-        self._queue.append((t + c.latency, np.asarray(pose, dtype=float) + noise))
-
-    def receive(self, t: float) -> np.ndarray | None:
-        """The newest pose delivered by time t (None before the first)."""
-        out = None
-        while self._queue and self._queue[0][0] <= t + 1e-12:
-            out = self._queue.popleft()[1]
-        if out is not None:
-            self._last = out
-        return getattr(self, "_last", None)
-
-
-@dataclass(frozen=True)
 class DelayConfig:
     latency: float  # s, mean
     jitter: float  # s, σ of the latency (truncated at 0)
@@ -130,3 +96,36 @@ class DelayLink:
                 "max": round(1e3 * float(lat.max()), 3),
             },
         }
+
+
+@dataclass(frozen=True)
+class ViconConfig:
+    """Vicon's settings (values: the scenario's `vicon` section)."""
+
+    rate: float  # Hz (the system gives up to 240 Hz; the lab used 50, §6.2)
+    position_noise: float  # m, std
+    yaw_noise: float  # rad, std
+    latency: float  # s, from exposure to the controller
+
+
+class Vicon:
+    """Poses (x, y, z, ψ) sampled at the frame rate, with noise, delivered after a latency."""
+
+    def __init__(self, config: ViconConfig, rng: np.random.Generator):
+        if config.rate <= 0 or config.rate > 240 or config.latency < 0:
+            raise ValueError("Vicon: rate in (0, 240] Hz and a non-negative latency")
+        self.config, self.rng = config, rng
+        self._link = DelayLink(DelayConfig(config.latency, 0.0, 0.0), rng)
+        self._last: np.ndarray | None = None
+
+    def capture(self, t: float, pose: np.ndarray) -> None:
+        c = self.config
+        noise = self.rng.normal(0.0, [c.position_noise] * 3 + [c.yaw_noise])
+        self._link.send(t, np.asarray(pose, dtype=float) + noise)
+
+    def receive(self, t: float) -> np.ndarray | None:
+        """The newest pose delivered by time t (None before the first)."""
+        delivered = self._link.receive(t)
+        if delivered:
+            self._last = delivered[-1]
+        return self._last
