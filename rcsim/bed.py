@@ -29,34 +29,44 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised in the main thread so a run ends as Ctrl-C does."""
 
 
-_pending: list[str] = []  # a SIGTERM received and not yet acted on
+_pending: list[str] = []  # signals received (SIGTERM, SIGINT) and not yet acted on
 
 
-def _raise_terminated(signum, frame) -> None:
-    # Remembered as well as raised: a raise inside a finaliser or a C callback is lost,
-    # and the loop's check then ends the run at its next step.
-    _pending.append(signal.Signals(signum).name)
-    raise Terminated(f"signal {signal.Signals(signum).name}")
+def _interrupt(name: str) -> KeyboardInterrupt:
+    return Terminated(f"signal {name}") if name == "SIGTERM" else KeyboardInterrupt()
+
+
+def _raise_interrupt(signum, frame) -> None:
+    # Remembered as well as raised: a raise inside a finaliser or a C call (a solver) is
+    # lost or turned into another error; the loop's check, or the run's failure handler,
+    # then ends the run as interrupted.
+    name = signal.Signals(signum).name
+    _pending.append(name)
+    raise _interrupt(name)
 
 
 def check_terminated() -> None:
-    """Raise `Terminated` if a SIGTERM arrived whose raise was swallowed."""
+    """Raise the interrupt of a SIGTERM or SIGINT whose raise was swallowed."""
     if _pending:
-        raise Terminated(f"signal {_pending[-1]}")
+        raise _interrupt(_pending[-1])
 
 
 @contextlib.contextmanager
 def sigterm_as_interrupt():
-    """Within the block, SIGTERM raises `Terminated` (main thread only; elsewhere a no-op)."""
+    """Within the block, SIGTERM raises `Terminated` and SIGINT `KeyboardInterrupt`, both
+    remembered (main thread only; elsewhere a no-op)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     _pending.clear()
-    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    previous = {
+        sig: signal.signal(sig, _raise_interrupt) for sig in (signal.SIGTERM, signal.SIGINT)
+    }
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def interruption(e: KeyboardInterrupt) -> str:
@@ -139,8 +149,11 @@ class Bed:
         except KeyboardInterrupt as e:
             self.status, self.error = "interrupted", interruption(e)
         except Exception as e:
-            self.status, self.error = "failed", f"{type(e).__name__}: {e}"
-            raise
+            if _pending:  # a signal's raise that C code (a solver) turned into this error
+                self.status, self.error = "interrupted", interruption(_interrupt(_pending[-1]))
+            else:
+                self.status, self.error = "failed", f"{type(e).__name__}: {e}"
+                raise
         finally:
             self.wall_time = time.perf_counter() - start
             for timed in self.timed:

@@ -56,12 +56,27 @@ def _out_dir(out: str | None, name: str) -> Path:
     return path
 
 
+def _images(text: str) -> str | float:
+    if text in ("every", "off"):
+        return text
+    try:
+        period = float(text)
+    except ValueError:
+        period = float("nan")
+    if not period > 0 or period == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r}: give every, off, or seconds > 0")
+    return period
+
+
 def _run(args: argparse.Namespace) -> int:
     from rcsim.beds import build_bed
     from rcsim.record import Recorder, write_summary
 
     try:
-        scenario = load_scenario(args.scenario, {"seed": args.seed, "duration": args.duration})
+        overrides = {"seed": args.seed, "duration": args.duration}
+        if args.images is not None:
+            overrides["recording"] = {"image_period": args.images}
+        scenario = load_scenario(args.scenario, overrides)
         out = _out_dir(args.out, scenario.name)
     except ScenarioError as e:
         return _fail(str(e))
@@ -297,6 +312,13 @@ def parser() -> argparse.ArgumentParser:
         "--record-images",
         action="store_true",
         help="also write every camera frame as PNG under images/",
+    )
+    run.add_argument(
+        "--images",
+        type=_images,
+        metavar="every|SECONDS|off",
+        help="camera images in the recording: every frame, one each SECONDS, or none "
+        "(default: the scenario's recording.image_period, 10 s)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from datetime import timedelta
 from pathlib import Path
 
@@ -94,45 +95,84 @@ def planar_arrows(
     )
 
 
-class ArrowColumns:
-    """Planar poses of several entities, buffered and sent as columns: one call per entity
-    every `every` ticks instead of one per tick (logged row by row, the robots' arrows took
+class Columns:
+    """Rows of several entities, buffered and sent as columns: one call per entity every
+    `every` ticks instead of one per tick (logged row by row, the robots' arrows took
     about 15 % of a profiled run's time). 50 ticks (5 s at the 10 Hz pose rate) keep the
     file as small as row logging did (10 doubled it: a chunk per call); a live viewer sees
-    the arrows that much late. `flush` sends what is buffered; a bed calls it on close."""
+    them that much late. `columns(rows)` turns one entity's rows (an array each, or None:
+    nothing at that tick) into Rerun columns. `flush` sends what is buffered; a bed calls
+    it on close."""
 
-    def __init__(self, recorder: Recorder, paths: list[str], z: float, length: float,
-                 every: int = 50):  # fmt: skip
-        self.recorder, self.paths = recorder, paths
-        self.z, self.length, self.every = z, length, every
+    def __init__(self, recorder: Recorder, paths: list[str], columns: Callable, every: int = 50):
+        self.recorder, self.paths, self.columns, self.every = recorder, paths, columns, every
         self.times: list[float] = []
-        self.poses: list[np.ndarray] = []
+        self.rows: list[list] = []
 
-    def add(self, t: float, poses: np.ndarray) -> None:
+    def add(self, t: float, rows) -> None:
+        """One tick: a row per entity (an array, or None)."""
         self.times.append(t)
-        self.poses.append(np.array(poses, dtype=float))
+        self.rows.append([None if r is None else np.array(r, dtype=float) for r in rows])
         if len(self.times) >= self.every:
             self.flush()
 
     def flush(self) -> None:
         if not self.times or self.recorder._closed:
             return
-        times, poses = np.array(self.times), np.stack(self.poses)  # (k,), (k, n, 3)
-        index = [rr.TimeColumn(TIMELINE, duration=times)]
-        zs = np.full(len(times), self.z)
+        index = [rr.TimeColumn(TIMELINE, duration=np.array(self.times))]
         for i, path in enumerate(self.paths):
-            p = poses[:, i]
-            self.recorder.rec.send_columns(
-                path,
-                indexes=index,
-                columns=rr.Arrows3D.columns(
-                    origins=np.c_[p[:, :2], zs],
-                    vectors=np.c_[self.length * np.cos(p[:, 2]),
-                                  self.length * np.sin(p[:, 2]), np.zeros(len(p))],
-                ),
-            )  # fmt: skip
+            columns = self.columns([row[i] for row in self.rows])
+            self.recorder.rec.send_columns(path, indexes=index, columns=columns)
         self.times.clear()
-        self.poses.clear()
+        self.rows.clear()
+
+
+def _stacked(rows: list) -> tuple[np.ndarray, list[int]]:
+    """Rows of (m, d) or (d,) arrays, or None, stacked; with each row's length."""
+    parts = [np.atleast_2d(r) for r in rows if r is not None]
+    lengths = [0 if r is None else len(np.atleast_2d(r)) for r in rows]
+    return (np.concatenate(parts) if parts else np.zeros((0, 3))), lengths
+
+
+def arrow_columns(z: float, length: float) -> Callable:
+    """Planar poses (x, y, θ) as arrows of `length` at height z."""
+
+    def columns(rows: list):
+        p, lengths = _stacked(rows)
+        return rr.Arrows3D.columns(
+            origins=np.c_[p[:, :2], np.full(len(p), z)],
+            vectors=np.c_[length * np.cos(p[:, 2]), length * np.sin(p[:, 2]), np.zeros(len(p))],
+        ).partition(lengths)
+
+    return columns
+
+
+def ellipse_columns(z: float, sigmas: float = 2.0) -> Callable:
+    """Planar Gaussians, rows (x, y, Pxx, Pxy, Pyy), as their `sigmas`-σ ellipses at z."""
+
+    def columns(rows: list):
+        g, lengths = _stacked(rows)
+        cov = g[:, [2, 3, 3, 4]].reshape(-1, 2, 2) if len(g) else np.zeros((0, 2, 2))
+        values, vectors = np.linalg.eigh(cov)
+        half = np.c_[sigmas * np.sqrt(np.maximum(values, 0.0)), np.full(len(g), 1e-4)]
+        angle = np.arctan2(vectors[:, 1, 0], vectors[:, 0, 0])
+        zero = np.zeros(len(g))
+        quats = np.c_[zero, zero, np.sin(angle / 2), np.cos(angle / 2)]  # x, y, z, w
+        return rr.Ellipsoids3D.columns(
+            centers=np.c_[g[:, :2], np.full(len(g), z)], half_sizes=half, quaternions=quats
+        ).partition(lengths)
+
+    return columns
+
+
+def point_columns(z: float) -> Callable:
+    """Planar points (x, y, ...) at height z; a None row shows none at that tick."""
+
+    def columns(rows: list):
+        p, lengths = _stacked(rows)
+        return rr.Points3D.columns(positions=np.c_[p[:, :2], np.full(len(p), z)]).partition(lengths)
+
+    return columns
 
 
 def stats(values: np.ndarray | list[float]) -> dict[str, float | int | None]:

@@ -221,6 +221,33 @@ def _eye_edit(offset, rpy_deg) -> Callable:
     return edit
 
 
+PANEL_CLASS = "panel"
+UNIFORM_LIGHT = "ceiling"
+
+
+def _ceiling_edit(root) -> None:
+    """The lab's ceiling panels on, the uniform light and the headlight off."""
+    for light in root.find_all("light"):
+        dclass = light.dclass.dclass if light.dclass is not None else None
+        if dclass == PANEL_CLASS:
+            light.active = True
+        elif light.name == UNIFORM_LIGHT:
+            light.active = False
+    root.visual.headlight.active = 0
+
+
+def _edits(*edits: Callable | None) -> Callable | None:
+    chosen = [e for e in edits if e is not None]
+    if not chosen:
+        return None
+
+    def edit(root) -> None:
+        for e in chosen:
+            e(root)
+
+    return edit
+
+
 class EpuckWorld(Scene):
     """The platform with N e-pucks at planar start poses (x, y, θ), named epuck0…"""
 
@@ -232,17 +259,22 @@ class EpuckWorld(Scene):
         extra: tuple[Part, ...] = (),
         wheels: np.ndarray | None = None,
         eye_mount: tuple[tuple[float, ...], tuple[float, ...]] | None = None,
+        lighting: str = "uniform",
     ):
         """`wheels` (n, 3): each robot's true left and right wheel radius and half wheel
         spacing (m), in place of the model file's; `eye_mount`: the global eye's offset (m)
-        and roll, pitch, yaw (deg) from its nominal mount."""
+        and roll, pitch, yaw (deg) from its nominal mount; `lighting`: "uniform" or the
+        lab's "ceiling" panels."""
         starts = np.atleast_2d(np.asarray(starts, dtype=float))
         parts = [
             Part(f"epuck{i}", EPUCK_XML, CHASSIS, (x, y, 0.0), th,
                  edit=None if wheels is None else _wheel_edit(*wheels[i]))
             for i, (x, y, th) in enumerate(starts)
         ]  # fmt: skip
-        edit = None if eye_mount is None else _eye_edit(*eye_mount)
+        edit = _edits(
+            None if eye_mount is None else _eye_edit(*eye_mount),
+            _ceiling_edit if lighting == "ceiling" else None,
+        )
         s = compose(PLATFORM_XML, [*parts, *extra], timestep, image_size, edit)
         super().__init__(s.model, s.names, s.mjcf_model)
         m = self.model
@@ -252,6 +284,11 @@ class EpuckWorld(Scene):
             [[m.actuator(f"{n}/{a}").id for a in WHEEL_ACTUATOR] for n in robots]
         )
         self.camera_id = m.camera(GLOBAL_EYE).id
+        a = self.wheel_actuators
+        joint = m.actuator_trnid[a, 0]
+        self._servo = (m.actuator_actadr[a], m.jnt_qposadr[joint], m.jnt_dofadr[joint],
+                       m.actuator_gainprm[a, 0], m.actuator_biasprm[a, 1],
+                       m.actuator_biasprm[a, 2])  # fmt: skip
         self._body_geoms = {m.geom(f"{n}/{BODY_GEOM}").id for n in robots}
 
     def poses(self) -> np.ndarray:
@@ -271,6 +308,16 @@ class EpuckWorld(Scene):
     def set_wheel_speeds(self, rad_per_s: np.ndarray) -> None:
         """Command every wheel's speed (n, 2) in rad/s: the steppers' ctrl."""
         self.data.ctrl[self.wheel_actuators] = rad_per_s
+
+    def wheel_torque_demand(self) -> np.ndarray:
+        """The torque (n, 2) each wheel's servo asks before its force limit, N·m: how hard
+        the load pulls the rotor from the position its step count holds."""
+        d, (act, q, qd, gain, kp, kv) = self.data, self._servo
+        return gain * d.act[act] + kp * d.qpos[q] + kv * d.qvel[qd]
+
+    def slip_wheels(self, angles: np.ndarray) -> None:
+        """Move each wheel's held position back by `angles` (n, 2), rad: steps it lost."""
+        self.data.act[self._servo[0]] -= angles
 
     def touching_pairs(self) -> set[tuple[int, int]]:
         """Pairs (i, j), i < j, of robots whose bodies are in contact now."""

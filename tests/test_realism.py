@@ -58,7 +58,7 @@ def test_lab_is_a_profile_beneath_the_scenarios_own_values():
 def test_sensor_noise_raises_the_detection_error():
     starts = [[x, y, th] for x, y, th in [(0.0, 0.0, 0.3), (0.5, 0.3, 2.0), (-0.6, -0.4, -1.0)]]
     base = {"camera": {"width": 640, "height": 480, "blur_px": 0.7}}  # soft edges, as optics
-    spread, mean = {}, {}
+    spread, worst = {}, {}
     for noise in (0.0, 12.0):
         bed = still(merged(base, {"camera": {"noise_dn": noise}}), starts)
         truth, errs = bed.world.poses(), np.zeros((30, 3))
@@ -68,12 +68,13 @@ def test_sensor_noise_raises_the_detection_error():
                 i = int(np.argmin(np.hypot(truth[:, 0] - d.x, truth[:, 1] - d.y)))
                 errs[k, i] = math.remainder(d.theta - truth[i, 2], math.tau)
         spread[noise] = np.degrees(errs.std(axis=0)).mean()
-        mean[noise] = np.degrees(np.abs(errs)).mean()
+        worst[noise] = np.degrees(np.abs(errs)).max()
         bed.close()
     # The same frame every time without noise; with it the soft edges wander. (With hard
-    # edges the thresholds would not see it: the blue and the dot lie far from them.)
+    # edges the thresholds would not see it: the blue and the dot lie far from them.) The
+    # mean error need not grow: noise dithers the ~4-px dot's quantisation bias away.
     assert spread[0.0] < 1e-9 and spread[12.0] > 0.5
-    assert mean[12.0] > mean[0.0]
+    assert worst[12.0] > worst[0.0] + 1.0
 
 
 def test_distortion_without_undistortion_biases_the_corners():
@@ -138,3 +139,42 @@ def test_bluetooth_latency_and_drops_are_counted():
     bt = out["realism"]["bluetooth"]
     assert bt["sent"] == 6 * 13 and 4 <= bt["dropped"] <= 30
     assert out["status"] == "completed"
+
+
+def test_the_ceiling_panels_light_the_table_unevenly_and_the_markers_stay_found():
+    starts = [[x, y, 0.5] for x, y in [(0.0, 0.0), (1.0, 0.7), (-1.0, -0.7), (1.0, -0.7)]]
+    table = {"robots": {"count": 4, "start": starts}, "camera": {"width": 640, "height": 480}}
+    uniform, ceiling = (still(merged(table, {"scene": {"lighting": lit}}), starts)
+                        for lit in ("uniform", "ceiling"))  # fmt: skip
+    images = [b.camera.capture(b.world.data).mean(axis=2) for b in (uniform, ceiling)]
+    centre, corner = (slice(230, 250), slice(370, 390)), (slice(40, 60), slice(40, 60))
+    assert images[0][centre].mean() == images[0][corner].mean() == 255.0  # saturated, flat
+    assert images[1][centre].mean() > 1.2 * images[1][corner].mean()  # under the panels
+    assert images[1][centre].mean() < 250.0  # not saturated: texture and noise survive
+    assert detection_errors(ceiling).max() < 0.01
+
+
+def test_a_stepper_asked_beyond_its_pull_out_torque_loses_whole_cycles():
+    """A firmware that jumps a wheel from 0 to 1000 steps/s in one control period asks
+    the rotor more torque than it has: it slips 4 steps at a time and the robot falls
+    short of its odometry; within its torque it loses none."""
+
+    def drive(pullout: float, accel: float) -> tuple[object, float]:
+        over = {"robots": {"count": 1, "start": [[-0.8, 0.0, 0.0]]},
+                "stepper": {"pullout_torque": pullout, "max_accel": accel}}  # fmt: skip
+        bed = build_bed(scenario(over, perception=False))
+        for f in bed.followers:  # a straight run at full speed, no reference
+            f.step = lambda executed, dt: (1000, 1000)
+        bed.loop.run(2.0)
+        return bed, bed.world.poses()[0, 0] + 0.8
+
+    _, travelled = drive(0.0, 1e6)
+    assert travelled == pytest.approx(2.0 * 0.1288, rel=0.02)  # 1000 steps/s, 41-mm wheels
+    bed, short = drive(0.014, 1e6)
+    lost = bed.missed_steps[0]
+    assert lost.sum() > 0 and np.all(lost % 4 == 0)
+    step = 2 * math.pi * bed.robot.wheel_radius / 1000  # m a step
+    assert travelled - short == pytest.approx(lost.mean() * step, rel=0.2, abs=2 * step)
+    assert bed.realism_results()["missed_steps"]["epuck0"] == lost.tolist()
+    gentle, _ = drive(0.014, 5000.0)  # a ramp the rotor can follow
+    assert gentle.missed_steps.sum() == 0

@@ -44,10 +44,12 @@ def test_default_scenario_runs_records_and_reports(tmp_path):
     assert frames["sent"] == 201
     assert 0 <= frames["sent"] - frames["dropped"] - p["frames"] <= 1  # one still on its way
     assert 60.0 < frames["latency_ms"]["mean"] < 100.0
-    # A stale fix gated out, a marker lost at 640 x 480: ~1 % of the lab run's robot-frames
-    assert p["missed_detections"] <= 0.03 * 6 * p["frames"]
+    # A stale fix gated out, a dim marker's heading off by more than the gate: ~3 % of the
+    # lab run's robot-frames (the detector itself finds every marker in 900 test frames)
+    assert p["missed_detections"] <= 0.06 * 6 * p["frames"]
     assert p["estimate_position_error_cm"]["max"] < 5.0
-    assert p["detection_heading_error_deg"]["p95"] < 8.0
+    # A 4-px dot under dim corner light (ceiling panels, vignetting): ~10 deg at p95
+    assert p["detection_heading_error_deg"]["p95"] < 14.0
     assert s["identity_swaps"] == 0
     per = s["per_robot"]  # each robot's own figures
     assert sorted(per) == [f"epuck{i}" for i in range(6)]
@@ -60,8 +62,10 @@ def test_default_scenario_runs_records_and_reports(tmp_path):
     assert len(images) == frames["sent"]
     entities = recorded_entities(tmp_path / "a" / "recording.rrd")
     for robot in range(6):  # one entity per robot, so one can be selected and hidden
-        for part in ("truth", "estimate", "reference", "path"):
+        for part in ("truth", "estimate", "estimate/covariance", "detection", "reference",
+                     "path"):  # fmt: skip
             assert f"/world/robots/epuck{robot}/{part}" in entities
+    assert "/world/global_eye/detections" in entities  # drawn on the image
     assert "/errors/estimate_cm" in entities  # a named series per robot
     assert "/world/global_eye" in entities and "/world/search_space" in entities
     # The bed's blueprint travels with the recording.
@@ -163,3 +167,27 @@ def test_cli_reports_a_bad_scenario_and_lists_the_registry(tmp_path, capsys):
         "k_lateral": 20.0,
         "turn_radius": "wheel_limit",
     }
+
+
+def rows_of(rrd, entity: str, component: str) -> int:
+    """Rows of `entity` in a recording that carry `component` (e.g. an image's buffer)."""
+    n = 0
+    for chunk in RrdReader(str(rrd)).stream():
+        if str(chunk.entity_path) == entity and not chunk.is_static:
+            batch = chunk.to_record_batch()
+            if any(component in name for name in batch.schema.names):
+                n += chunk.num_rows
+    return n
+
+
+def test_images_at_the_cameras_rate_when_asked_and_none_when_off(tmp_path):
+    every = run_cli(tmp_path, "every", "--images", "every")
+    sent = every["realism"]["camera_frames"]["sent"]  # 201 frames in 20 s at 10 Hz
+    assert rows_of(tmp_path / "every" / "recording.rrd", "/world/global_eye", "Image") == sent
+    run_cli(tmp_path, "default")  # recording.image_period: one each 10 s
+    assert rows_of(tmp_path / "default" / "recording.rrd", "/world/global_eye", "Image") == 3
+    run_cli(tmp_path, "off", "--images", "off")
+    assert rows_of(tmp_path / "off" / "recording.rrd", "/world/global_eye", "Image") == 0
+    with pytest.raises(SystemExit) as e:
+        main(["run", "epuck_random_walk", "--images", "sometimes"])
+    assert e.value.code == 2

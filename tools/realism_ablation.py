@@ -24,6 +24,9 @@ from rcsim.paths import scenarios_dir
 GROUPS = [
     ("640x480 YUYV mode", [("camera", "width"), ("camera", "height"), ("camera", "stream"),
                            ("detector", "dark_max")]),
+    ("ceiling lighting, hue thresholds", [("scene", "lighting"), ("detector", "blue_lower"),
+                                          ("detector", "blue_margin"),
+                                          ("detector", "dark_fraction")]),
     ("mount off its calibration", [("camera", "mount")]),
     ("lens distortion, estimated", [("camera", "distortion"), ("camera", "calibration")]),
     ("lens blur", [("camera", "blur_px")]),
@@ -34,6 +37,7 @@ GROUPS = [
     ("wheel radii", [("wheels", "radius_std")]),
     ("wheel spacing", [("wheels", "axle_std")]),
     ("wheel slip", [("wheels", "slip_std")]),
+    ("stepper pull-out", [("stepper", "pullout_torque")]),
     ("Bluetooth latency, drops", [("bluetooth", "latency_s"), ("bluetooth", "latency_jitter_s"),
                                   ("bluetooth", "drop_probability")]),
 ]  # fmt: skip

@@ -63,6 +63,11 @@ class MultiRobotTracker:
     def poses(self) -> np.ndarray:
         return self.ekf.x
 
+    @property
+    def covariances(self) -> np.ndarray:
+        """(n, 3, 3) each pose's covariance (x, y, θ)."""
+        return self.ekf.P
+
     def predict(self, u1: np.ndarray, u2: np.ndarray, dt: float) -> None:
         self.ekf.predict(u1, u2, dt)
 

@@ -2,10 +2,11 @@
 
 Each robot carries a blue disc with a black dot towards its front. A marker is an outer
 contour of the blue mask; its filled area gives the marker centre, the dark pixels inside
-it the dot, and the direction from centre to dot the heading. Both are back-projected
-onto the marker plane with the calibrated camera, so the heading is measured on the
-platform, not in the image. `colour_blobs` is the plain colour-blob finder the PTZ
-cameras use (AuRoPaS), where the marker is seen obliquely and only its presence counts.
+it (darker than a threshold, or than a fraction of the marker's own blue) the dot, and
+the direction from centre to dot the heading. Both are back-projected onto the marker
+plane with the calibrated camera, so the heading is measured on the platform, not in the
+image. `colour_blobs` is the plain colour-blob finder the PTZ cameras use (AuRoPaS), where
+the marker is seen obliquely and only its presence counts.
 """
 
 from __future__ import annotations
@@ -41,6 +42,12 @@ class BlobDetectorConfig:
     max_area_px: int
     min_dot_px: int
     border_px: int  # markers this close to the image edge may be cut off: dropped
+    # A dot pixel is also at or below this fraction of its marker's median blue: under
+    # uneven light a dim marker's blue nears a fixed dark threshold. None: dark_max alone.
+    dark_fraction: float | None = None
+    # A blue pixel's blue also exceeds its red and green by this (its hue, not only its
+    # level: a dim grey passes the bounds alone). None: the bounds alone.
+    blue_margin: int | None = None
 
 
 class BlobDetector:
@@ -61,6 +68,10 @@ class BlobDetector:
             )
         cfg = self.config
         blue = cv2.inRange(image, self._lower, self._upper)
+        if cfg.blue_margin is not None:
+            r, g, b = cv2.split(image)
+            excess = cv2.subtract(b, cv2.max(r, g))  # saturates at 0
+            blue &= cv2.compare(excess, cfg.blue_margin, cv2.CMP_GE)
         contours, _ = cv2.findContours(blue, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
         centres, dots, areas = [], [], []
         for contour in contours:
@@ -77,7 +88,15 @@ class BlobDetector:
             if not cfg.min_area_px <= area <= cfg.max_area_px:
                 continue
             roi = image[y0 : y0 + h, x0 : x0 + w]
-            dark = (roi.max(axis=2) <= cfg.dark_max) & (filled > 0)
+            is_blue = blue[y0 : y0 + h, x0 : x0 + w] > 0
+            dark_max = cfg.dark_max
+            if cfg.dark_fraction is not None:
+                dark_max = min(dark_max, cfg.dark_fraction * np.median(roi[..., 2][is_blue]))
+            # The dot: dark, inside the marker, and not itself blue (a dim marker's shaded
+            # rim may be both when the blue bound sits below the dark one).
+            inside = (filled > 0) & ~is_blue
+            brightest = roi.max(axis=2)
+            dark = (brightest <= dark_max) & inside
             n_dot = int(dark.sum())
             if n_dot < cfg.min_dot_px:
                 # At a low resolution the blue rim beyond the dot breaks and the dot falls
@@ -87,7 +106,7 @@ class BlobDetector:
                 cv2.drawContours(filled, [hull], -1, 255, thickness=cv2.FILLED, offset=(-x0, -y0))
                 m = cv2.moments(filled, binaryImage=True)
                 area = m["m00"]
-                dark = (roi.max(axis=2) <= cfg.dark_max) & (filled > 0)
+                dark = (brightest <= dark_max) & (filled > 0) & ~is_blue
                 n_dot = int(dark.sum())
             if n_dot < cfg.min_dot_px or not area:
                 continue  # no heading without the dot: not a marker we can use

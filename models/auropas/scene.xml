@@ -12,7 +12,6 @@
   </asset>
 
   <worldbody>
-    <geom name="room_floor" type="plane" size="5 5 0.1" pos="0 0 -0.75" rgba="0.4 0.4 0.42 1"/>
     <!-- The rigs' places: rcsim/config/auropas.py CAM1, CAM2 (a test keeps them equal). -->
     <body name="cam1_mount" pos="-3.2 0 0">
       <attach model="ptz_camera" body="base" prefix="cam1/"/>

@@ -13,10 +13,10 @@
              parts that touch only the ground (wheels, skids). -->
         <geom group="3" contype="2" conaffinity="2"/>
         <default class="wheel">
-          <!-- A sphere of the wheel's radius touches the ground at one point right under the
+          <!-- The tyre is a green O-ring (e-puck.org). A sphere of the wheel's radius touches the ground at one point right under the
                axle, as a thin tyre does, at a third of a cylinder's contact cost. -->
           <geom type="sphere" size="0.0205" contype="4" conaffinity="1" friction="1.0 0.005 0.0001"
-                solref="0.008 1" solimp="0.99 0.995 0.001" rgba="0.15 0.15 0.15 1"/>
+                solref="0.008 1" solimp="0.99 0.995 0.001" rgba="0.25 0.6 0.3 1"/>
         </default>
         <default class="support">
           <!-- Two plastic skids, 0.5 mm clear of the ground, catch the body when it pitches;
@@ -42,7 +42,10 @@
     <body name="chassis" childclass="epuck">
       <freejoint name="root"/>
       <inertial pos="0 0 0.025" mass="0.15" diaginertia="1.2e-4 1.2e-4 9.2e-5"/>
-      <geom name="body" class="collision" type="cylinder" size="0.035 0.025" pos="0 0 0.028" rgba="0.82 0.84 0.80 1"/>
+      <!-- The shell is clear plastic: from above one sees the grey motors and battery through
+           it, and the green main board on top, its rim outside the marker. -->
+      <geom name="body" class="collision" type="cylinder" size="0.035 0.025" pos="0 0 0.028" rgba="0.45 0.47 0.45 1"/>
+      <geom name="board" class="visual" type="cylinder" size="0.035 0.0005" pos="0 0 0.0527" rgba="0.13 0.40 0.20 1"/>
       <geom name="front_skid" class="support" pos="0.025 0 0.0035"/>
       <geom name="rear_skid" class="support" pos="-0.025 0 0.0035"/>
       <!-- Top marker: blue disc with a black dot towards the front, seen by the global eye. -->

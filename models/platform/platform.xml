@@ -15,10 +15,28 @@
     <default class="marking">
       <geom type="box" contype="0" conaffinity="0" group="1" rgba="0.55 0.55 0.55 1"/>
     </default>
+    <default class="panel">
+      <light type="spot" dir="0 0 -1" cutoff="75" exponent="2" castshadow="false" active="false"
+             attenuation="0.35 0.2 0.05" diffuse="0.26 0.26 0.25" ambient="0.045 0.045 0.045"
+             specular="0 0 0"/>
+    </default>
   </default>
 
   <worldbody>
     <light name="ceiling" pos="0 0 3" dir="0 0 -1" directional="true" castshadow="false" diffuse="0.6 0.6 0.6"/>
+    <!-- The lab's ceiling (scene.lighting: ceiling): two rows of three fluorescent panels
+         2.9 m above the table, 1.2 m apart in x and 1.4 m in y; light falls off away from
+         each panel (attenuation), so the table is brighter under them than between and at
+         its edges. The world builder switches these on and the uniform lights off. -->
+    <light name="panel_0" class="panel" pos="-1.2 -0.7 2.9"/>
+    <light name="panel_1" class="panel" pos="0 -0.7 2.9"/>
+    <light name="panel_2" class="panel" pos="1.2 -0.7 2.9"/>
+    <light name="panel_3" class="panel" pos="-1.2 0.7 2.9"/>
+    <light name="panel_4" class="panel" pos="0 0.7 2.9"/>
+    <light name="panel_5" class="panel" pos="1.2 0.7 2.9"/>
+    <!-- The room's floor 75 cm below the table top (a table's height): seen past the table's
+         edges in the 16:9 modes, and where a robot that drives off the table ends up. -->
+    <geom name="room_floor" type="plane" size="6 6 1" pos="0 0 -0.75" rgba="0.4 0.4 0.42 1"/>
     <!-- Table top: 3.0 x 2.5 m, its surface at z = 0, no walls. Robots touch a plane (cheap
          analytic contacts with the wheels); a robot whose centre passes the table's edge
          has left the platform, and the simulator stops the run there. size[2] is the

@@ -299,8 +299,10 @@ class AuropasBed(RobotBed):
                 f"world/ptz/{rig.name}/footprint",
                 rr.LineStrips3D([np.c_[ring, np.full(len(ring), 0.002)]], colors=[240, 160, 0]),
             )
-        every = max(1, round(self.scenario.recording.image_period * self.scenario.ptz_image.fps))
-        if rig.frames % every == 1:  # images at the recording's image period
+        fps = self.scenario.ptz_image.fps
+        period = self.scenario.recording.image_every(fps)
+        # Images at the recording's image period, from each rig's first frame on.
+        if period is not None and (rig.frames - 1) % max(1, round(period * fps)) == 0:
             rec.image(f"ptz/{rig.name}/image", image)
         rec.log(
             f"ptz/{rig.name}/image/detections",

@@ -28,8 +28,15 @@ from rcsim.config.robot import RobotScenario
 from rcsim.devices.camera import RenderedCamera
 from rcsim.devices.imaging import Sensor, SensorConfig
 from rcsim.devices.links import DelayConfig, DelayLink
-from rcsim.devices.stepper import StepperConfig, StepperWheels
-from rcsim.record import ArrowColumns, Recorder, planar_arrows
+from rcsim.devices.stepper import STEPS_PER_CYCLE, StepperConfig, StepperWheels, out_of_step
+from rcsim.record import (
+    Columns,
+    Recorder,
+    arrow_columns,
+    ellipse_columns,
+    planar_arrows,
+    point_columns,
+)
 from rcsim.runner import MultiRateLoop, Task
 from rcsim.user_code import build
 from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometry
@@ -119,7 +126,7 @@ class RobotBed(Bed):
         mounted = m.offset_m != (0.0, 0.0, 0.0) or m.rpy_deg != (0.0, 0.0, 0.0)
         self.world = EpuckWorld(
             starts, (s.camera.width, s.camera.height), s.physics.timestep, self._extra_parts(),
-            self.true_wheels, (m.offset_m, m.rpy_deg) if mounted else None,
+            self.true_wheels, (m.offset_m, m.rpy_deg) if mounted else None, s.scene.lighting,
         )  # fmt: skip
         self._slip = np.random.default_rng([s.seed, 7]) if s.wheels.slip_std else None
         self.dt = float(self.world.model.opt.timestep)
@@ -173,7 +180,8 @@ class RobotBed(Bed):
                 cal, self.robot.marker_height, as_config(s.detector, BlobDetectorConfig)
             )
         self.references = np.full((self.n, 3), np.nan)
-        self._arrows: tuple[ArrowColumns, ArrowColumns] | None = None  # buffered truth, estimate
+        self._columns: dict[str, Columns] = {}  # buffered per-robot series, by what they show
+        self._unassigned = False  # detections no track took were shown at the last frame
         self.commands = np.zeros((self.n, 2), dtype=np.int64)
         self.active = np.ones(self.n, dtype=bool)  # robots still on the table
         self.events: list[dict] = []  # robots taken off, when and why
@@ -199,6 +207,9 @@ class RobotBed(Bed):
             self.loop.tasks.append(
                 Task("exposure", frame, self._exposure_task, offset=frame - c.exposure_s)
             )
+        self.missed_steps = np.zeros((self.n, 2), dtype=np.int64)  # lost out of step
+        if s.stepper.pullout_torque > 0:  # the load's torque peaks within a few ms
+            self.loop.tasks.append(Task("pull_out", self.dt, self._pullout_task))
         # Messages that arrive late are looked for every 5 ms (their delivery's resolution).
         if not self.frames_link.ideal:
             self.loop.tasks.append(Task("pc_frames", LINK_POLL, self._frames_task))
@@ -271,21 +282,23 @@ class RobotBed(Bed):
         detections = self.detector.detect(image)
         truth = self.world.poses()
         if self.frames_link.ideal:
-            self._update(t, detections, truth)
+            self._update(t, detections, truth, t)
         else:
-            self.frames_link.send(t, (detections, truth))
+            self.frames_link.send(t, (detections, truth, t))
         if self.recorder is not None:
             self._record_frame(t, image, detections)
 
     def _frames_task(self, t: float) -> None:
-        for detections, truth in self.frames_link.receive(t):
-            self._update(t, detections, truth)
+        for detections, truth, taken in self.frames_link.receive(t):
+            self._update(t, detections, truth, taken)
 
-    def _update(self, t: float, detections: list, truth: np.ndarray) -> None:
-        """One frame's detections (taken when the truth was `truth`) fused at t."""
+    def _update(self, t: float, detections: list, truth: np.ndarray, taken: float) -> None:
+        """One frame's detections (taken at `taken`, when the truth was `truth`) fused at t."""
         self._predict_task(t)
         used = self.tracker.update(detections)
         self.metrics.frame(detections, used, self.tracker.poses, truth, self.world.poses())
+        if self.recorder is not None:
+            self._record_detections(taken, detections, used)
 
     def _contacts_task(self, t: float) -> None:
         self.metrics.touching(self.world.touching_pairs())
@@ -344,6 +357,14 @@ class RobotBed(Bed):
             )
         self.world.set_wheel_speeds(speeds)
 
+    def _pullout_task(self, t: float) -> None:
+        cycles = out_of_step(self.world.wheel_torque_demand(), self.scenario.stepper.pullout_torque)
+        if cycles.any():
+            cycles[~self.active] = 0
+            steps = STEPS_PER_CYCLE * cycles
+            self.missed_steps += np.abs(steps)
+            self.world.slip_wheels(steps * (2.0 * np.pi / self.scenario.stepper.steps_per_rev))
+
     def _health_task(self, t: float) -> None:
         """A robot off the table top is taken off (an event, the others go on) where the
         planner can plan without it, else it ends the run; so does an unstable simulation."""
@@ -382,6 +403,13 @@ class RobotBed(Bed):
     def _robot(self, i: int) -> str:
         return f"world/robots/{self.world.names[i]}"
 
+    def _series(self, what: str, columns) -> Columns:
+        """The buffered per-robot series `world/robots/<name>/<what>`."""
+        if what not in self._columns:
+            paths = [f"{self._robot(i)}/{what}" for i in range(self.n)]
+            self._columns[what] = Columns(self.recorder, paths, columns)
+        return self._columns[what]
+
     def _record_task(self, t: float) -> None:
         rec = self.recorder
         if rec is None:
@@ -389,33 +417,45 @@ class RobotBed(Bed):
         rec.set_time(t)
         truth, est = self.world.poses(), self._measured_poses()
         err = np.hypot(*(est[:, :2] - truth[:, :2]).T)
-        if self._arrows is None:
-            z = self.robot.marker_height
-            names = [self._robot(i) for i in range(self.n)]
-            self._arrows = (
-                ArrowColumns(rec, [f"{p}/truth" for p in names], z, 0.05),
-                ArrowColumns(rec, [f"{p}/estimate" for p in names], z, 0.05),
-            )
-        self._arrows[0].add(t, truth)
-        self._arrows[1].add(t, est)
+        z = self.robot.marker_height
+        self._series("truth", arrow_columns(z, 0.05)).add(t, truth)
+        self._series("estimate", arrow_columns(z, 0.05)).add(t, est)
+        cov = getattr(self.tracker, "covariances", None) if self.camera else None
+        if cov is not None:  # a user's estimator may keep none
+            rows = np.c_[est[:, :2], cov[:, 0, 0], cov[:, 0, 1], cov[:, 1, 1]]
+            self._series("estimate/covariance", ellipse_columns(z)).add(t, rows)
         rec.log("errors/estimate_cm", rr.Scalars(100.0 * err))  # a named series per robot
+
+    def _record_detections(self, taken: float, detections: list, used: dict) -> None:
+        """Each robot's detection of a frame (none when it was missed), at the frame's time;
+        detections no track took, apart."""
+        rows = [None] * self.n
+        for i, j in used.items():
+            rows[i] = (detections[j].x, detections[j].y)
+        self._series("detection", point_columns(self.robot.marker_height)).add(taken, rows)
+        spare = [d for j, d in enumerate(detections) if j not in set(used.values())]
+        if spare or self._unassigned:
+            rec = self.recorder
+            rec.set_time(taken)
+            z = self.robot.marker_height
+            points = rr.Points3D([[d.x, d.y, z] for d in spare], radii=0.01, colors=[255, 0, 200])
+            rec.log("world/unassigned_detections", points)
+            self._unassigned = bool(spare)
 
     def _record_frame(self, t: float, image: np.ndarray, detections: list) -> None:
         rec = self.recorder
         rec.save_frame(GLOBAL_EYE, self.camera.frames, image)
+        period = self.scenario.recording.image_every(self.scenario.camera.fps)
+        # A half-frame tolerance: "every" frame is not lost to the frame times' rounding.
+        if period is None or t - self._last_image_log < period - 0.5 / self.scenario.camera.fps:
+            return
         rec.set_time(t)
-        if t - self._last_image_log >= self.scenario.recording.image_period:
-            rec.image(f"world/{GLOBAL_EYE}", image)
-            self._last_image_log = t
-        if detections:
-            rec.log(
-                "world/detections",
-                rr.Points3D(
-                    [[d.x, d.y, self.robot.marker_height] for d in detections],
-                    radii=0.008,
-                    colors=[255, 200, 0],
-                ),
-            )
+        rec.image(f"world/{GLOBAL_EYE}", image)
+        rec.log(  # drawn on the image it was found in
+            f"world/{GLOBAL_EYE}/detections",
+            rr.Points2D([[d.u, d.v] for d in detections], radii=3, colors=[255, 200, 0]),
+        )
+        self._last_image_log = t
 
     def _record_plans(self, t: float, paths: list[np.ndarray]) -> None:
         rec = self.recorder
@@ -457,6 +497,12 @@ class RobotBed(Bed):
             rec.log(f"{self._robot(i)}/truth", rr.Arrows3D.from_fields(colors=[40, 160, 40],
                     labels=[name]), static=True)  # fmt: skip
             rec.log(f"{self._robot(i)}/estimate", rr.Arrows3D.from_fields(colors=[40, 80, 230]),
+                    static=True)  # fmt: skip
+            rec.log(f"{self._robot(i)}/estimate/covariance",
+                    rr.Ellipsoids3D.from_fields(colors=[40, 80, 230, 90], fill_mode="solid"),
+                    static=True)  # fmt: skip
+            rec.log(f"{self._robot(i)}/detection",
+                    rr.Points3D.from_fields(colors=[255, 200, 0], radii=0.008),
                     static=True)  # fmt: skip
         if self.camera is not None:
             c = self.scenario.camera
@@ -501,8 +547,8 @@ class RobotBed(Bed):
 
     # -- results -----------------------------------------------------------------------
     def close(self) -> None:
-        for arrows in self._arrows or ():
-            arrows.flush()
+        for series in self._columns.values():
+            series.flush()
         if self.camera is not None:
             self.camera.close()
 
@@ -535,6 +581,9 @@ class RobotBed(Bed):
             }
             out["nominal_mm"] = {"radius": round(1e3 * g.wheel_radius, 4),
                                  "spacing": round(1e3 * g.axle_length, 4)}  # fmt: skip
+        if self.scenario.stepper.pullout_torque > 0:
+            names = self.world.names[: self.n]
+            out["missed_steps"] = {n: self.missed_steps[i].tolist() for i, n in enumerate(names)}
         if not self.frames_link.ideal:
             out["camera_frames"] = self.frames_link.report()
         if not self.bluetooth[0].ideal:

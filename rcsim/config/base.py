@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -37,8 +37,16 @@ class PhysicsConfig(Strict):
 
 
 class RecordingSection(Strict):
-    image_period: PositiveFloat = 10.0  # s between camera images logged to Rerun
+    # s between camera images logged to Rerun, "every" frame, or "off". 10 s keeps the
+    # 80-min robot bed's recording near 80 MB; every frame of it at 10 Hz would be ~2 GB.
+    image_period: PositiveFloat | Literal["every", "off"] = 10.0
     pose_period: PositiveFloat = 0.1  # s between pose and metric logs
+
+    def image_every(self, fps: float) -> float | None:
+        """The period (s) between logged images of a camera at `fps`; None: none logged."""
+        if self.image_period == "off":
+            return None
+        return 1.0 / fps if self.image_period == "every" else self.image_period
 
 
 class ScenarioBase(Strict):
@@ -95,7 +103,8 @@ def merged(base: dict, over: dict) -> dict:
 def read_yaml(
     name_or_path: str | Path, overrides: dict | None = None, _seen: tuple = ()
 ) -> tuple[Path, dict]:
-    """A scenario or study file's mapping, with top-level overrides (None values ignored).
+    """A scenario or study file's mapping, with overrides (None values ignored; a mapping
+    is merged into its section key by key).
 
     `extends: NAME` takes another scenario's mapping as the base, so a variant names only
     what it changes; its description is its own (empty unless it says one).
@@ -117,7 +126,7 @@ def read_yaml(
         base.pop("description", None)
         data = merged(base, data)
     if overrides:
-        data = {**data, **{k: v for k, v in overrides.items() if v is not None}}
+        data = merged(data, {k: v for k, v in overrides.items() if v is not None})
     return path, data
 
 

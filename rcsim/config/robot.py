@@ -87,17 +87,33 @@ class BluetoothSection(Strict):
     drop_probability: Fraction = 0.0  # of a reference never arriving (the robot stays)
 
 
+class SceneSection(Strict):
+    """What the global eye sees besides the robots (models/platform/platform.xml)."""
+
+    # uniform: one directional light and the headlight, the table evenly lit (ideal);
+    # ceiling: the lab's six fluorescent panels, brighter under them than between them.
+    lighting: Literal["uniform", "ceiling"] = "uniform"
+
+
 class StepperSection(Strict):
     steps_per_rev: Annotated[int, Field(gt=0)] = 1000  # §4.5.1
     max_steps_per_s: Annotated[int, Field(gt=0)] = 1000  # ≈ 0.13 m/s, §4.5.1
     max_accel: PositiveFloat = 10000.0  # steps/s²: a guess
     control_rate: PositiveFloat = 50.0  # Hz, onboard wheel-speed controller: a guess
+    # A stepper falls out of step when its load asks more torque than it can give: the
+    # rotor slips a whole electrical cycle (4 steps) and the odometry never learns of it.
+    # N·m at the wheel; 0: the stepper never slips.
+    pullout_torque: NonNegFloat = 0.0
 
 
 class DetectorSection(Strict):
     blue_lower: RGB = (0, 0, 110)
     blue_upper: RGB = (90, 120, 255)
     dark_max: Annotated[int, Field(ge=0, le=255)] = 70
+    # The dot's pixels also at most this fraction of the marker's median blue (None: off).
+    dark_fraction: Annotated[float, Field(gt=0, le=1)] | None = None
+    # A blue pixel's blue at least this above its red and green (None: the bounds alone).
+    blue_margin: Annotated[int, Field(ge=0, le=255)] | None = None
     min_area_px: Annotated[int, Field(gt=0)] = 40
     max_area_px: Annotated[int, Field(gt=0)] = 5000
     min_dot_px: Annotated[int, Field(gt=0)] = 3
@@ -238,6 +254,7 @@ class RobotScenario(ScenarioBase):
     tracker: TrackerSection = TrackerSection()
     navigation: NavigationSection
     wheels: WheelsSection = WheelsSection()
+    scene: SceneSection = SceneSection()
     bluetooth: BluetoothSection = BluetoothSection()
     random_walk: RandomWalkSection | None = None  # planner: random_walk
     mcmc: McmcSection | None = None  # planner: mcmc

@@ -3,7 +3,8 @@
 The firmware runs each stepper at a whole number of steps per second, at most
 `max_steps_per_s`, and ramps towards a new command at no more than `max_accel`
 steps/s². The executed rates drive MuJoCo's integrated-velocity wheel servos, which hold
-the integrated step count as a real stepper does.
+the integrated step count as a real stepper does, until its load asks more than its
+pull-out torque: then it falls out of step (`out_of_step`).
 """
 
 from __future__ import annotations
@@ -18,6 +19,17 @@ class StepperConfig:
     steps_per_rev: int
     max_steps_per_s: int
     max_accel: float  # steps/s²
+    pullout_torque: float = 0.0  # N·m at the wheel; 0: never out of step
+
+
+STEPS_PER_CYCLE = 4  # the coils' four-state sequence: the rotor's stable positions repeat
+
+
+def out_of_step(torque: np.ndarray, pullout: float) -> np.ndarray:
+    """Electrical cycles each wheel slips (signed, whole) when the torque its servo asks
+    exceeds the pull-out torque: the rotor jumps to the next stable position behind (or
+    ahead of) the coils, 4 steps from where it was held."""
+    return np.where(np.abs(torque) > pullout, np.sign(torque), 0.0).astype(np.int64)
 
 
 class StepperWheels:

@@ -33,6 +33,9 @@ camera:
   latency_s: 0.08
   latency_jitter_s: 0.015
   drop_probability: 0.01  # a frame lost or late now and then
+scene:
+  # The lab's fluorescent ceiling panels, not an evenly lit table (models/platform).
+  lighting: ceiling
 wheels:
   # The e-puck's O-ring tyres (GCtronic): the wheel radius to ~0.2 mm of 20.5 mm, the
   # contact points' spacing to ~0.8 mm of 53 mm (tyre width and wear); the onboard
@@ -40,6 +43,12 @@ wheels:
   radius_std: 0.01
   axle_std: 0.015
   slip_std: 0.03
+stepper:
+  # A stepper's pull-out torque at running speed is some 60-80 % of its holding torque:
+  # 0.7 x the model's 0.02 N·m servo limit (models/epuck, itself a guess). It is reached
+  # only in the hardest accelerations (the rotor's inertia through the 50:1 gear), where
+  # a wheel loses 4 steps at a time; the odometry does not know.
+  pullout_torque: 0.014
 bluetooth:
   # The e-puck's LMX9820A serial port profile: 20–60 ms a message, now and then lost.
   latency_s: 0.04
@@ -50,6 +59,15 @@ detector:
   # point spread bleed the disc's blue into the ~4-px dot, which the ideal camera's 70
   # lost in 4 % of the frames.
   dark_max: 90
+  # Under the ceiling panels and the lens' vignetting the marker's blue falls to ~100 in
+  # the search space's corners (~200 under the middle), below the evenly lit bed's 110 and
+  # near the dot's 90. The lab's detector keys on hue, not level (the thesis' two colours
+  # "against ambient lighting", §4.5.1): blue down to 70 but at least 40 above red and
+  # green (the shell's grey side, seen obliquely, is as dark as a dim marker), and a dot
+  # pixel darker than half its own marker's blue.
+  blue_lower: [0, 0, 70]
+  blue_margin: 40
+  dark_fraction: 0.5
 random_walk:
   # Robots deviate from their planned paths here (reference error p95 4.7 cm against the
   # ideal bed's 0.9 cm): the walk's clearance must hold the 7-cm diameter plus both robots'
