@@ -328,6 +328,25 @@ class EpuckWorld(Scene):
         }
 
 
+FLYABLE_SITE = "flyable_volume"
+
+
+@functools.cache
+def flyable_volume() -> tuple[np.ndarray, np.ndarray]:
+    """The flight room's flyable box (lower, upper corners, m), from its model's site."""
+    m = mujoco.MjModel.from_xml_path(str(model_file(ROOM_XML)))
+    site = m.site(FLYABLE_SITE)
+    return site.pos - site.size, site.pos + site.size
+
+
+@functools.cache
+def heli_reach() -> float:
+    """How far (m) any part of the mCX2 reaches from its frame's origin (its geoms'
+    bounding spheres): what a reference must keep from the room's faces."""
+    m = mujoco.MjModel.from_xml_path(str(model_file(HELI_XML)))
+    return float(np.max(np.linalg.norm(m.geom_pos, axis=1) + m.geom_rbound))
+
+
 def flight_room(names: tuple[str, ...] = ("mcx2",), timestep: float | None = None) -> Scene:
     """The flight room with one mCX2 per name attached, elements prefixed "<name>/"."""
     return compose(ROOM_XML, [Part(n, HELI_XML, HELI_BODY) for n in names], timestep)

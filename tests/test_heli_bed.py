@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from rcsim.cli import main
@@ -96,3 +97,62 @@ def test_a_crash_stops_the_run_with_the_summary_and_recording_kept(tmp_path):
     assert s["status"] == "failed" and "HelicopterCrashed: h2 touched" in s["error"], s["error"]
     assert s["sim_time_s"] < 20.0
     assert "/room/h2/body" in recorded_entities(out / "recording.rrd")
+
+
+@pytest.mark.parametrize(
+    ("fragment", "field"),
+    [
+        ({"reference": {"points": [[0.0, 10.0, 0.0, 1.0, 0.0]]}}, r"reference\.points\[0\]"),
+        ({"reference": {"points": [[0.0, 0.0, 0.0, 1.0, 0.0], [4.0, 0.0, 0.0, 5.0, 0.0]]}},
+         r"reference\.points\[1\]"),
+        ({"start": [0.0, 0.0, -0.5, 0.0]}, r"start"),
+        ({"start": [9.0, 0.0, 1.0, 0.0]}, r"start"),
+        ({"reference": {"kind": "circle", "centre": [0.0, 0.0, 1.0], "radius": 0.9}},
+         r"reference \(circle, at t = "),
+    ],
+)  # fmt: skip
+def test_a_flight_that_would_leave_the_room_is_refused_naming_the_field(fragment, field):
+    base = load_scenario("heli_hover_lti").model_dump(mode="json")
+    with pytest.raises(ScenarioError, match=field + r".* is outside the flyable volume"):
+        parse_scenario({**base, **fragment})
+
+
+def test_a_followers_place_outside_the_room_is_refused():
+    base = load_scenario("heli_formation").model_dump(mode="json")
+    fol = base["formation"]["followers"]
+    far = {**fol[0], "offsets": [[0.0, 0.0, 0.5, 0.0, 0.0], [60.0, 0.0, 0.95, 0.0, 0.0]]}
+    where = r"formation\.followers\[0\]\.offsets\[1\] \(its place at t = 60\.00 s\)"
+    # the leader's set point since 30 s, (0.3, 0, 1.2), plus the offset
+    with pytest.raises(ScenarioError, match=where + r": \(0\.300, 0\.950, 1\.200\) m is out"):
+        parse_scenario({**base, "formation": {**base["formation"], "followers": [far, fol[1]]}})
+
+
+def test_the_geofence_clips_a_reference_that_leaves_it_and_remembers_when():
+    from controllers.heli.geofence import FencedReference
+    from controllers.heli.model import HeliParams
+    from controllers.heli.trajectory import held_setpoints
+    from rcsim.beds.heli_reference import geofence
+    from rcsim.paths import scenarios_dir
+
+    s = load_scenario("heli_hover_lti")
+    fence = geofence(s)
+    assert fence.upper[2] == 2.0  # the MPC's state box (6.39) is lower than the room
+    assert fence.upper[0] == pytest.approx(1.0 - 0.14 - 0.05, abs=0.005)
+    p = HeliParams.from_mapping(json.loads((scenarios_dir() / s.controller.model).read_text()))
+    out = held_setpoints([(0.0, 0.0, 0.0, 1.0, 0.0), (1.0, 1.5, 0.0, 1.0, 0.0),
+                          (2.0, 0.0, 0.0, 1.0, 0.0)], 3.0, 0.02)  # fmt: skip
+    ref = FencedReference(out, fence)
+    assert ref.setpoint(0.5)[0] == 0.0 and ref.clips == 0
+    assert ref.setpoint(1.5)[0] == pytest.approx(fence.upper[0]) and ref.clipping
+    x, u = ref.window(p, 1.9, 10)  # the window crosses back inside at t = 2 s
+    assert np.all(x[:, 0] <= fence.upper[0] + 1e-12)
+    held = x[:, 0] == fence.upper[0]
+    assert held[:5].all() and not held[-1]
+    assert np.all(x[held, 4:8] == 0.0) and np.allclose(u[held[1:]], [0, 0, p.hover_uz, 0])
+    ref.setpoint(2.5)
+    assert not ref.clipping and ref.clips == 2 and len(ref.spells) == 1
+    spell = ref.spells[0]
+    assert (spell.start, spell.end) == (1.5, 1.9) and spell.most == pytest.approx(
+        1.5 - 0.81, abs=0.01
+    )
+    assert ref.duration == out.duration  # the rest of the reference's interface passes through

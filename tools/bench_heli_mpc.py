@@ -6,8 +6,8 @@ model; the LTV MPC (stage-wise on HPIPM and OSQP; condensed each step on qpOASES
 tracking a pirouette on the nonlinear model (6.5). Each: 300 warm solves after the
 controller is built (and, for the condensed LTI, primed); median, 99th percentile, max.
 Then the real-time factor of the hover scenario (heli_hover_lti, 60 s, MPC in the loop,
-recording off) against the same run without the MPC (the hover input held): the
-baseline is the plant and links alone.
+recording off) against the same run under a PD hover controller of a few microseconds a
+call (HoverPD): the baseline is the plant and links alone.
 
 Bars (issue 3): median ≤ 0.5 ms and max ≤ 5 ms at N = 18 (the thesis' code needed up to
 18 ms on average at N = 110 on its lab PC); the hover scenario ≥ 10× real time.
@@ -77,14 +77,41 @@ def row(kind: str, form: str, N: int, solver: str, t: np.ndarray, failures: int)
     )
 
 
+class HoverPD:
+    """The baseline's controller: a PD on the pose through the model's gains (6.5), a few
+    microseconds a call, that keeps the helicopter in the air (the hover input held open
+    loop drifts it into a wall within seconds, and the run stops)."""
+
+    def __init__(self, p: HeliParams, setpoint: np.ndarray, period: float):
+        self.p, self.w, self.dt = p, np.asarray(setpoint, dtype=float), period
+        self.last: np.ndarray | None = None
+
+    def step(self, pose: np.ndarray, t: float) -> np.ndarray:
+        e = self.w - pose
+        e[3] = (e[3] + np.pi) % (2 * np.pi) - np.pi
+        de = np.zeros(4) if self.last is None else (e - self.last) / self.dt
+        self.last = e
+        a = 2.0 * e + 2.5 * de  # world accelerations asked (m/s², rad/s²)
+        c, s = np.cos(pose[3]), np.sin(pose[3])
+        p = self.p
+        return np.array([(c * a[0] + s * a[1]) / p.bx, (-s * a[0] + c * a[1]) / p.by,
+                         (a[2] + 9.81) / p.bz, a[3] / p.bpsi])  # fmt: skip
+
+
 def hover_rtf(seconds: float, with_mpc: bool) -> float:
     s = load_scenario("heli_hover_lti")
     bed = HeliBed(s)
     if not with_mpc:
-        bed.craft[0].controller.step = lambda pose, t: bed.craft[0].u  # the hover input held
+        craft = bed.craft[0]
+        pd = HoverPD(bed.craft[0].controller.p, s.reference.points[0][1:], 1.0 / s.vicon.rate)
+        craft.controller = pd
     t0 = time.perf_counter()
     bed.loop.run(seconds, False)
-    return seconds / (time.perf_counter() - t0)
+    wall = time.perf_counter() - t0
+    err = bed.craft[0].pose()[:3] - np.asarray(s.reference.points[0][1:4])
+    print(f"  hover {'MPC' if with_mpc else 'PD baseline'}: {seconds:.0f} s flown, "
+          f"{100 * np.linalg.norm(err):.1f} cm from the set point at the end")  # fmt: skip
+    return seconds / wall
 
 
 def main() -> None:

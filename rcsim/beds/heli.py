@@ -20,10 +20,11 @@ import rerun.blueprint as rrb
 from controllers.common.angles import wrap
 from controllers.common.roles import HeliContext
 from controllers.heli.formation import FollowReference
+from controllers.heli.geofence import FencedReference
 from controllers.heli.model import HeliParams
 from rcsim.bed import Bed
 from rcsim.beds.heli_craft import Craft
-from rcsim.beds.heli_reference import flight_spec, reference_trajectory
+from rcsim.beds.heli_reference import flight_spec, geofence, reference_trajectory
 from rcsim.config import as_config
 from rcsim.config.heli import HeliScenario
 from rcsim.devices.helicopter import Gusts, HelicopterPlant
@@ -86,19 +87,23 @@ class HeliBed(Bed):
         c = s.controller
         period = 1.0 / s.vicon.rate
         self.trajectory = reference_trajectory(s.reference, s.duration, period)
+        # What every controller is asked to fly goes through the room's geofence.
+        self.fence = geofence(s)
         lead = self.craft[0]
+        lead.fenced = FencedReference(self.trajectory, self.fence)
         # The shipped MPCs load through the same path as a user's controller.
         lead.controller = build(
             flight_spec(s), "flight_controller", "controller.user" if c.user else "controller",
-            self._context(params, period, self.trajectory, s.start), period,
+            self._context(params, period, lead.fenced, s.start), period,
             name="h1" if s.formation else None,
         )  # fmt: skip
         self.track(lead.controller)
         for craft, f in zip(self.craft[1:], followers, strict=True):
             follow = FollowReference(lead.controller, f.offsets, params, lambda: lead.measured)
+            craft.fenced = FencedReference(follow, self.fence)
             craft.controller = build(
                 flight_spec(s, follower=True), "flight_controller", f"formation.{craft.name}",
-                self._context(params, period, follow, f.start), period, name=craft.name,
+                self._context(params, period, craft.fenced, f.start), period, name=craft.name,
             )  # fmt: skip
             self.track(craft.controller)
         self.dt = float(self.model.opt.timestep)
@@ -167,9 +172,9 @@ class HeliBed(Bed):
 
     def references(self, t: float, truths: list[np.ndarray]) -> list[np.ndarray]:
         """Each helicopter's reference pose now; a follower's is the leader's pose + d (6.41)."""
-        refs = [self.trajectory.setpoint(t)]
+        refs = [self.fence.clip(self.trajectory.setpoint(t))]
         for craft in self.craft[1:]:
-            refs.append(truths[0] + craft.controller.trajectory.offset(t))
+            refs.append(self.fence.clip(truths[0] + craft.fenced.offset(t)))
         return refs
 
     def _now(self, t: float) -> tuple[list[np.ndarray], list[np.ndarray]]:
@@ -227,6 +232,10 @@ class HeliBed(Bed):
             if kind != getattr(craft, "_recorded_kind", None):  # on a change, not every tick
                 rec.log(f"{series}/controller", rr.TextLog(kind))
                 craft._recorded_kind = kind
+            if craft.fenced.clipping != getattr(craft, "_recorded_clip", False):
+                what = "clipped to the geofence" if craft.fenced.clipping else "back inside"
+                rec.log(f"{series}/geofence", rr.TextLog(f"reference {what}", level="WARN"))
+                craft._recorded_clip = craft.fenced.clipping
 
     def log_static(self) -> None:
         rec = self.recorder
@@ -316,6 +325,7 @@ class HeliBed(Bed):
             "controller_switches": getattr(craft.controller, "switches", []),
             "max_input_step": [round(float(j), 5) for j in jump],
             "dsm2_dropped_frames": craft.link.dropped,
+            "geofence_clips": craft.fenced.clips,
         }
 
     def formation_results(self) -> dict | None:
@@ -324,7 +334,7 @@ class HeliBed(Bed):
         if len(self.craft) == 1:
             return None
         out = {c.name: self.craft_results(i) for i, c in enumerate(self.craft) if i}
-        plan = self.craft[1].controller.trajectory.has_plan
+        plan = self.craft[1].fenced.has_plan
         # What the followers' reference (6.41) is made from: a user's leader has no plan.
         out["follows"] = "the leader's plan" if plan else "the leader's measured pose"
         if len(self.craft) == 3:
@@ -350,6 +360,16 @@ class HeliBed(Bed):
             "reference": s.reference.kind,
             "controller": self.controller_label(),
             "disturbance": s.disturbance.enabled,
+            "geofence": {
+                "box": self.fence.describe(),
+                "spells": {
+                    c.name: [
+                        [round(k.start, 3), round(k.end, 3), round(k.most, 4)]
+                        for k in c.fenced.spells
+                    ]
+                    for c in self.craft
+                },
+            },
             **self.craft_results(),
             **({"formation": f} if (f := self.formation_results()) else {}),
         }

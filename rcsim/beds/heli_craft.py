@@ -36,6 +36,7 @@ class Craft:
         scene.set_pose(index, x, y, z, yaw)
         plant.reset(plant.mass * plant.gravity)
         self.controller: FlightController | None = None
+        self.fenced = None  # its reference through the room's geofence (FencedReference)
         self.u = np.asarray(hover, dtype=float)
         self.received = self.u.copy()
         self.measured = np.asarray(start, dtype=float)  # the last Vicon pose the PC got

@@ -7,9 +7,14 @@ controller's period; its controller section the shipped flight controller's para
 
 from __future__ import annotations
 
+import numpy as np
+
+from controllers.heli.geofence import Geofence
+from controllers.heli.model import X_HIGH, X_LOW
 from controllers.heli.trajectory import FlatTrajectory, held_setpoints, periodic, ruckig_moves
-from rcsim.config.base import UserClass
+from rcsim.config.base import ScenarioError, UserClass
 from rcsim.config.heli import HeliScenario, ReferenceSection
+from rcsim.world import flyable_volume, heli_reach
 
 
 def reference_trajectory(r: ReferenceSection, duration: float, period: float) -> FlatTrajectory:
@@ -52,3 +57,51 @@ def flight_spec(s: HeliScenario, follower: bool = False) -> UserClass:
         **s.estimator.model_dump(mode="json"),
     }
     return UserClass(python="controllers.heli.flight:MPCFlight", params=params)
+
+
+def geofence(s: HeliScenario) -> Geofence:
+    """The room's flyable volume less the mCX2's reach and the scenario's margin, within
+    the MPC's state box (6.39)."""
+    lower, upper = flyable_volume()
+    keep = heli_reach() + s.room.margin
+    lo = np.maximum(lower + keep, X_LOW[:3])
+    hi = np.minimum(upper - keep, X_HIGH[:3])
+    return Geofence(tuple(lo.tolist()), tuple(hi.tolist()))
+
+
+def check_room(s: HeliScenario, source: str) -> None:
+    """Every start, set point and reference sample inside the geofence, or a ScenarioError
+    naming the field: a flight that would leave the room is not flown."""
+    fence = geofence(s)
+    why = (f"outside the flyable volume less the mCX2's {heli_reach():.2f} m reach and a "
+           f"{s.room.margin} m margin ({fence.describe()})")  # fmt: skip
+
+    def refuse(where: str, p) -> None:
+        x, y, z = (float(v) for v in p[:3])
+        raise ScenarioError(f"{source}: {where}: ({x:.3f}, {y:.3f}, {z:.3f}) m is {why}")
+
+    followers = s.formation.followers if s.formation else []
+    for where, start in [("start", s.start)] + [
+        (f"formation.followers[{k}].start", f.start) for k, f in enumerate(followers)
+    ]:
+        if fence.outside(np.asarray(start))[0] > 0:
+            refuse(where, start)
+    r = s.reference
+    if r.kind in ("setpoints", "moves"):
+        for k, point in enumerate(r.points):
+            if fence.outside(np.asarray(point[1:]))[0] > 0:
+                refuse(f"reference.points[{k}]", point[1:])
+    w = reference_trajectory(r, s.duration, 1.0 / s.vicon.rate).w
+    bad = np.flatnonzero(fence.outside(w) > 0)
+    if len(bad):
+        refuse(f"reference ({r.kind}, at t = {bad[0] / s.vicon.rate:.2f} s)", w[bad[0]])
+    t = np.arange(len(w)) / s.vicon.rate
+    for k, f in enumerate(followers):  # (6.41): the leader's reference plus the offset
+        for j, (t0, *d) in enumerate(f.offsets):
+            t1 = f.offsets[j + 1][0] if j + 1 < len(f.offsets) else np.inf
+            rows = (t >= t0) & (t < t1)
+            place = w[rows, :3] + np.asarray(d[:3])
+            out = np.flatnonzero(fence.outside(place) > 0)
+            if len(out):
+                refuse(f"formation.followers[{k}].offsets[{j}] (its place at t = "
+                       f"{t[rows][out[0]]:.2f} s)", place[out[0]])  # fmt: skip

@@ -204,6 +204,13 @@ class FormationSection(Strict):
         return self
 
 
+class RoomSection(Strict):
+    """The flight room as a safety envelope (controllers/heli/geofence.py): references
+    keep the mCX2's reach plus `margin` from the flyable volume's faces."""
+
+    margin: NonNegFloat = 0.05  # m
+
+
 class SweepSection(Strict):
     """Run the scenario once per horizon N (thesis Fig. 6.7)."""
 
@@ -224,6 +231,7 @@ class HeliScenario(ScenarioBase):
     vicon: ViconSection = ViconSection()
     estimator: EstimatorSection = EstimatorSection()
     recording: RecordingSection = RecordingSection(pose_period=0.02)
+    room: RoomSection = RoomSection()
     sweep: SweepSection | None = None
     formation: FormationSection | None = None
 
@@ -243,5 +251,9 @@ class HeliScenario(ScenarioBase):
         return self
 
     def check(self, source: str) -> None:
-        """A user's flight controller is imported and checked against its role."""
+        """A user's flight controller is imported and checked against its role; every
+        start and reference stays in the flight room's geofence."""
+        from rcsim.beds.heli_reference import check_room
+
         check_user_classes(source, [(self.controller.user, "flight_controller", "controller.user")])
+        check_room(self, source)
