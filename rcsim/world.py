@@ -347,6 +347,40 @@ def heli_reach() -> float:
     return float(np.max(np.linalg.norm(m.geom_pos, axis=1) + m.geom_rbound))
 
 
-def flight_room(names: tuple[str, ...] = ("mcx2",), timestep: float | None = None) -> Scene:
-    """The flight room with one mCX2 per name attached, elements prefixed "<name>/"."""
-    return compose(ROOM_XML, [Part(n, HELI_XML, HELI_BODY) for n in names], timestep)
+def heli_edit(values: dict[str, float | list[float]]) -> Callable:
+    """An mCX2's MJCF with other plant values: `mass` and `inertia` (the body's inertial),
+    any `<custom><numeric>` by its name (gain_bx, motor_lag, ...)."""
+
+    def edit(heli) -> None:
+        inertial = heli.find("body", HELI_BODY).inertial
+        for name, value in values.items():
+            if name == "mass":
+                inertial.mass = value
+            elif name == "inertia":
+                inertial.diaginertia = list(value)
+            else:
+                heli.find("numeric", name).data = [value]
+
+    return edit
+
+
+def heli_plant_values() -> dict[str, float | list[float]]:
+    """The model file's plant values, named as `heli_edit` takes them."""
+    m = mujoco.MjModel.from_xml_path(str(model_file(HELI_XML)))
+    b = m.body(HELI_BODY)
+    out: dict = {"mass": float(b.mass[0]), "inertia": [float(v) for v in b.inertia]}
+    for k in range(m.nnumeric):
+        out[m.numeric(k).name] = float(m.numeric(k).data[0])
+    return out
+
+
+def flight_room(
+    names: tuple[str, ...] = ("mcx2",),
+    timestep: float | None = None,
+    plants: list[dict] | None = None,
+) -> Scene:
+    """The flight room with one mCX2 per name attached, elements prefixed "<name>/";
+    `plants`: each one's values in place of the model file's (`heli_edit`)."""
+    edits = [None] * len(names) if plants is None else [heli_edit(v) for v in plants]
+    parts = [Part(n, HELI_XML, HELI_BODY, edit=e) for n, e in zip(names, edits, strict=True)]
+    return compose(ROOM_XML, parts, timestep)

@@ -104,3 +104,44 @@ def test_vicon_delivers_noisy_poses_after_its_latency():
         Vicon(
             ViconConfig(**{**ViconSection().model_dump(), "rate": 500.0}), np.random.default_rng(0)
         )
+
+
+def test_the_plant_section_flies_another_airframe_than_the_model_file():
+    """15 % more mass, the same rotors: the hover stick lifts less (g_bz × m0 / m), the
+    plant reports it, and the LTI MPC's z integrator still holds the hover; the LTV MPC,
+    whose z has no integrator (Fig. 6.6, red), sags (19 cm: the issue's figure)."""
+    from rcsim.beds import build_bed
+    from rcsim.config import load_scenario
+
+    def hover(name, **plant):
+        s = load_scenario(name, {"duration": 20.0, "plant": plant})
+        return build_bed(s).run(progress=False)
+
+    heavy = hover("heli_hover_lti", mass=0.0322)
+    flown = heavy["plant"]["mcx2"]
+    assert flown["mass"] == 0.0322 and flown["gain_bz"] == pytest.approx(17.8 / 1.15, rel=1e-4)
+    assert heavy["rms_cm"]["z"] < 2.0  # the integrator takes the 15 % out
+    sag = hover("heli_hover_ltv", mass=0.0322)
+    assert sag["rms_cm"]["z"] > 10.0  # the LTV MPC has no offset-free action yet (issue 11)
+    same = hover("heli_hover_lti", gain_bz=17.8 * 0.8)
+    assert (
+        same["plant"]["mcx2"]["gain_bz"] == pytest.approx(14.24)
+        and same["plant"]["mcx2"]["mass"] == 0.028
+    )
+
+
+def test_the_plant_spread_is_drawn_per_seed_and_per_helicopter():
+    from rcsim.beds import build_bed
+    from rcsim.config import load_scenario
+
+    spread = {"randomise": {"mass": 0.05, "gains": 0.05, "motor_lag": 0.1}}
+    a, b = (build_bed(load_scenario("heli_formation", {"plant": spread})) for _ in range(2))
+    c = build_bed(load_scenario("heli_formation", {"plant": spread, "seed": 1}))
+    assert a.plants == b.plants and a.plants != c.plants
+    assert a.plants[0] != a.plants[1]  # each airframe its own
+    m = a.model
+    assert m.body("h2/mcx2").mass[0] == pytest.approx(a.plants[1]["mass"])
+    assert m.numeric("h2/motor_lag").data[0] == pytest.approx(a.plants[1]["motor_lag"])
+    assert a.craft[1].plant.p.motor_lag == pytest.approx(a.plants[1]["motor_lag"])
+    masses = [p["mass"] for p in a.plants]
+    assert all(0.8 * 0.028 < x < 1.2 * 0.028 for x in masses) and len(set(masses)) == 3

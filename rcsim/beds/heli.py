@@ -24,7 +24,7 @@ from controllers.heli.geofence import FencedReference
 from controllers.heli.model import HeliParams
 from rcsim.bed import Bed
 from rcsim.beds.heli_craft import Craft
-from rcsim.beds.heli_reference import flight_spec, geofence, reference_trajectory
+from rcsim.beds.heli_reference import flight_spec, geofence, plant_values, reference_trajectory
 from rcsim.config import as_config
 from rcsim.config.heli import HeliScenario
 from rcsim.devices.helicopter import Gusts, HelicopterPlant
@@ -44,6 +44,15 @@ class HelicopterCrashed(RuntimeError):
     (summary `status: failed`, the recording kept)."""
 
 
+def _rounded(values: dict) -> dict:
+    """A plant's values for the summary, to 6 significant digits."""
+
+    def r(v):
+        return [r(x) for x in v] if isinstance(v, list) else float(f"{v:.6g}")
+
+    return {k: r(v) for k, v in values.items()}
+
+
 def _cm(v) -> float | None:
     return None if v is None else round(100 * float(v), 4)
 
@@ -57,7 +66,11 @@ class HeliBed(Bed):
         self.prefix = prefix
         followers = s.formation.followers if s.formation else []
         names = ("h1", *(f.name for f in followers)) if s.formation else ("mcx2",)
-        self.scene = flight_room(names, s.physics.timestep)
+        # The airframes flown: the model file's, the scenario's plant section on top, each
+        # spread from its own stream (the leader's first).
+        self.plants = [plant_values(s, np.random.default_rng([s.seed, 20, i]))
+                       for i in range(len(names))]  # fmt: skip
+        self.scene = flight_room(names, s.physics.timestep, self.plants)
         self.model, self.data = self.scene.model, self.scene.data
         params = HeliParams.from_mapping(
             json.loads((scenarios_dir() / s.controller.model).read_text())
@@ -360,6 +373,7 @@ class HeliBed(Bed):
             "reference": s.reference.kind,
             "controller": self.controller_label(),
             "disturbance": s.disturbance.enabled,
+            "plant": {c.name: _rounded(v) for c, v in zip(self.craft, self.plants, strict=True)},
             "geofence": {
                 "box": self.fence.describe(),
                 "spells": {

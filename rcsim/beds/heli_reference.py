@@ -14,7 +14,7 @@ from controllers.heli.model import X_HIGH, X_LOW
 from controllers.heli.trajectory import FlatTrajectory, held_setpoints, periodic, ruckig_moves
 from rcsim.config.base import ScenarioError, UserClass
 from rcsim.config.heli import HeliScenario, ReferenceSection
-from rcsim.world import flyable_volume, heli_reach
+from rcsim.world import flyable_volume, heli_plant_values, heli_reach
 
 
 def reference_trajectory(r: ReferenceSection, duration: float, period: float) -> FlatTrajectory:
@@ -105,3 +105,36 @@ def check_room(s: HeliScenario, source: str) -> None:
             if len(out):
                 refuse(f"formation.followers[{k}].offsets[{j}] (its place at t = "
                        f"{t[rows][out[0]]:.2f} s)", place[out[0]])  # fmt: skip
+
+
+SPREAD_OF = {  # the randomise field that spreads each plant value
+    "mass": "mass", "inertia": "inertia", "gain_bx": "gains", "gain_by": "gains",
+    "gain_bz": "gains", "gain_bpsi": "gains", "drag_kx": "drag", "drag_ky": "drag",
+    "yaw_damping": "drag", "motor_lag": "motor_lag", "flybar_frequency": "flybar",
+}  # fmt: skip
+
+
+def plant_values(s: HeliScenario, rng: np.random.Generator) -> dict:
+    """The plant one helicopter flies: the model file's values, the scenario's on top,
+    each spread by `plant.randomise` with draws from `rng`.
+
+    The rotors' thrust (N a unit of u_z) and the tail's yaw torque (N m a unit of u_ψ) are
+    the airframe's, not its mass' or inertia's: a heavier helicopter, or one of more yaw
+    inertia, gets less acceleration from the same stick (g_bz scaled by m0/m, g_bψ by
+    Izz0/Izz) unless the scenario sets those gains itself.
+    """
+    nominal = heli_plant_values()
+    values = {**nominal, **s.plant.values()}
+    spread = s.plant.randomise
+    for name in sorted(SPREAD_OF):  # a fixed order: the draws are the seed's
+        sigma = getattr(spread, SPREAD_OF[name])
+        if sigma:
+            v = np.asarray(values[name], dtype=float)
+            factor = np.exp(sigma * rng.standard_normal(v.shape))
+            values[name] = (v * factor).tolist() if v.ndim else float(v * factor)
+    set_here = s.plant.values()
+    if "gain_bz" not in set_here:
+        values["gain_bz"] *= nominal["mass"] / values["mass"]
+    if "gain_bpsi" not in set_here:
+        values["gain_bpsi"] *= nominal["inertia"][2] / values["inertia"][2]
+    return values

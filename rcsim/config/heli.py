@@ -204,6 +204,45 @@ class FormationSection(Strict):
         return self
 
 
+Spread = Annotated[float, Field(ge=0, le=0.5)]
+
+
+class PlantSpreadSection(Strict):
+    """Relative spread of the plant drawn per run and helicopter from the seed (each value
+    times exp(σ n), n standard normal): Monte Carlo validation over airframes."""
+
+    mass: Spread = 0.0
+    inertia: Spread = 0.0
+    gains: Spread = 0.0  # gain_bx, gain_by, gain_bz, gain_bpsi, each its own draw
+    drag: Spread = 0.0  # drag_kx, drag_ky, yaw_damping
+    motor_lag: Spread = 0.0
+    flybar: Spread = 0.0  # flybar_frequency
+
+
+class PlantSection(Strict):
+    """The helicopter flown, against the identified model the controllers use
+    (controller.model): every value unset is the model file's (models/mcx2/mcx2.xml)."""
+
+    mass: PositiveFloat | None = None  # kg
+    inertia: tuple[PositiveFloat, PositiveFloat, PositiveFloat] | None = None  # kg m²
+    gain_bx: PositiveFloat | None = None  # m/s² per unit u_x
+    gain_by: PositiveFloat | None = None
+    gain_bz: PositiveFloat | None = None
+    gain_bpsi: PositiveFloat | None = None  # rad/s² per unit u_ψ
+    drag_kx: Annotated[float, Field(le=0)] | None = None  # 1/s
+    drag_ky: Annotated[float, Field(le=0)] | None = None
+    yaw_damping: Annotated[float, Field(le=0)] | None = None
+    motor_lag: PositiveFloat | None = None  # s
+    flybar_frequency: PositiveFloat | None = None  # rad/s
+    flybar_damping: PositiveFloat | None = None
+    max_tilt: Annotated[float, Field(gt=0, lt=1.5)] | None = None  # rad
+    randomise: PlantSpreadSection = PlantSpreadSection()
+
+    def values(self) -> dict:
+        """The values set here, by the model file's names."""
+        return {k: v for k, v in self.model_dump(exclude={"randomise"}).items() if v is not None}
+
+
 class RoomSection(Strict):
     """The flight room as a safety envelope (controllers/heli/geofence.py): references
     keep the mCX2's reach plus `margin` from the flyable volume's faces."""
@@ -232,6 +271,7 @@ class HeliScenario(ScenarioBase):
     estimator: EstimatorSection = EstimatorSection()
     recording: RecordingSection = RecordingSection(pose_period=0.02)
     room: RoomSection = RoomSection()
+    plant: PlantSection = PlantSection()
     sweep: SweepSection | None = None
     formation: FormationSection | None = None
 
