@@ -28,6 +28,7 @@ from rcsim.beds.heli_reference import flight_spec, geofence, plant_values, refer
 from rcsim.config import as_config
 from rcsim.config.heli import HeliScenario
 from rcsim.devices.helicopter import Gusts, HelicopterPlant
+from rcsim.devices.lab_pc import ComputeConfig, LabPC
 from rcsim.devices.links import Dsm2Config, Dsm2Link, Vicon, ViconConfig
 from rcsim.paths import scenarios_dir
 from rcsim.record import Recorder, stats
@@ -96,6 +97,12 @@ class HeliBed(Bed):
             link = Dsm2Link(as_config(s.dsm2, Dsm2Config, exclude=("phase",)), rng)
             vicon = Vicon(as_config(s.vicon, ViconConfig), rng)
             self.craft.append(Craft(name, i, plant, self.scene, start, link, vicon, hover))
+            pc = s.lab_pc
+            deadline = pc.deadline_ms if pc.deadline_ms is not None else 1e3 / s.vicon.rate
+            self.craft[-1].pc = LabPC(
+                ComputeConfig(pc.compute, pc.mean_ms, pc.std_ms, pc.scale, deadline),
+                np.random.default_rng([s.seed, 30, i]),
+            )
         mujoco.mj_forward(self.model, self.data)
         c = s.controller
         period = 1.0 / s.vicon.rate
@@ -152,10 +159,15 @@ class HeliBed(Bed):
             if pose is None:
                 continue
             craft.measured = pose
+            if not craft.pc.free(t):  # still solving the last pose
+                continue
             t0 = time.perf_counter()
-            craft.u = self._checked(craft.controller.step(pose, t))
-            craft.solve_ms.append(1e3 * (time.perf_counter() - t0))
-            craft.commands.append(craft.u)
+            u = self._checked(craft.controller.step(pose, t))
+            wall = time.perf_counter() - t0
+            craft.solve_ms.append(1e3 * wall)
+            plan = getattr(getattr(craft.controller, "mpc", None), "plan_u", None)
+            craft.pc.solved(t, u, plan, wall)
+            craft.commands.append(u)
 
     def _checked(self, u) -> np.ndarray:
         """A flight controller must give four finite sticks."""
@@ -170,7 +182,8 @@ class HeliBed(Bed):
         return u
 
     def _dsm2_task(self, t: float) -> None:
-        for craft in self.craft:
+        for craft in self.craft:  # the newest command ready, else the last plan's next
+            craft.u = craft.pc.frame(t, craft.u)
             craft.received = craft.link.send(craft.u)
 
     def _health_task(self, t: float) -> None:
@@ -339,6 +352,7 @@ class HeliBed(Bed):
             "max_input_step": [round(float(j), 5) for j in jump],
             "dsm2_dropped_frames": craft.link.dropped,
             "geofence_clips": craft.fenced.clips,
+            "lab_pc": craft.pc.report(),
         }
 
     def formation_results(self) -> dict | None:

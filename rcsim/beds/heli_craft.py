@@ -37,6 +37,7 @@ class Craft:
         plant.reset(plant.mass * plant.gravity)
         self.controller: FlightController | None = None
         self.fenced = None  # its reference through the room's geofence (FencedReference)
+        self.pc = None  # its controller thread on the lab PC (rcsim/devices/lab_pc.py)
         self.u = np.asarray(hover, dtype=float)
         self.received = self.u.copy()
         self.measured = np.asarray(start, dtype=float)  # the last Vicon pose the PC got

@@ -243,6 +243,17 @@ class PlantSection(Strict):
         return {k: v for k, v in self.model_dump(exclude={"randomise"}).items() if v is not None}
 
 
+class LabPCSection(Strict):
+    """The lab PC's time to compute a command (rcsim/devices/lab_pc.py): instant (the clean
+    bed), the solve's measured wall time here × `scale`, or a modelled lognormal."""
+
+    compute: Literal["instant", "measured", "modelled"] = "instant"
+    mean_ms: NonNegFloat = 0.0  # modelled: the thesis' code needed ~18 ms at N = 110
+    std_ms: NonNegFloat = 0.0
+    scale: PositiveFloat = 1.0  # measured: the lab PC's time per unit of this machine's
+    deadline_ms: PositiveFloat | None = None  # after the pose arrives; None: a Vicon period
+
+
 class RoomSection(Strict):
     """The flight room as a safety envelope (controllers/heli/geofence.py): references
     keep the mCX2's reach plus `margin` from the flyable volume's faces."""
@@ -272,6 +283,7 @@ class HeliScenario(ScenarioBase):
     recording: RecordingSection = RecordingSection(pose_period=0.02)
     room: RoomSection = RoomSection()
     plant: PlantSection = PlantSection()
+    lab_pc: LabPCSection = LabPCSection()
     sweep: SweepSection | None = None
     formation: FormationSection | None = None
 
