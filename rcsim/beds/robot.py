@@ -8,6 +8,7 @@ Ground truth goes only to the metrics (robot_metrics.py) and the recording.
 from __future__ import annotations
 
 import dataclasses
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import rerun as rr
@@ -161,6 +162,7 @@ class RobotBed(Bed):
         bt_rng = np.random.default_rng([s.seed, 6])
         self.bluetooth = [DelayLink(delay_of(s.bluetooth), bt_rng) for _ in range(self.n)]
         self._exposure_start: np.ndarray | None = None
+        self._pipeline = ThreadPoolExecutor(max_workers=1, thread_name_prefix="camera")
         if s.perception:
             self.camera = RenderedCamera(self.world.model, GLOBAL_EYE, c.width, c.height)
             fovy = float(self.world.model.cam_fovy[self.camera.camera_id])
@@ -278,19 +280,27 @@ class RobotBed(Bed):
         renders = [] if self._exposure_start is None else [self._exposure_start]
         renders.append(self.camera.capture(self.world.data))
         self._exposure_start = None
+        truth, index = self.world.poses(), self.camera.frames
+        if self.frames_link.ideal:
+            self._update(t, self._perceive(t, index, renders), truth, t)
+        else:
+            # The frame is needed only when it reaches the PC, a latency later: its sensor
+            # model and detection run meanwhile on the second core, the physics goes on.
+            # One worker, in frame order: the sensor's draws, so the numbers, are the same.
+            job = self._pipeline.submit(self._perceive, t, index, renders)
+            self.frames_link.send(t, (job, truth, t))
+
+    def _perceive(self, t: float, index: int, renders: list) -> list:
+        """What the PC's frame grabber and detector make of the renders taken at t."""
         image = self.sensor.frame(renders)
         detections = self.detector.detect(image)
-        truth = self.world.poses()
-        if self.frames_link.ideal:
-            self._update(t, detections, truth, t)
-        else:
-            self.frames_link.send(t, (detections, truth, t))
         if self.recorder is not None:
-            self._record_frame(t, image, detections)
+            self._record_frame(t, index, image, detections)
+        return detections
 
     def _frames_task(self, t: float) -> None:
-        for detections, truth, taken in self.frames_link.receive(t):
-            self._update(t, detections, truth, taken)
+        for job, truth, taken in self.frames_link.receive(t):
+            self._update(t, job.result(), truth, taken)
 
     def _update(self, t: float, detections: list, truth: np.ndarray, taken: float) -> None:
         """One frame's detections (taken at `taken`, when the truth was `truth`) fused at t."""
@@ -442,9 +452,11 @@ class RobotBed(Bed):
             rec.log("world/unassigned_detections", points)
             self._unassigned = bool(spare)
 
-    def _record_frame(self, t: float, image: np.ndarray, detections: list) -> None:
+    def _record_frame(self, t: float, index: int, image: np.ndarray, detections: list) -> None:
+        """The frame taken at t (its PNG, its image and detections at the image period);
+        called from the camera worker too: the sim time is set here, per thread."""
         rec = self.recorder
-        rec.save_frame(GLOBAL_EYE, self.camera.frames, image)
+        rec.save_frame(GLOBAL_EYE, index, image)
         period = self.scenario.recording.image_every(self.scenario.camera.fps)
         # A half-frame tolerance: "every" frame is not lost to the frame times' rounding.
         if period is None or t - self._last_image_log < period - 0.5 / self.scenario.camera.fps:
@@ -547,6 +559,7 @@ class RobotBed(Bed):
 
     # -- results -----------------------------------------------------------------------
     def close(self) -> None:
+        self._pipeline.shutdown(wait=True)  # frames still in the worker are recorded
         for series in self._columns.values():
             series.flush()
         if self.camera is not None:
