@@ -96,7 +96,8 @@ def test_vicon_delivers_noisy_poses_after_its_latency():
         if k == 0:
             assert got is None  # not yet delivered
         elif got is not None:
-            poses.append(got)
+            assert got[0] == pytest.approx(t - 0.02)  # the frame's exposure time travels with it
+            poses.append(got[1])
     poses = np.array(poses)
     assert np.std(poses[:, 0]) == pytest.approx(0.0005, rel=0.15)
     assert np.mean(poses[:, 3]) == pytest.approx(0.5, abs=1e-3)
@@ -184,3 +185,27 @@ def test_the_thesis_18_ms_at_n_110_delays_each_command_a_frame():
     assert lab["frames_from_plan"] == 1  # the first frame only: every later one is a solve's
     assert lab["compute_ms"]["mean"] == pytest.approx(18.0)
     assert s["rms_cm"]["x"] < 2.0 and s["status"] == "completed"
+
+
+def test_vicon_dropouts_jitter_and_outliers_are_flown_through_and_counted():
+    from rcsim.beds import build_bed
+    from rcsim.config import load_scenario
+
+    vicon = {"dropout_probability": 0.2, "latency_jitter": 0.002, "outlier_probability": 0.01,
+             "outlier_m": 0.05}  # fmt: skip
+
+    def fly(**estimator):
+        over = {"duration": 20.0, "vicon": vicon, "estimator": estimator}
+        return build_bed(load_scenario("heli_hover_lti", over)).run(progress=False)
+
+    s = fly()
+    v = s["vicon"]
+    assert v["sent"] == 1001 and 150 < v["dropped"] < 250 and 3 <= v["outliers"] <= 20
+    assert 10.0 < v["latency_ms"]["mean"] < 11.0 and v["latency_ms"]["max"] > 13.0
+    # The filter predicts over a lost frame's gap; the PC solves only on a new pose.
+    assert s["timing"]["solver_ms"]["n"] < 1001 - 150
+    assert s["status"] == "completed" and s["poses_rejected"] == 0
+    assert max(s["rms_cm"].values()) > 2.0  # each 5-cm outlier kicks the filter's velocity
+    gated = fly(outlier_gate=6.0)  # a pose 6 σ off is left out (one frame at most)
+    assert gated["status"] == "completed" and max(gated["rms_cm"].values()) < 1.5
+    assert v["outliers"] <= gated["poses_rejected"]  # the outliers, and a few real moves

@@ -47,6 +47,7 @@ class FlightController:
             raise ValueError("the controller timeline starts at t = 0")
         self.p, self.trajectory, self.period = params, trajectory, estimator.period
         self.kf = PoseVelocityKF(estimator, pose)
+        self.t_last: float | None = None  # when the last pose came
         self.integrators = np.zeros(3)
         self.last_x = self.kf.state(self.integrators)  # the state of the last solve
         self.timeline, self.blend, self.delay = timeline, blend, delay
@@ -99,7 +100,10 @@ class FlightController:
         return mpc.solve(x, *self.trajectory.window(self.p, t, mpc.c.horizon))
 
     def step(self, pose: np.ndarray, t: float) -> np.ndarray:
-        self.kf.update(pose)
+        # The periods since the last pose: more than one after lost frames.
+        periods = 1 if self.t_last is None else max(1, round((t - self.t_last) / self.period))
+        self.t_last = t
+        self.kf.update(pose, periods)
         x = self.kf.state(self.integrators)
         if self.delay > 0:  # the state when this command takes effect; the last one acts till then
             x = x + self.delay * np.array(self._f(x, self.u_last, x[:3])).ravel()
@@ -123,7 +127,7 @@ class FlightController:
             self.previous = None
         # (6.6): ẋ_int = k_i (x_I − x_ref), Euler over one period.
         ref = self.trajectory.setpoint(t)
-        self.integrators += self.period * self.p.ki * (x[:3] - ref[:3])
+        self.integrators += periods * self.period * self.p.ki * (x[:3] - ref[:3])
         self.u_last = u
         return u
 
@@ -153,6 +157,7 @@ class MPCFlightConfig:
     ltv_weights: Weights = Weights(LTV_Q, LTV_R)
     accel_noise: tuple[float, float, float, float] = ACCEL_NOISE
     meas_noise: tuple[float, float, float, float] = MEAS_NOISE
+    outlier_gate: float | None = None  # σ of the innovation beyond which a pose is not fused
 
 
 def mpc_factories(config: MPCFlightConfig, params: HeliParams, period: float):
@@ -196,7 +201,9 @@ class MPCFlight(FlightController):
             context.trajectory,
             make_lti,
             make_ltv,
-            EstimatorConfig(context.period, config.accel_noise, config.meas_noise),
+            EstimatorConfig(
+                context.period, config.accel_noise, config.meas_noise, config.outlier_gate
+            ),
             np.asarray(context.start, dtype=float),
             [(0.0, config.kind), *config.switches],
             config.blend,

@@ -134,7 +134,11 @@ class HeliBed(Bed):
             self.dt,
             [
                 Task("vicon", 1.0 / v.rate, self._vicon_task),
-                Task("lab_pc", 1.0 / v.rate, self._lab_pc_task, offset=v.latency),
+                # The PC solves when a pose arrives: at its fixed latency, or looked for
+                # every physics step when the latency jitters.
+                Task("lab_pc", 1.0 / v.rate, self._lab_pc_task, offset=v.latency)
+                if self.craft[0].vicon.steady
+                else Task("lab_pc", self.dt, self._lab_pc_task, offset=v.latency),
                 Task("dsm2", 1.0 / s.dsm2.rate, self._dsm2_task, offset=s.dsm2.phase),
                 Task("health", s.recording.pose_period, self._health_task),
                 Task("metrics", s.recording.pose_period, self._metrics_task),
@@ -155,14 +159,17 @@ class HeliBed(Bed):
 
     def _lab_pc_task(self, t: float) -> None:
         for craft in self.craft:  # the leader first: its plan is the followers' reference
-            pose = craft.vicon.receive(t)
-            if pose is None:
+            got = craft.vicon.receive(t)
+            if got is None:
                 continue
+            exposed, pose = got
             craft.measured = pose
             if not craft.pc.free(t):  # still solving the last pose
                 continue
+            # The controller's clock is the frame's: its exposure plus the nominal latency
+            # (the time it would have arrived; a lost frame's gap is whole periods).
             t0 = time.perf_counter()
-            u = self._checked(craft.controller.step(pose, t))
+            u = self._checked(craft.controller.step(pose, exposed + self.scenario.vicon.latency))
             wall = time.perf_counter() - t0
             craft.solve_ms.append(1e3 * wall)
             plan = getattr(getattr(craft.controller, "mpc", None), "plan_u", None)
@@ -353,6 +360,8 @@ class HeliBed(Bed):
             "dsm2_dropped_frames": craft.link.dropped,
             "geofence_clips": craft.fenced.clips,
             "lab_pc": craft.pc.report(),
+            "vicon": craft.vicon.report(),
+            "poses_rejected": getattr(getattr(craft.controller, "kf", None), "rejected", None),
         }
 
     def formation_results(self) -> dict | None:

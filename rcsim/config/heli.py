@@ -45,6 +45,8 @@ class EstimatorSection(Strict):
 
     accel_noise: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = ACCEL_NOISE
     meas_noise: tuple[PositiveFloat, PositiveFloat, PositiveFloat, PositiveFloat] = MEAS_NOISE
+    # σ of the innovation beyond which a pose is not fused on an axis (None: all fused).
+    outlier_gate: PositiveFloat | None = None
 
 
 class LinkSection(Strict):
@@ -61,6 +63,10 @@ class ViconSection(Strict):
     position_noise: NonNegFloat = 0.0005  # m
     yaw_noise: NonNegFloat = 0.002  # rad
     latency: NonNegFloat = 0.01  # s
+    latency_jitter: Annotated[float, Field(ge=0, le=0.1)] = 0.0  # s, σ
+    dropout_probability: Annotated[float, Field(ge=0, lt=1)] = 0.0  # markers occluded
+    outlier_probability: Annotated[float, Field(ge=0, lt=1)] = 0.0  # a mislabelled marker
+    outlier_m: NonNegFloat = 0.0  # m, how far an outlier's position jumps
 
 
 LTI_SOLVERS = ("qpoases", "daqp", "proxqp", "osqp", "hpipm")

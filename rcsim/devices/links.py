@@ -106,26 +106,42 @@ class ViconConfig:
     position_noise: float  # m, std
     yaw_noise: float  # rad, std
     latency: float  # s, from exposure to the controller
+    latency_jitter: float = 0.0  # s, σ (truncated at 0)
+    dropout_probability: float = 0.0  # a frame without the body (markers occluded)
+    outlier_probability: float = 0.0  # a frame with a mislabelled marker: the pose jumps
+    outlier_m: float = 0.0  # how far an outlier's position lies off (a random direction)
 
 
 class Vicon:
-    """Poses (x, y, z, ψ) sampled at the frame rate, with noise, delivered after a latency."""
+    """Poses (x, y, z, ψ) sampled at the frame rate, with noise, delivered after a latency
+    (with jitter); some frames lost, some with an outlier."""
 
     def __init__(self, config: ViconConfig, rng: np.random.Generator):
         if config.rate <= 0 or config.rate > 240 or config.latency < 0:
             raise ValueError("Vicon: rate in (0, 240] Hz and a non-negative latency")
         self.config, self.rng = config, rng
-        self._link = DelayLink(DelayConfig(config.latency, 0.0, 0.0), rng)
-        self._last: np.ndarray | None = None
+        delay = DelayConfig(config.latency, config.latency_jitter, config.dropout_probability)
+        self._link = DelayLink(delay, rng)
+        self.outliers = 0
 
     def capture(self, t: float, pose: np.ndarray) -> None:
         c = self.config
         noise = self.rng.normal(0.0, [c.position_noise] * 3 + [c.yaw_noise])
-        self._link.send(t, np.asarray(pose, dtype=float) + noise)
+        if c.outlier_probability and self.rng.random() < c.outlier_probability:
+            direction = self.rng.standard_normal(3)
+            noise[:3] += c.outlier_m * direction / np.linalg.norm(direction)
+            self.outliers += 1
+        self._link.send(t, (t, np.asarray(pose, dtype=float) + noise))
 
-    def receive(self, t: float) -> np.ndarray | None:
-        """The newest pose delivered by time t (None before the first)."""
+    @property
+    def steady(self) -> bool:
+        """Every frame arrives its fixed latency after its exposure."""
+        return self.config.latency_jitter == 0.0
+
+    def receive(self, t: float) -> tuple[float, np.ndarray] | None:
+        """The newest (exposure time, pose) delivered since the last call (None: none)."""
         delivered = self._link.receive(t)
-        if delivered:
-            self._last = delivered[-1]
-        return self._last
+        return delivered[-1] if delivered else None
+
+    def report(self) -> dict:
+        return {**self._link.report(), "outliers": self.outliers}
