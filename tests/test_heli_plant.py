@@ -209,3 +209,45 @@ def test_vicon_dropouts_jitter_and_outliers_are_flown_through_and_counted():
     gated = fly(outlier_gate=6.0)  # a pose 6 σ off is left out (one frame at most)
     assert gated["status"] == "completed" and max(gated["rms_cm"].values()) < 1.5
     assert v["outliers"] <= gated["poses_rejected"]  # the outliers, and a few real moves
+
+
+def _plant_with(model, **values):
+    import dataclasses
+
+    plant = HelicopterPlant(model)
+    plant.p = dataclasses.replace(plant.p, **values)
+    plant.reset(plant.mass * plant.gravity)  # its rotors spinning at hover, as `hovering`'s
+    return plant
+
+
+def test_ground_effect_lifts_a_hover_near_the_floor_and_not_at_a_metre():
+    model, data, _ = hovering(z=0.15)
+    plant = _plant_with(model, ground_effect=True)
+    r = plant.p.rotor_radius
+    assert plant.ground_effect(2 * r - plant.p.rotor_height) == pytest.approx(1 / (1 - 1 / 64))
+    assert plant.ground_effect(1.0) == pytest.approx(1.0, abs=1e-3)
+    plant.reset(plant.mass * plant.gravity)
+    z = fly(model, data, plant, [0.0, 0.0, plant.p.hover_uz, 0.0], 1.0)[:, 2]
+    assert z[-1] > 0.15 + 0.01  # the hover stick lifts it off the cushion
+    model, data, _ = hovering(z=1.2)
+    plant = _plant_with(model, ground_effect=True)
+    plant.reset(plant.mass * plant.gravity)
+    z = fly(model, data, plant, [0.0, 0.0, plant.p.hover_uz, 0.0], 1.0)[:, 2]
+    assert abs(z[-1] - 1.2) < 0.005
+
+
+def test_the_battery_sags_and_backward_flight_has_its_own_gain():
+    model, data, _ = hovering(z=1.5)
+    plant = _plant_with(model, battery_sag=0.06)
+    plant.reset(plant.mass * plant.gravity)
+    fly(model, data, plant, [0.0, 0.0, plant.p.hover_uz, 0.0], 30.0)
+    # Half a minute at 6 % a minute: the same stick gives 3 % less thrust.
+    assert plant.thrust == pytest.approx(0.97 * plant.mass * plant.gravity, rel=2e-3)
+    speeds = {}
+    for u in (0.05, -0.05):
+        model, data, _ = hovering(z=2.0)
+        plant = _plant_with(model, bx_backward=0.5 * 17.7)
+        plant.reset(plant.mass * plant.gravity)
+        fly(model, data, plant, [u, 0.0, plant.p.hover_uz, 0.0], 6.0)
+        speeds[u] = data.qvel[0]
+    assert speeds[-0.05] == pytest.approx(-0.5 * speeds[0.05], rel=0.05)

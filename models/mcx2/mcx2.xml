@@ -79,6 +79,10 @@
     <numeric name="flybar_frequency" data="25.0"/> <!-- rad/s: tilt response (guess) -->
     <numeric name="flybar_damping" data="0.9"/>   <!-- tilt response damping ratio (guess) -->
     <numeric name="max_tilt" data="0.52"/>        <!-- rad (30°): the cyclic's authority (guess) -->
+    <!-- Effects (6.5) leaves out, off here; a scenario's plant section or profile sets them. -->
+    <numeric name="gain_bx_backward" data="17.7"/> <!-- m/s² per unit -ux: backward flight -->
+    <numeric name="battery_sag" data="0"/>        <!-- thrust lost per minute of flight -->
+    <numeric name="ground_effect" data="0"/>      <!-- 1: Cheeseman-Bennett near the floor -->
   </custom>
 
   <sensor>

@@ -242,6 +242,9 @@ class PlantSection(Strict):
     flybar_frequency: PositiveFloat | None = None  # rad/s
     flybar_damping: PositiveFloat | None = None
     max_tilt: Annotated[float, Field(gt=0, lt=1.5)] | None = None  # rad
+    gain_bx_backward: PositiveFloat | None = None  # m/s² per unit −u_x (§6.5.4's asymmetry)
+    battery_sag: Annotated[float, Field(ge=0, le=0.2)] | None = None  # thrust lost a minute
+    ground_effect: Literal[0, 1] | None = None  # 1: more thrust near the floor
     randomise: PlantSpreadSection = PlantSpreadSection()
 
     def values(self) -> dict:

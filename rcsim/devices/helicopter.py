@@ -10,7 +10,10 @@ and moments of the MuJoCo model (models/mcx2), whose rigid-body dynamics then do
   the MPC's model (6.5) neglects them; tilting costs lift, which (6.5) does not know;
 - drag m (k_x ẋ_B, k_y ẏ_B) on the heading-frame horizontal velocities;
 - the heading-hold gyro makes ψ̈ = b_ψ u_ψ + k_ψ ψ̇ (6.5);
-- optional gusts (`Gusts`): a force and a yaw torque from Ornstein–Uhlenbeck processes.
+- optional gusts (`Gusts`): a force and a yaw torque from Ornstein–Uhlenbeck processes;
+- effects (6.5) leaves out, off in the model file: a backward cyclic gain of its own (the
+  thesis blames the forward/backward asymmetry for its large x error, §6.5.4), the
+  battery's sag over a flight, and ground effect near the floor.
 
 Every number is a `<custom><numeric>` of the model file: one source.
 """
@@ -44,6 +47,11 @@ class PlantParams:
     flybar_frequency: float
     flybar_damping: float
     max_tilt: float
+    bx_backward: float = 0.0  # m/s² per unit of −u_x; 0: bx
+    battery_sag: float = 0.0  # thrust lost per minute of flight (a fraction)
+    ground_effect: bool = False
+    rotor_radius: float = 0.095  # m
+    rotor_height: float = 0.035  # m, the rotors' centre above the body's frame
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel, prefix: str = "") -> PlantParams:
@@ -62,6 +70,11 @@ class PlantParams:
             num("flybar_frequency"),
             num("flybar_damping"),
             num("max_tilt"),
+            num("gain_bx_backward"),
+            num("battery_sag"),
+            bool(num("ground_effect")),
+            float(model.geom(prefix + "rotor_disc").size[0]),
+            float(model.geom(prefix + "rotor_disc").pos[2]),
         )
 
     def gains(self) -> dict[str, float]:
@@ -116,6 +129,15 @@ class HelicopterPlant:
         self.inertia = model.body_inertia[self.body].copy()
         self.gravity = -float(model.opt.gravity[2])
         self.thrust = 0.0  # N, after the motor lag
+        self.flown = 0.0  # s since the start: the battery's state
+
+    def ground_effect(self, z: float) -> float:
+        """Thrust in ground effect over thrust out of it at frame height z above the floor
+        (Cheeseman and Bennett 1955: 1 / (1 − (R / 4h)²), h the rotors' height), held at
+        h = R / 2 (+33 %) below where the formula holds."""
+        p = self.p
+        h = max(z + p.rotor_height, p.rotor_radius / 2)
+        return 1.0 / (1.0 - (p.rotor_radius / (4.0 * h)) ** 2)
 
     def reset(self, thrust: float | None = None) -> None:
         """Rotors at rest, or spinning at `thrust` (N) for a start in the air."""
@@ -125,8 +147,12 @@ class HelicopterPlant:
         """Set the body forces and moments for the stick input `u` held over `dt`."""
         p = self.p
         u = np.clip(np.asarray(u, dtype=float), INPUT_LOW, INPUT_HIGH)
-        # Rotors: first-order lag towards m b_z u_z (exact discretisation).
-        target = self.mass * p.bz * u[2]
+        # Rotors: first-order lag towards m b_z u_z (exact discretisation), less what the
+        # battery has lost, more near the floor.
+        self.flown += dt
+        target = self.mass * p.bz * u[2] * (1.0 - p.battery_sag * self.flown / 60.0)
+        if p.ground_effect:
+            target *= self.ground_effect(float(data.qpos[self.qpos + 2]))
         self.thrust += (target - self.thrust) * (1.0 - math.exp(-dt / p.motor_lag))
         w, x, y, z = data.qpos[self.qpos + 3 : self.qpos + 7]
         roll, pitch, yaw = roll_pitch_yaw(w, x, y, z)
@@ -135,7 +161,8 @@ class HelicopterPlant:
         g = self.gravity
         # The cyclic's authority ends at max_tilt: beyond it the disc tilts no further.
         lim = p.max_tilt
-        pitch_ref = max(-lim, min(lim, math.atan(p.bx * u[0] / g)))
+        bx = p.bx if u[0] >= 0 or not p.bx_backward else p.bx_backward
+        pitch_ref = max(-lim, min(lim, math.atan(bx * u[0] / g)))
         roll_ref = -max(-lim, min(lim, math.atan(p.by * u[1] / g)))
         wn, zeta = p.flybar_frequency, p.flybar_damping
         m_roll = self.inertia[0] * (wn * wn * (roll_ref - roll) - 2 * zeta * wn * omega[0])
