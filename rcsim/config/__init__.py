@@ -72,7 +72,7 @@ def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
 
 
 # Which profiles of scenarios/profiles/ a test bed reads (AuRoPaS runs the robot bed).
-PROFILE_OF = {"robot": "robot", "auropas": "robot"}
+PROFILE_OF = {"robot": "robot", "auropas": "robot", "heli": "heli"}
 
 
 def known_profiles() -> list[str]:

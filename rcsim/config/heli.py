@@ -280,6 +280,8 @@ class HeliScenario(ScenarioBase):
     """RCopterX (thesis Ch. 6): one mCX2 in the flight room under MPC at 50 Hz."""
 
     testbed: Literal["heli"]
+    # ideal: the clean bed; lab: scenarios/profiles/heli_lab.yaml beneath the scenario's values
+    realism: Literal["ideal", "lab"] = "ideal"
     start: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 0.0)  # x, y, z, ψ in the air
     reference: ReferenceSection = ReferenceSection()
     settle: NonNegFloat = 5.0  # s left out of the RMS figures (the approach)

@@ -1,0 +1,34 @@
+# RCopterX's `lab` profile (`realism: lab`): the imperfections of the thesis' flight room
+# (§6.2–6.5), each a stated source or a stated guess. It lies beneath a scenario's own
+# values: a scenario that sets a field overrides it here. docs/heli.md shows what it does
+# to Fig. 6.6 beside `ideal`.
+vicon:
+  # Vicon Tracker to the lab PC over Ethernet: ~10 ms (the bed's default), a millisecond of
+  # jitter (a guess); the 9.5-mm markers are "the smallest possible" for the cameras
+  # (§6.2): now and then a frame without the body, or with a mislabelled marker.
+  latency_jitter: 0.001
+  dropout_probability: 0.01
+  outlier_probability: 0.002
+  outlier_m: 0.03
+dsm2:
+  drop_probability: 0.01  # a 2.4-GHz link in a room of Wi-Fi: a frame in a hundred (a guess)
+lab_pc:
+  # The thesis gives 18 ms at N = 110 (§6.5.4); at N = 18 its Fig. 6.7 shows a few ms:
+  # 3 ± 1.5 ms, a guess between, on the lab's PC (not this machine's ~1 ms).
+  compute: modelled
+  mean_ms: 3.0
+  std_ms: 1.5
+plant:
+  # Each airframe against the identified model: the identification's gains fitted the
+  # plant within 1–6 % (tools/identify_heli.py), an mCX2's mass within ~2 g of 28 g with
+  # its battery and marker bar (guesses). The thesis blames a forward/backward asymmetry
+  # for x's error being twice y's (§6.5.4): backward 20 % weaker (a guess). A 1S LiPo
+  # sags ~0.1 V of 3.7 V over a 2-min hover: thrust ∝ V², ~5 % over 2 min.
+  randomise:
+    mass: 0.05
+    gains: 0.04
+    drag: 0.2
+    motor_lag: 0.2
+  gain_bx_backward: 14.2
+  battery_sag: 0.025
+  ground_effect: 1
