@@ -91,3 +91,30 @@ def test_a_formation_run_is_a_function_of_its_seed():
     c = HeliBed(s.model_copy(update={"seed": 1})).run(progress=False)
     strip = lambda r: {k: v for k, v in r.items() if k != "timing"}  # noqa: E731
     assert strip(a) == strip(b) and strip(a)["formation"] != strip(c)["formation"]
+
+
+def test_a_plan_that_came_late_is_read_from_its_age_on():
+    rng = np.random.default_rng(0)
+    plan_x, plan_u = rng.normal(size=(10, NX)), rng.normal(size=(10, 4))
+    leader = _Leader(np.zeros(NX), plan_x, plan_u)
+    leader.plan_steps = 3  # the plan is three periods old
+    ref = FollowReference(leader, [(0.0, 0.0, 0.0, 0.0, 0.0)], THESIS)
+    xs, us = ref.window(THESIS, 0.0, 4)
+    assert np.allclose(xs[0, :8], plan_x[2, :8])  # x_3 of the plan: the leader now
+    assert np.allclose(xs[1:, :8], plan_x[3:7, :8]) and np.allclose(us, plan_u[3:7])
+
+
+def test_the_leaders_plan_over_a_late_lossy_link_keeps_the_formation():
+    s = load_scenario("heli_formation", {"duration": 20.0})
+    link = {"latency_s": 0.06, "latency_jitter_s": 0.01, "drop_probability": 0.05}
+    s = s.model_copy(update={"formation": s.formation.model_copy(
+        update={"link": s.formation.link.model_copy(update=link)})})  # fmt: skip
+    out = HeliBed(s).run(progress=False)
+    f = out["formation"]
+    ln = f["link"]
+    assert ln["sent"] == 1000 and 25 < ln["dropped"] < 80
+    assert 55.0 < ln["latency_ms"]["mean"] < 65.0
+    assert 60.0 < ln["plan_age_ms"]["mean"] < 85.0  # its latency, rounded up to a period
+    assert out["status"] == "completed"
+    for name in ("h2", "h3"):
+        assert max(f[name]["rms_cm"].values()) < 6.0

@@ -68,7 +68,9 @@ class FollowReference:
 
     def _leader(self, horizon: int) -> tuple[np.ndarray, np.ndarray]:
         """The leader's state and plan: states x_0…x_N (N+1, 11), inputs (N, 4); before
-        its first solve, hovering where it is."""
+        its first solve, hovering where it is. A plan `plan_steps` periods old (the
+        leader's `plan_steps`, when it came over a link) is read that far on: its state
+        now is the plan's step k, its future the rows after."""
         x0 = self._state()
         plan_x, plan_u = (
             (self.leader.mpc.plan_x, self.leader.mpc.plan_u) if self.has_plan else (None, None)
@@ -77,9 +79,12 @@ class FollowReference:
             xs = np.tile(x0, (horizon + 1, 1))
             xs[:, 4:8] = 0.0
             return xs, np.tile(self.u_hover, (horizon, 1))
-        rows = np.minimum(np.arange(horizon), len(plan_x) - 1)
+        k = int(getattr(self.leader, "plan_steps", 0))
+        if k > 0:  # x_k of the plan (rows are x_1…x_N): the leader's state now
+            x0 = plan_x[min(k, len(plan_x)) - 1].copy()
+        rows = np.minimum(k + np.arange(horizon), len(plan_x) - 1)
         xs = np.vstack([x0, plan_x[rows]])
-        us = plan_u[np.minimum(np.arange(horizon), len(plan_u) - 1)]
+        us = plan_u[np.minimum(k + np.arange(horizon), len(plan_u) - 1)]
         return xs, us
 
     def setpoint(self, t: float) -> np.ndarray:

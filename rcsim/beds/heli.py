@@ -23,13 +23,13 @@ from controllers.heli.formation import FollowReference
 from controllers.heli.geofence import FencedReference
 from controllers.heli.model import HeliParams
 from rcsim.bed import Bed
-from rcsim.beds.heli_craft import Craft
+from rcsim.beds.heli_craft import Craft, LinkedLeader
 from rcsim.beds.heli_reference import flight_spec, geofence, plant_values, reference_trajectory
 from rcsim.config import as_config
 from rcsim.config.heli import HeliScenario
 from rcsim.devices.helicopter import Gusts, HelicopterPlant
 from rcsim.devices.lab_pc import ComputeConfig, LabPC
-from rcsim.devices.links import Dsm2Config, Dsm2Link, Vicon, ViconConfig
+from rcsim.devices.links import DelayConfig, DelayLink, Dsm2Config, Dsm2Link, Vicon, ViconConfig
 from rcsim.paths import scenarios_dir
 from rcsim.record import Recorder, stats
 from rcsim.runner import MultiRateLoop, Task
@@ -118,8 +118,19 @@ class HeliBed(Bed):
             name="h1" if s.formation else None,
         )  # fmt: skip
         self.track(lead.controller)
+        # The leader's plan reaches the followers over the lab's network (a shipped leader;
+        # a user's has no plan: the followers then use its measured pose).
+        self.leader_link = None
+        if followers and hasattr(lead.controller, "mpc") and hasattr(lead.controller, "last_x"):
+            ln = s.formation.link
+            link = DelayLink(
+                DelayConfig(ln.latency_s, ln.latency_jitter_s, ln.drop_probability),
+                np.random.default_rng([s.seed, 40]),
+            )
+            self.leader_link = LinkedLeader(link, period, lead.controller)
         for craft, f in zip(self.craft[1:], followers, strict=True):
-            follow = FollowReference(lead.controller, f.offsets, params, lambda: lead.measured)
+            leader = self.leader_link or lead.controller
+            follow = FollowReference(leader, f.offsets, params, lambda: lead.measured)
             craft.fenced = FencedReference(follow, self.fence)
             craft.controller = build(
                 flight_spec(s, follower=True), "flight_controller", f"formation.{craft.name}",
@@ -159,6 +170,8 @@ class HeliBed(Bed):
 
     def _lab_pc_task(self, t: float) -> None:
         for craft in self.craft:  # the leader first: its plan is the followers' reference
+            if craft.index and self.leader_link is not None:
+                self.leader_link.receive(t)
             got = craft.vicon.receive(t)
             if got is None:
                 continue
@@ -175,6 +188,8 @@ class HeliBed(Bed):
             plan = getattr(getattr(craft.controller, "mpc", None), "plan_u", None)
             craft.pc.solved(t, u, plan, wall)
             craft.commands.append(u)
+            if craft.index == 0 and self.leader_link is not None:
+                self.leader_link.send(t, craft.controller)
 
     def _checked(self, u) -> np.ndarray:
         """A flight controller must give four finite sticks."""
@@ -373,6 +388,9 @@ class HeliBed(Bed):
         plan = self.craft[1].fenced.has_plan
         # What the followers' reference (6.41) is made from: a user's leader has no plan.
         out["follows"] = "the leader's plan" if plan else "the leader's measured pose"
+        if self.leader_link is not None:
+            out["link"] = {**self.leader_link.link.report(),
+                           "plan_age_ms": stats(self.leader_link.ages_ms)}  # fmt: skip
         if len(self.craft) == 3:
             e = np.array(self.craft[2].errors) - np.array(self.craft[1].errors)
             if len(e):

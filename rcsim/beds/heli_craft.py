@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
 from controllers.heli.flight import FlightController
 from controllers.heli.model import X_HIGH, X_LOW
 from rcsim.devices.helicopter import HelicopterPlant
-from rcsim.devices.links import Dsm2Link, Vicon
+from rcsim.devices.links import DelayLink, Dsm2Link, Vicon
 from rcsim.world import Scene
 
 BOX = np.array([0, 1, 2, 3, 4, 5])  # x, y, z, ẋ_B, ẏ_B, ż_B against (6.39)
@@ -59,3 +60,34 @@ class Craft:
             [truth[0], truth[1], truth[2], c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]]
         )
         self.violations += int(np.any((state < X_LOW[BOX]) | (state > X_HIGH[BOX])))
+
+
+class LinkedLeader:
+    """The leader as its followers know it: the newest plan that came over the link (its
+    state then, predicted states and inputs), and how many periods old it is now. It
+    offers what FollowReference reads of a shipped leader (`last_x`, `mpc.plan_x`,
+    `mpc.plan_u`), and `plan_steps`."""
+
+    def __init__(self, link: DelayLink, period: float, leader):
+        self.link, self.period = link, period
+        self.mpc = SimpleNamespace(plan_x=None, plan_u=None)
+        self.last_x = np.array(leader.last_x, dtype=float)  # before any plan: where it starts
+        self.sent_at = 0.0
+        self.plan_steps = 0
+        self.ages_ms: list[float] = []
+
+    def send(self, t: float, leader) -> None:
+        """The leader's plan of its solve at t onto the link."""
+        mpc = getattr(leader, "mpc", None)
+        plan_x, plan_u = getattr(mpc, "plan_x", None), getattr(mpc, "plan_u", None)
+        copy = lambda a: None if a is None else np.array(a, dtype=float)  # noqa: E731
+        self.link.send(t, (t, copy(leader.last_x), copy(plan_x), copy(plan_u)))
+
+    def receive(self, t: float) -> None:
+        """Take the newest plan delivered by t; age the one held."""
+        got = self.link.receive(t)
+        if got:
+            self.sent_at, self.last_x, self.mpc.plan_x, self.mpc.plan_u = got[-1]
+        self.plan_steps = max(0, round((t - self.sent_at) / self.period))
+        if self.mpc.plan_x is not None:
+            self.ages_ms.append(1e3 * (t - self.sent_at))

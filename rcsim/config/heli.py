@@ -195,12 +195,22 @@ class FollowerSection(Strict):
         return self
 
 
+class PlanLinkSection(Strict):
+    """How the leader's plan reaches its followers (the lab's network): each solve's plan
+    sent after a latency, some lost; a follower uses the newest, shifted by its age."""
+
+    latency_s: Annotated[float, Field(ge=0, le=1)] = 0.0
+    latency_jitter_s: Annotated[float, Field(ge=0, le=0.5)] = 0.0  # σ
+    drop_probability: Annotated[float, Field(ge=0, lt=1)] = 0.0
+
+
 class FormationSection(Strict):
     """Leader-follower formation (6.41)–(6.43): each follower's LTV MPC tracks the
     leader's plan, rotated and offset."""
 
     horizon: Annotated[int, Field(ge=1, le=200)] = 10  # the thesis' N in formation
     followers: list[FollowerSection] = Field(min_length=1)
+    link: PlanLinkSection = PlanLinkSection()
 
     @model_validator(mode="after")
     def _names(self) -> FormationSection:
