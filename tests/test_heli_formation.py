@@ -118,3 +118,20 @@ def test_the_leaders_plan_over_a_late_lossy_link_keeps_the_formation():
     assert out["status"] == "completed"
     for name in ("h2", "h3"):
         assert max(f[name]["rms_cm"].values()) < 6.0
+
+
+def test_followers_that_lose_their_leader_hover_in_place_and_say_when():
+    s = load_scenario("heli_formation", {"duration": 18.0})
+    link = {"latency_s": 0.02, "outages": [(10.0, 14.0)]}
+    s = s.model_copy(update={"formation": s.formation.model_copy(
+        update={"link": s.formation.link.model_copy(update=link)})})  # fmt: skip
+    bed = HeliBed(s)
+    out = bed.run(progress=False)
+    f = out["formation"]
+    assert f["link"]["lost_to_outages"] == 200  # 4 s of 50 Hz solves
+    for name in ("h2", "h3"):
+        (start, end), *more = f[name]["leader_lost"]
+        # Lost when the last plan (10 steps, 0.2 s) ran out; back with the first new one.
+        assert not more and start == pytest.approx(10.2, abs=0.05)
+        assert end == pytest.approx(14.04, abs=0.05)
+        assert max(f[name]["rms_cm"].values()) < 6.0 and out["status"] == "completed"

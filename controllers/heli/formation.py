@@ -6,7 +6,9 @@ inputs — to its followers. A follower's reference over its horizon is that pla
 that drive them, rotate: (6.42)) and offset by d(L,F) = (dx, dy, dz, dψ, 0, …) (6.41).
 Ω is fixed at the nominal heading offset φ = −dψ, the thesis' choice (the follower's own
 heading is not known before its solve). `FollowReference` offers the same `setpoint` /
-`window` as a flat trajectory, so a follower is an ordinary FlightController.
+`window` as a flat trajectory, so a follower is an ordinary FlightController. A leader
+whose plan comes over a link may fall silent: when the newest plan is older than the plan
+is long, the follower hovers at its place by the plan's last state and says so (`lost`).
 """
 
 from __future__ import annotations
@@ -49,6 +51,7 @@ class FollowReference:
         self.leader_pose = leader_pose
         self.u_hover = np.array([0.0, 0.0, params.hover_uz, 0.0])
         self.has_plan = hasattr(leader, "last_x") and hasattr(leader, "mpc")
+        self.lost = False  # the leader's plan ran out before a new one came: hovering
         if not self.has_plan and leader_pose is None:
             raise ValueError("a leader without a plan needs leader_pose")
 
@@ -80,8 +83,13 @@ class FollowReference:
             xs[:, 4:8] = 0.0
             return xs, np.tile(self.u_hover, (horizon, 1))
         k = int(getattr(self.leader, "plan_steps", 0))
+        self.lost = k >= len(plan_x)
+        if self.lost:  # no news for a whole plan: hover where the leader was last planned
+            xs = np.tile(plan_x[-1], (horizon + 1, 1))
+            xs[:, 4:8] = 0.0
+            return xs, np.tile(self.u_hover, (horizon, 1))
         if k > 0:  # x_k of the plan (rows are x_1…x_N): the leader's state now
-            x0 = plan_x[min(k, len(plan_x)) - 1].copy()
+            x0 = plan_x[k - 1].copy()
         rows = np.minimum(k + np.arange(horizon), len(plan_x) - 1)
         xs = np.vstack([x0, plan_x[rows]])
         us = plan_u[np.minimum(k + np.arange(horizon), len(plan_u) - 1)]

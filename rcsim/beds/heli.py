@@ -127,7 +127,7 @@ class HeliBed(Bed):
                 DelayConfig(ln.latency_s, ln.latency_jitter_s, ln.drop_probability),
                 np.random.default_rng([s.seed, 40]),
             )
-            self.leader_link = LinkedLeader(link, period, lead.controller)
+            self.leader_link = LinkedLeader(link, period, lead.controller, ln.outages)
         for craft, f in zip(self.craft[1:], followers, strict=True):
             leader = self.leader_link or lead.controller
             follow = FollowReference(leader, f.offsets, params, lambda: lead.measured)
@@ -234,6 +234,12 @@ class HeliBed(Bed):
         return self._at[1], self._at[2]
 
     def _metrics_task(self, t: float) -> None:
+        for craft in self.craft[1:]:  # spells of a follower without its leader's plan
+            lost = getattr(craft.fenced.reference, "lost", False)
+            if lost and (not craft.lost or craft.lost[-1][1] is not None):
+                craft.lost.append([t, None])
+            elif not lost and craft.lost and craft.lost[-1][1] is None:
+                craft.lost[-1][1] = t
         truths, refs = self._now(t)
         for craft, truth, ref in zip(self.craft, truths, refs, strict=True):
             if t >= self.scenario.settle:
@@ -280,6 +286,11 @@ class HeliBed(Bed):
             if kind != getattr(craft, "_recorded_kind", None):  # on a change, not every tick
                 rec.log(f"{series}/controller", rr.TextLog(kind))
                 craft._recorded_kind = kind
+            lost = bool(craft.lost) and craft.lost[-1][1] is None
+            if lost != getattr(craft, "_recorded_lost", False):
+                what = "lost its leader: hovering in place" if lost else "has its leader again"
+                rec.log(f"{series}/formation", rr.TextLog(f"{craft.name} {what}", level="WARN"))
+                craft._recorded_lost = lost
             if craft.fenced.clipping != getattr(craft, "_recorded_clip", False):
                 what = "clipped to the geofence" if craft.fenced.clipping else "back inside"
                 rec.log(f"{series}/geofence", rr.TextLog(f"reference {what}", level="WARN"))
@@ -390,7 +401,12 @@ class HeliBed(Bed):
         out["follows"] = "the leader's plan" if plan else "the leader's measured pose"
         if self.leader_link is not None:
             out["link"] = {**self.leader_link.link.report(),
+                           "lost_to_outages": self.leader_link.silenced,
                            "plan_age_ms": stats(self.leader_link.ages_ms)}  # fmt: skip
+            for c in self.craft[1:]:
+                out[c.name]["leader_lost"] = [
+                    [round(a, 3), None if b is None else round(b, 3)] for a, b in c.lost
+                ]
         if len(self.craft) == 3:
             e = np.array(self.craft[2].errors) - np.array(self.craft[1].errors)
             if len(e):

@@ -39,6 +39,7 @@ class Craft:
         self.controller: FlightController | None = None
         self.fenced = None  # its reference through the room's geofence (FencedReference)
         self.pc = None  # its controller thread on the lab PC (rcsim/devices/lab_pc.py)
+        self.lost: list[list] = []  # a follower's spells [start, end] without its leader
         self.u = np.asarray(hover, dtype=float)
         self.received = self.u.copy()
         self.measured = np.asarray(start, dtype=float)  # the last Vicon pose the PC got
@@ -68,8 +69,9 @@ class LinkedLeader:
     offers what FollowReference reads of a shipped leader (`last_x`, `mpc.plan_x`,
     `mpc.plan_u`), and `plan_steps`."""
 
-    def __init__(self, link: DelayLink, period: float, leader):
-        self.link, self.period = link, period
+    def __init__(self, link: DelayLink, period: float, leader, outages=()):
+        self.link, self.period, self.outages = link, period, list(outages)
+        self.silenced = 0  # messages lost to an outage
         self.mpc = SimpleNamespace(plan_x=None, plan_u=None)
         self.last_x = np.array(leader.last_x, dtype=float)  # before any plan: where it starts
         self.sent_at = 0.0
@@ -77,7 +79,10 @@ class LinkedLeader:
         self.ages_ms: list[float] = []
 
     def send(self, t: float, leader) -> None:
-        """The leader's plan of its solve at t onto the link."""
+        """The leader's plan of its solve at t onto the link (lost during an outage)."""
+        if any(a <= t < b for a, b in self.outages):
+            self.silenced += 1
+            return
         mpc = getattr(leader, "mpc", None)
         plan_x, plan_u = getattr(mpc, "plan_x", None), getattr(mpc, "plan_u", None)
         copy = lambda a: None if a is None else np.array(a, dtype=float)  # noqa: E731

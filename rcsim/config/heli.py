@@ -202,6 +202,8 @@ class PlanLinkSection(Strict):
     latency_s: Annotated[float, Field(ge=0, le=1)] = 0.0
     latency_jitter_s: Annotated[float, Field(ge=0, le=0.5)] = 0.0  # σ
     drop_probability: Annotated[float, Field(ge=0, lt=1)] = 0.0
+    # Spells (t_start, t_end) s with the link down: every message lost (a lost leader).
+    outages: list[tuple[NonNegFloat, NonNegFloat]] = []
 
 
 class FormationSection(Strict):
