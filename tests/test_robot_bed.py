@@ -191,3 +191,15 @@ def test_images_at_the_cameras_rate_when_asked_and_none_when_off(tmp_path):
     with pytest.raises(SystemExit) as e:
         main(["run", "epuck_random_walk", "--images", "sometimes"])
     assert e.value.code == 2
+
+
+def test_a_crowd_of_twenty_walks_without_a_touch_a_swap_or_an_abort():
+    """The shipped crowd (20 robots, the lab's imperfections) for its first 90 s; the full
+    30 min over ten seeds is in docs/robot_bed.md (`rcsim sweep epuck_crowd --runs 10`)."""
+    s = load_scenario("epuck_crowd", {"duration": 90.0, "seed": 1})
+    out = RobotBed(s).run(progress=False)
+    assert out["status"] == "completed" and out["robots"] == 20
+    assert out["robot_contacts"] == 0 and out["identity_swaps"] == 0
+    assert out["robots_removed"] == 0
+    per = out["per_robot"]  # every track keeps its robot: each found in most frames
+    assert all(r["missed_frames"] < 0.1 * out["perception"]["frames"] for r in per.values())
