@@ -135,3 +135,18 @@ def test_followers_that_lose_their_leader_hover_in_place_and_say_when():
         assert not more and start == pytest.approx(10.2, abs=0.05)
         assert end == pytest.approx(14.04, abs=0.05)
         assert max(f[name]["rms_cm"].values()) < 6.0 and out["status"] == "completed"
+
+
+def test_a_follower_switches_between_ltv_and_lti_mid_flight_and_keeps_its_place():
+    s = load_scenario("heli_formation", {"duration": 16.0})
+    fol = list(s.formation.followers)
+    fol[0] = fol[0].model_copy(update={"switches": [(6.0, "lti"), (11.0, "ltv")]})
+    s = s.model_copy(update={"formation": s.formation.model_copy(update={"followers": fol})})
+    out = HeliBed(s).run(progress=False)
+    f = out["formation"]
+    assert f["h2"]["controller_switches"] == 2 and f["h3"]["controller_switches"] == 0
+    assert out["status"] == "completed" and max(f["h2"]["rms_cm"].values()) < 6.0
+    with pytest.raises(ScenarioError, match=r"followers\[0\]\.switches: a switch after the end"):
+        base = s.model_dump(mode="json")
+        base["formation"]["followers"][0]["switches"] = [[100.0, "lti"]]
+        parse_scenario(base)

@@ -131,9 +131,11 @@ class HeliBed(Bed):
         for craft, f in zip(self.craft[1:], followers, strict=True):
             leader = self.leader_link or lead.controller
             follow = FollowReference(leader, f.offsets, params, lambda: lead.measured)
+            # The headings it may fly (an LTI switched in builds its models for them).
+            follow.w = np.vstack([self.trajectory.w + np.asarray(d[1:]) for d in f.offsets])
             craft.fenced = FencedReference(follow, self.fence)
             craft.controller = build(
-                flight_spec(s, follower=True), "flight_controller", f"formation.{craft.name}",
+                flight_spec(s, follower=f), "flight_controller", f"formation.{craft.name}",
                 self._context(params, period, craft.fenced, f.start), period, name=craft.name,
             )  # fmt: skip
             self.track(craft.controller)

@@ -39,17 +39,19 @@ def reference_trajectory(r: ReferenceSection, duration: float, period: float) ->
     )
 
 
-def flight_spec(s: HeliScenario, follower: bool = False) -> UserClass:
+def flight_spec(s: HeliScenario, follower=None) -> UserClass:
     """The flight controller to build: a user's class, or the shipped MPCs with the
-    controller section as params (a follower: the LTV MPC at the formation's horizon)."""
+    controller section as params (a follower, its FollowerSection: the LTV MPC at the
+    formation's horizon, switched as the follower says)."""
     c = s.controller
-    if c.user is not None and not follower:
+    if c.user is not None and follower is None:
         return c.user
+    switches = c.switches if follower is None else follower.switches
     params = {
-        "kind": "ltv" if follower else c.kind,
-        "horizon": s.formation.horizon if follower else c.horizon,
+        "kind": "ltv" if follower is not None else c.kind,
+        "horizon": s.formation.horizon if follower is not None else c.horizon,
         "solver": c.qp_solver,
-        "switches": [] if follower else [list(sw) for sw in c.switches],
+        "switches": [list(sw) for sw in switches],
         "blend": c.blend,
         "predict_delay": c.predict_delay,
         "lti_weights": c.lti_weights.model_dump(mode="json"),

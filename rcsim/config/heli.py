@@ -186,12 +186,18 @@ class FollowerSection(Strict):
     start: tuple[float, float, float, float]  # x, y, z, ψ in the air
     # Offsets d (t, dx, dy, dz, dψ) from the leader, each held from its time (6.41).
     offsets: list[tuple[float, float, float, float, float]] = Field(min_length=1)
+    # The follower's MPC mid-flight (t, kind), t ascending and > 0; it starts as the LTV
+    # (the thesis' formation MPC); the inputs blend over controller.blend.
+    switches: list[tuple[PositiveFloat, Literal["lti", "ltv"]]] = []
 
     @model_validator(mode="after")
     def _check(self) -> FollowerSection:
         t = [o[0] for o in self.offsets]
         if t[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(t)):
             raise ValueError("offsets: times must start at 0 and increase")
+        ts = [sw[0] for sw in self.switches]
+        if any(b <= a for a, b in itertools.pairwise(ts)):
+            raise ValueError("switches: times must increase")
         return self
 
 
@@ -316,6 +322,9 @@ class HeliScenario(ScenarioBase):
             raise ValueError("formation: a horizon sweep flies one helicopter")
         if any(t >= self.duration for t, _ in self.controller.switches):
             raise ValueError("controller.switches: a switch after the end of the run")
+        for k, f in enumerate(self.formation.followers if self.formation else []):
+            if any(t >= self.duration for t, _ in f.switches):
+                raise ValueError(f"formation.followers[{k}].switches: a switch after the end")
         if self.controller.user is not None and self.sweep:
             raise ValueError(
                 "controller.user: a horizon sweep varies the shipped MPC's N; a user's "
