@@ -150,3 +150,21 @@ def test_a_follower_switches_between_ltv_and_lti_mid_flight_and_keeps_its_place(
         base = s.model_dump(mode="json")
         base["formation"]["followers"][0]["switches"] = [[100.0, "lti"]]
         parse_scenario(base)
+
+
+def test_a_five_helicopter_chain_follows_one_link_at_a_time():
+    s = load_scenario("heli_chain", {"duration": 10.0})
+    out = HeliBed(s).run(progress=False)
+    f = out["formation"]
+    assert out["status"] == "completed"
+    assert [f[n]["leader"] for n in ("h2", "h3", "h4", "h5")] == ["h1", "h2", "h3", "h4"]
+    for n in ("h2", "h3", "h4", "h5"):  # each to its place by the one before it
+        assert max(f[n]["rms_cm"].values()) < 6.0
+    base = s.model_dump(mode="json")
+    base["formation"]["followers"][1]["leader"] = "h5"  # not yet solved when h3 solves
+    with pytest.raises(ScenarioError, match=r"followers\[1\]\.leader: 'h5' is neither h1"):
+        parse_scenario(base)
+    base["formation"]["followers"][1]["leader"] = "h2"
+    base["formation"]["followers"][3]["offsets"] = [[0.0, 0.6, 0.6, 0.0, 0.0]]
+    with pytest.raises(ScenarioError, match=r"followers\[3\]\.offsets\[0\].*outside"):
+        parse_scenario(base)  # the chain's end beyond the room

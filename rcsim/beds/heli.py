@@ -118,21 +118,32 @@ class HeliBed(Bed):
             name="h1" if s.formation else None,
         )  # fmt: skip
         self.track(lead.controller)
-        # The leader's plan reaches the followers over the lab's network (a shipped leader;
-        # a user's has no plan: the followers then use its measured pose).
-        self.leader_link = None
-        if followers and hasattr(lead.controller, "mpc") and hasattr(lead.controller, "last_x"):
-            ln = s.formation.link
-            link = DelayLink(
-                DelayConfig(ln.latency_s, ln.latency_jitter_s, ln.drop_probability),
-                np.random.default_rng([s.seed, 40]),
-            )
-            self.leader_link = LinkedLeader(link, period, lead.controller, ln.outages)
+        # A leader's plan reaches its followers over the lab's network (a shipped leader;
+        # a user's has no plan: its followers then use its measured pose). One link a
+        # leader, its own stream; the leader solves first (listed first), so its followers
+        # see this period's plan over an ideal link.
+        self.links: dict[int, LinkedLeader] = {}
+        self.leader_of = [0] + [names.index(f.leader) for f in followers]
         for craft, f in zip(self.craft[1:], followers, strict=True):
-            leader = self.leader_link or lead.controller
-            follow = FollowReference(leader, f.offsets, params, lambda: lead.measured)
+            boss = self.craft[self.leader_of[craft.index]]
+            if (
+                boss.index not in self.links
+                and hasattr(boss.controller, "mpc")
+                and hasattr(boss.controller, "last_x")
+            ):
+                ln = s.formation.link
+                link = DelayLink(
+                    DelayConfig(ln.latency_s, ln.latency_jitter_s, ln.drop_probability),
+                    np.random.default_rng(
+                        [s.seed, 40] if boss.index == 0 else [s.seed, 40, boss.index]
+                    ),
+                )
+                self.links[boss.index] = LinkedLeader(link, period, boss.controller, ln.outages)
+            leader = self.links.get(boss.index, boss.controller)
+            follow = FollowReference(leader, f.offsets, params, lambda b=boss: b.measured)
             # The headings it may fly (an LTI switched in builds its models for them).
-            follow.w = np.vstack([self.trajectory.w + np.asarray(d[1:]) for d in f.offsets])
+            base = getattr(boss.fenced.reference, "w", self.trajectory.w)
+            follow.w = np.vstack([base + np.asarray(d[1:]) for d in f.offsets])
             craft.fenced = FencedReference(follow, self.fence)
             craft.controller = build(
                 flight_spec(s, follower=f), "flight_controller", f"formation.{craft.name}",
@@ -172,8 +183,8 @@ class HeliBed(Bed):
 
     def _lab_pc_task(self, t: float) -> None:
         for craft in self.craft:  # the leader first: its plan is the followers' reference
-            if craft.index and self.leader_link is not None:
-                self.leader_link.receive(t)
+            if craft.index and self.leader_of[craft.index] in self.links:
+                self.links[self.leader_of[craft.index]].receive(t)
             got = craft.vicon.receive(t)
             if got is None:
                 continue
@@ -190,8 +201,8 @@ class HeliBed(Bed):
             plan = getattr(getattr(craft.controller, "mpc", None), "plan_u", None)
             craft.pc.solved(t, u, plan, wall)
             craft.commands.append(u)
-            if craft.index == 0 and self.leader_link is not None:
-                self.leader_link.send(t, craft.controller)
+            if craft.index in self.links:  # a leader: its plan to its followers
+                self.links[craft.index].send(t, craft.controller)
 
     def _checked(self, u) -> np.ndarray:
         """A flight controller must give four finite sticks."""
@@ -224,7 +235,8 @@ class HeliBed(Bed):
         """Each helicopter's reference pose now; a follower's is the leader's pose + d (6.41)."""
         refs = [self.fence.clip(self.trajectory.setpoint(t))]
         for craft in self.craft[1:]:
-            refs.append(self.fence.clip(truths[0] + craft.fenced.offset(t)))
+            leader = truths[self.leader_of[craft.index]]
+            refs.append(self.fence.clip(leader + craft.fenced.offset(t)))
         return refs
 
     def _now(self, t: float) -> tuple[list[np.ndarray], list[np.ndarray]]:
@@ -401,15 +413,17 @@ class HeliBed(Bed):
         plan = self.craft[1].fenced.has_plan
         # What the followers' reference (6.41) is made from: a user's leader has no plan.
         out["follows"] = "the leader's plan" if plan else "the leader's measured pose"
-        if self.leader_link is not None:
-            out["link"] = {**self.leader_link.link.report(),
-                           "lost_to_outages": self.leader_link.silenced,
-                           "plan_age_ms": stats(self.leader_link.ages_ms)}  # fmt: skip
-            for c in self.craft[1:]:
+        if 0 in self.links:
+            ln = self.links[0]
+            out["link"] = {**ln.link.report(), "lost_to_outages": ln.silenced,
+                           "plan_age_ms": stats(ln.ages_ms)}  # fmt: skip
+        for c in self.craft[1:]:
+            out[c.name]["leader"] = self.craft[self.leader_of[c.index]].name
+            if self.leader_of[c.index] in self.links:
                 out[c.name]["leader_lost"] = [
                     [round(a, 3), None if b is None else round(b, 3)] for a, b in c.lost
                 ]
-        if len(self.craft) == 3:
+        if len(self.craft) == 3 and self.leader_of[1] == self.leader_of[2]:
             e = np.array(self.craft[2].errors) - np.array(self.craft[1].errors)
             if len(e):
                 rms = np.sqrt(np.mean(e[:, :3] ** 2, axis=0))

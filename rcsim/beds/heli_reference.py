@@ -98,15 +98,18 @@ def check_room(s: HeliScenario, source: str) -> None:
     if len(bad):
         refuse(f"reference ({r.kind}, at t = {bad[0] / s.vicon.rate:.2f} s)", w[bad[0]])
     t = np.arange(len(w)) / s.vicon.rate
-    for k, f in enumerate(followers):  # (6.41): the leader's reference plus the offset
+    places = {"h1": w[:, :3]}  # each helicopter's place over time: its leader's + offset
+    for k, f in enumerate(followers):  # (6.41), down a chain
+        lead, mine = places[f.leader], np.zeros((len(t), 3))
         for j, (t0, *d) in enumerate(f.offsets):
             t1 = f.offsets[j + 1][0] if j + 1 < len(f.offsets) else np.inf
             rows = (t >= t0) & (t < t1)
-            place = w[rows, :3] + np.asarray(d[:3])
-            out = np.flatnonzero(fence.outside(place) > 0)
+            mine[rows] = lead[rows] + np.asarray(d[:3])
+            out = np.flatnonzero(fence.outside(mine[rows]) > 0)
             if len(out):
                 refuse(f"formation.followers[{k}].offsets[{j}] (its place at t = "
-                       f"{t[rows][out[0]]:.2f} s)", place[out[0]])  # fmt: skip
+                       f"{t[rows][out[0]]:.2f} s)", mine[rows][out[0]])  # fmt: skip
+        places[f.name] = mine
 
 
 SPREAD_OF = {  # the randomise field that spreads each plant value

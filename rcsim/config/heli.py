@@ -183,6 +183,8 @@ class FollowerSection(Strict):
     """A follower of the leader (the scenario's helicopter) in a formation (§6.6.1)."""
 
     name: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]
+    # Whom it follows: h1 (the scenario's helicopter) or a follower listed before it (a chain).
+    leader: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")] = "h1"
     start: tuple[float, float, float, float]  # x, y, z, ψ in the air
     # Offsets d (t, dx, dy, dz, dψ) from the leader, each held from its time (6.41).
     offsets: list[tuple[float, float, float, float, float]] = Field(min_length=1)
@@ -225,6 +227,12 @@ class FormationSection(Strict):
         names = [f.name for f in self.followers]
         if len(set(names)) != len(names) or "h1" in names:
             raise ValueError("followers: names must differ, and h1 is the leader's")
+        for k, f in enumerate(self.followers):
+            if f.leader != "h1" and f.leader not in names[:k]:
+                raise ValueError(
+                    f"followers[{k}].leader: {f.leader!r} is neither h1 nor a follower listed "
+                    f"before {f.name} (a leader solves before its followers)"
+                )
         return self
 
 
