@@ -168,3 +168,21 @@ def test_a_five_helicopter_chain_follows_one_link_at_a_time():
     base["formation"]["followers"][3]["offsets"] = [[0.0, 0.6, 0.6, 0.0, 0.0]]
     with pytest.raises(ScenarioError, match=r"followers\[3\]\.offsets\[0\].*outside"):
         parse_scenario(base)  # the chain's end beyond the room
+
+
+def test_a_follower_reassigned_to_another_leader_mid_flight_keeps_its_place():
+    fol = [
+        {"name": "h2", "start": [0.0, 0.4, 1.0, 0.0], "offsets": [[0.0, 0.0, 0.4, 0.0, 0.0]]},
+        {"name": "h3", "start": [0.0, -0.4, 1.0, 0.0], "reassign": [[6.0, "h2"]],
+         "offsets": [[0.0, 0.0, -0.4, 0.0, 0.0], [6.0, 0.0, -0.8, 0.0, 0.0]]},
+    ]  # fmt: skip
+    base = load_scenario("heli_formation", {"duration": 12.0}).model_dump(mode="json")
+    base["formation"]["followers"] = fol
+    out = HeliBed(parse_scenario(base)).run(progress=False)
+    f = out["formation"]
+    assert out["status"] == "completed"
+    assert f["h3"]["leader"] == "h2" and f["h3"]["reassigned"] == [[6.0, "h2"]]
+    assert max(f["h3"]["rms_cm"].values()) < 6.0  # to h2's pose + d after 6 s
+    fol[1]["reassign"] = [[6.0, "h4"]]
+    with pytest.raises(ScenarioError, match=r"followers\[1\]\.reassign\[0\]: 'h4' is neither"):
+        parse_scenario(base)

@@ -55,6 +55,12 @@ class FollowReference:
         if not self.has_plan and leader_pose is None:
             raise ValueError("a leader without a plan needs leader_pose")
 
+    def follow(self, leader, leader_pose=None) -> None:
+        """From now on, keep the offset from another leader (a run-time reassignment)."""
+        self.leader, self.leader_pose = leader, leader_pose or self.leader_pose
+        self.has_plan = hasattr(leader, "last_x") and hasattr(leader, "mpc")
+        self.lost = False
+
     def _state(self) -> np.ndarray:
         if self.has_plan:
             return self.leader.last_x.copy()

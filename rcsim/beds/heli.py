@@ -124,22 +124,10 @@ class HeliBed(Bed):
         # see this period's plan over an ideal link.
         self.links: dict[int, LinkedLeader] = {}
         self.leader_of = [0] + [names.index(f.leader) for f in followers]
+        self._period = period
         for craft, f in zip(self.craft[1:], followers, strict=True):
             boss = self.craft[self.leader_of[craft.index]]
-            if (
-                boss.index not in self.links
-                and hasattr(boss.controller, "mpc")
-                and hasattr(boss.controller, "last_x")
-            ):
-                ln = s.formation.link
-                link = DelayLink(
-                    DelayConfig(ln.latency_s, ln.latency_jitter_s, ln.drop_probability),
-                    np.random.default_rng(
-                        [s.seed, 40] if boss.index == 0 else [s.seed, 40, boss.index]
-                    ),
-                )
-                self.links[boss.index] = LinkedLeader(link, period, boss.controller, ln.outages)
-            leader = self.links.get(boss.index, boss.controller)
+            leader = self._leader_for(boss)
             follow = FollowReference(leader, f.offsets, params, lambda b=boss: b.measured)
             # The headings it may fly (an LTI switched in builds its models for them).
             base = getattr(boss.fenced.reference, "w", self.trajectory.w)
@@ -165,10 +153,45 @@ class HeliBed(Bed):
                 else Task("lab_pc", self.dt, self._lab_pc_task, offset=v.latency),
                 Task("dsm2", 1.0 / s.dsm2.rate, self._dsm2_task, offset=s.dsm2.phase),
                 Task("health", s.recording.pose_period, self._health_task),
+                *self._reassign_tasks(),
                 Task("metrics", s.recording.pose_period, self._metrics_task),
                 Task("record", s.recording.pose_period, self._record_task),
             ],
         )
+
+    def _leader_for(self, boss: Craft):
+        """What a follower of `boss` reads: its plan over the link (one link a leader, its
+        own stream), or its controller when it has no plan (a user's)."""
+        if not (hasattr(boss.controller, "mpc") and hasattr(boss.controller, "last_x")):
+            return boss.controller
+        if boss.index not in self.links:
+            s, ln = self.scenario, self.scenario.formation.link
+            stream = [s.seed, 40] if boss.index == 0 else [s.seed, 40, boss.index]
+            link = DelayLink(
+                DelayConfig(ln.latency_s, ln.latency_jitter_s, ln.drop_probability),
+                np.random.default_rng(stream),
+            )
+            self.links[boss.index] = LinkedLeader(link, self._period, boss.controller, ln.outages)
+        return self.links[boss.index]
+
+    def _reassign_tasks(self) -> list[Task]:
+        """One task a reassignment time, firing once (its period past the run's end)."""
+        f = self.scenario.formation
+        times = sorted({t0 for fol in (f.followers if f else []) for t0, _ in fol.reassign})
+        once = 10.0 * self.scenario.duration + 1.0
+        return [Task(f"reassign@{t0}", once, self._reassign_task, offset=t0) for t0 in times]
+
+    def _reassign_task(self, t: float) -> None:
+        """Followers whose leader changes now (formation.followers[k].reassign)."""
+        names = [c.name for c in self.craft]
+        for craft, f in zip(self.craft[1:], self.scenario.formation.followers, strict=True):
+            for t0, name in f.reassign:
+                if abs(t - t0) < 0.5 * self.dt:
+                    boss = self.craft[names.index(name)]
+                    self.leader_of[craft.index] = boss.index
+                    leader = self._leader_for(boss)
+                    craft.fenced.reference.follow(leader, lambda b=boss: b.measured)
+                    craft.reassigned.append([round(t, 3), name])
 
     # -- the loop ----------------------------------------------------------------------
     def _physics(self, n: int) -> None:
@@ -418,7 +441,9 @@ class HeliBed(Bed):
             out["link"] = {**ln.link.report(), "lost_to_outages": ln.silenced,
                            "plan_age_ms": stats(ln.ages_ms)}  # fmt: skip
         for c in self.craft[1:]:
-            out[c.name]["leader"] = self.craft[self.leader_of[c.index]].name
+            out[c.name]["leader"] = self.craft[self.leader_of[c.index]].name  # at the end
+            if c.reassigned:
+                out[c.name]["reassigned"] = c.reassigned
             if self.leader_of[c.index] in self.links:
                 out[c.name]["leader_lost"] = [
                     [round(a, 3), None if b is None else round(b, 3)] for a, b in c.lost

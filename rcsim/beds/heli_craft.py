@@ -40,6 +40,7 @@ class Craft:
         self.fenced = None  # its reference through the room's geofence (FencedReference)
         self.pc = None  # its controller thread on the lab PC (rcsim/devices/lab_pc.py)
         self.lost: list[list] = []  # a follower's spells [start, end] without its leader
+        self.reassigned: list[list] = []  # [t, new leader] of a follower
         self.u = np.asarray(hover, dtype=float)
         self.received = self.u.copy()
         self.measured = np.asarray(start, dtype=float)  # the last Vicon pose the PC got

@@ -99,8 +99,10 @@ def check_room(s: HeliScenario, source: str) -> None:
         refuse(f"reference ({r.kind}, at t = {bad[0] / s.vicon.rate:.2f} s)", w[bad[0]])
     t = np.arange(len(w)) / s.vicon.rate
     places = {"h1": w[:, :3]}  # each helicopter's place over time: its leader's + offset
-    for k, f in enumerate(followers):  # (6.41), down a chain
-        lead, mine = places[f.leader], np.zeros((len(t), 3))
+    for k, f in enumerate(followers):  # (6.41), down a chain, with its reassignments
+        lead, mine = places[f.leader].copy(), np.zeros((len(t), 3))
+        for t0, name in f.reassign:
+            lead[t >= t0 - 1e-9] = places[name][t >= t0 - 1e-9]
         for j, (t0, *d) in enumerate(f.offsets):
             t1 = f.offsets[j + 1][0] if j + 1 < len(f.offsets) else np.inf
             rows = (t >= t0) & (t < t1)

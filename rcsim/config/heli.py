@@ -188,6 +188,9 @@ class FollowerSection(Strict):
     start: tuple[float, float, float, float]  # x, y, z, ψ in the air
     # Offsets d (t, dx, dy, dz, dψ) from the leader, each held from its time (6.41).
     offsets: list[tuple[float, float, float, float, float]] = Field(min_length=1)
+    # Run-time changes of whom it follows (t, leader), t ascending and > 0: from t on it
+    # keeps its offset from that one (h1 or a follower listed before it).
+    reassign: list[tuple[PositiveFloat, Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]]] = []
     # The follower's MPC mid-flight (t, kind), t ascending and > 0; it starts as the LTV
     # (the thesis' formation MPC); the inputs blend over controller.blend.
     switches: list[tuple[PositiveFloat, Literal["lti", "ltv"]]] = []
@@ -228,11 +231,17 @@ class FormationSection(Strict):
         if len(set(names)) != len(names) or "h1" in names:
             raise ValueError("followers: names must differ, and h1 is the leader's")
         for k, f in enumerate(self.followers):
-            if f.leader != "h1" and f.leader not in names[:k]:
-                raise ValueError(
-                    f"followers[{k}].leader: {f.leader!r} is neither h1 nor a follower listed "
-                    f"before {f.name} (a leader solves before its followers)"
-                )
+            for where, leader in [("leader", f.leader)] + [
+                (f"reassign[{j}]", r[1]) for j, r in enumerate(f.reassign)
+            ]:
+                if leader != "h1" and leader not in names[:k]:
+                    raise ValueError(
+                        f"followers[{k}].{where}: {leader!r} is neither h1 nor a follower "
+                        f"listed before {f.name} (a leader solves before its followers)"
+                    )
+            ts = [r[0] for r in f.reassign]
+            if any(b <= a for a, b in itertools.pairwise(ts)):
+                raise ValueError(f"followers[{k}].reassign: times must increase")
         return self
 
 
