@@ -203,3 +203,23 @@ def test_a_crowd_of_twenty_walks_without_a_touch_a_swap_or_an_abort():
     assert out["robots_removed"] == 0
     per = out["per_robot"]  # every track keeps its robot: each found in most frames
     assert all(r["missed_frames"] < 0.1 * out["perception"]["frames"] for r in per.values())
+
+
+def test_a_robot_leaving_under_the_mcmc_planner_ends_its_chain_not_the_run():
+    from rcsim.beds import build_bed
+
+    bed = build_bed(load_scenario("epuck_mcmc").model_copy(update={"duration": 30.0}))
+
+    def shove(t):  # a hand knocks epuck2 off the table's edge
+        if abs(t - 8.0) < 1e-9:
+            bed.world.set_pose(2, 1.6, 0.0, 0.0, 0.0)
+
+    bed.loop.tasks.append(Task("shove", 1.0, shove))
+    s = bed.run(progress=False)
+    assert s["status"] == "completed", s["error"]
+    assert s["robots_removed"] == 1 and s["events"][0]["robot"] == "epuck2"
+    mcmc = bed.group.group
+    assert mcmc.removed == {2} and s["robot_contacts"] == 0
+    steps_before = mcmc.steps
+    bed.group.plan(bed.tracker.poses, np.ones(bed.n))  # the others still plan
+    assert mcmc.steps == steps_before + bed.n - 1

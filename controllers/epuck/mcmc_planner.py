@@ -132,6 +132,7 @@ class MCMCGroupPlanner:
                 Chain(th, p.speed, (x, y, float(measurements[i])),
                       states(seed, [(run, i)], PLANNER))
             )  # fmt: skip
+        self.removed: set[int] = set()  # robots taken off the table: no chain, no obstacle
         self.steps = 0  # robot-steps planned
         self.forced = 0  # turns forced because keeping the heading came too close to a robot
         self.cornered = 0  # steps with no admissible heading: the robot waits a period
@@ -168,16 +169,17 @@ class MCMCGroupPlanner:
         Robots are planned in an order that rotates each period, so no robot always
         yields to the same others.
         """
-        n = self.n
+        n, gone = self.n, sorted(self.removed)
         nxt = np.array([self.nominal_next(i, poses[i]) for i in range(n)])
         segments = np.c_[nxt, nxt]  # standing at x_{k+1} until planned
-        refs = np.empty((n, 3))
-        best = int(np.argmax(measurements))
+        refs = np.array(poses, dtype=float)  # a removed robot's: where it was
+        on = [i for i in range(n) if i not in self.removed]
+        best = on[int(np.argmax(np.asarray(measurements)[on]))] if on else 0
         group = (float(measurements[best]), poses[best, :2])
-        order = [(self.k + j) % n for j in range(n)]
+        order = [i for i in ((self.k + j) % n for j in range(n)) if i not in self.removed]
         for i in order:
             c = self.chains[i]
-            obs = np.delete(segments, i, axis=0)
+            obs = np.delete(segments, [i, *gone], axis=0)
             x = poses[i, :2]
             length = c.speed * self.period
             kept = nxt[i] + length * np.array([math.cos(c.theta), math.sin(c.theta)])
@@ -211,6 +213,10 @@ class MCMCGroupPlanner:
                 [math.cos(c.theta), math.sin(c.theta)])))  # fmt: skip
         self.k += 1
         return refs
+
+    def remove(self, i: int) -> None:
+        """Robot i was taken off the table: its chain ends, the others plan without it."""
+        self.removed.add(i)
 
     def report(self) -> dict:
         return {
@@ -283,6 +289,14 @@ class MCMCPlanner:
         self.clearance = config.step if config.clearance is None else config.clearance
         self.seed = context.seed
         self.group: MCMCGroupPlanner | None = None
+        self._removed: set[int] = set()  # taken off before the chains began
+
+    def remove(self, i: int) -> None:
+        """Robot i was taken off the table (GroupPlanner's optional `remove`)."""
+        if self.group is None:
+            self._removed.add(i)
+        else:
+            self.group.remove(i)
 
     def plan(self, poses: np.ndarray, measurements: np.ndarray, share: bool = False):
         if measurements is None:
@@ -291,6 +305,7 @@ class MCMCPlanner:
             self.group = MCMCGroupPlanner(
                 self.sampler, poses, measurements, self.seed, self.clearance
             )
+            self.group.removed |= self._removed
         return self.group.plan(poses, measurements, share or self.config.share_best)
 
     def report(self) -> dict:
