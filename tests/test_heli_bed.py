@@ -29,6 +29,9 @@ def test_hover_scenario_holds_within_2_cm_and_is_deterministic(tmp_path):
         "/room/mcx2/body",
         "/room/mcx2/reference",
         "/room/mcx2/plan",
+        "/room/mcx2/vicon",  # what the lab PC measured
+        "/room/mcx2/estimate",  # and what its filter made of it
+        "/room/mcx2/reference/heading",
         "/mcx2/inputs",
         "/mcx2/error_m",
         "/mcx2/solver_ms",

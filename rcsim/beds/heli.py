@@ -307,6 +307,16 @@ class HeliBed(Bed):
                 ),
             )
             rec.log(f"{body}/reference", rr.Points3D([ref[:3]], radii=0.02, colors=[220, 40, 40]))
+            heading = 0.12 * np.array([np.cos(ref[3]), np.sin(ref[3]), 0.0])
+            rec.log(f"{body}/reference/heading", rr.Arrows3D(origins=[ref[:3]], vectors=[heading],
+                                                            colors=[220, 40, 40]))  # fmt: skip
+            # What the lab PC had: the Vicon pose, and its filter's estimate.
+            rec.log(f"{body}/vicon", rr.Points3D([craft.measured[:3]], radii=0.006,
+                                                 colors=[250, 200, 0]))  # fmt: skip
+            est = getattr(craft.controller, "last_x", None)
+            if est is not None:
+                rec.log(f"{body}/estimate", rr.Points3D([est[:3]], radii=0.008,
+                                                        colors=[40, 80, 230]))  # fmt: skip
             mpc = getattr(craft.controller, "mpc", None)
             plan = getattr(mpc, "plan_x", None)
             if plan is not None:
