@@ -215,10 +215,12 @@ class HeliBed(Bed):
             craft.measured = pose
             if not craft.pc.free(t):  # still solving the last pose
                 continue
-            # The controller's clock is the frame's: its exposure plus the nominal latency
-            # (the time it would have arrived; a lost frame's gap is whole periods).
+            # The controller's clock is the frame's: now, or with a jittery latency its
+            # exposure plus the nominal latency (when it would have come: a lost frame's
+            # gap is whole periods).
+            clock = t if craft.vicon.steady else exposed + self.scenario.vicon.latency
             t0 = time.perf_counter()
-            u = self._checked(craft.controller.step(pose, exposed + self.scenario.vicon.latency))
+            u = self._checked(craft.controller.step(pose, clock))
             wall = time.perf_counter() - t0
             craft.solve_ms.append(1e3 * wall)
             plan = getattr(getattr(craft.controller, "mpc", None), "plan_u", None)
