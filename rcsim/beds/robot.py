@@ -443,7 +443,8 @@ class RobotBed(Bed):
         for i, j in used.items():
             rows[i] = (detections[j].x, detections[j].y)
         self._series("detection", point_columns(self.robot.marker_height)).add(taken, rows)
-        spare = [d for j, d in enumerate(detections) if j not in set(used.values())]
+        assigned = set(used.values())
+        spare = [d for j, d in enumerate(detections) if j not in assigned]
         if spare or self._unassigned:
             rec = self.recorder
             rec.set_time(taken)
