@@ -305,6 +305,26 @@ class EpuckWorld(Scene):
         a = self.qvel_adr[i]
         self.data.qvel[a : a + 6] = 0.0
 
+    def hidden_from(self, camera: str, width: int, height: int) -> list[int]:
+        """Geoms a fixed camera cannot see, to leave out of its renders: the room's floor when
+        the image's four corners (its footprint is convex) all fall on the table top, which
+        then hides everything beneath it (~0.7 ms of a 640 x 480 CPU frame)."""
+        data = mujoco.MjData(self.model)  # the eye is fixed to the world: any state will do
+        mujoco.mj_kinematics(self.model, data)
+        mujoco.mj_camlight(self.model, data)
+        cam = self.model.camera(camera).id
+        pos, rot = data.cam_xpos[cam], data.cam_xmat[cam].reshape(3, 3)
+        ty = np.tan(np.radians(self.model.cam_fovy[cam]) / 2.0)
+        tx = ty * width / height
+        corners = rot @ np.array([[sx * tx, sy * ty, -1.0] for sx in (-1, 1) for sy in (-1, 1)]).T
+        if np.any(corners[2] >= 0.0):  # a corner ray never meets the table's plane
+            return []
+        hit = pos[:2, None] - pos[2] / corners[2] * corners[:2]
+        hx, hy = platform_geometry().half_size
+        if np.all(np.abs(hit[0]) < hx) and np.all(np.abs(hit[1]) < hy):
+            return [self.model.geom("room_floor").id]
+        return []
+
     def set_wheel_speeds(self, rad_per_s: np.ndarray) -> None:
         """Command every wheel's speed (n, 2) in rad/s: the steppers' ctrl."""
         self.data.ctrl[self.wheel_actuators] = rad_per_s

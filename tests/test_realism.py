@@ -178,3 +178,48 @@ def test_a_stepper_asked_beyond_its_pull_out_torque_loses_whole_cycles():
     assert bed.realism_results()["missed_steps"]["epuck0"] == lost.tolist()
     gentle, _ = drive(0.014, 5000.0)  # a ramp the rotor can follow
     assert gentle.missed_steps.sum() == 0
+
+
+def test_the_frame_workers_give_the_detections_and_image_of_the_main_process():
+    """Frames processed in the worker processes (the lab's frame latency): the same image
+    and detections as rendered, sensed and detected in the main process with the same
+    draws — whichever worker takes a frame, an exposure of two renders too."""
+    import copy
+
+    import mujoco
+
+    from rcsim.devices.frame_process import FramePipeline, FrameSetup, poses_of
+    from rcsim.world import GLOBAL_EYE
+
+    bed = build_bed(scenario(realism="lab"))
+    assert not bed.frames_link.ideal and len(bed.camera.hidden) == 1  # the floor: unseen
+    m, d = bed.world.model, bed.world.data
+    sensor = copy.deepcopy(bed.sensor)
+    back = []
+    pipeline = FramePipeline(
+        FrameSetup(m, GLOBAL_EYE, bed.camera.width, bed.camera.height,
+                   tuple(bed.camera.hidden), bed.sensor, bed.detector),
+        lambda i, det, img: back.append((i, img)),
+    )  # fmt: skip
+    try:
+        expected, jobs = [], []
+        for k in range(4):
+            renders = [poses_of(d)]
+            scenes = [bed.camera.snapshot(d)]
+            if k == 3:  # an exposure: two renders averaged
+                mujoco.mj_step(m, d, 5)
+                renders.append(poses_of(d))
+                scenes.append(bed.camera.snapshot(d))
+            draws = sensor.draw()
+            image = sensor.frame([bed.camera.render(s) for s in scenes], draws)
+            expected.append((image, bed.detector.detect(image)))
+            jobs.append(pipeline.submit(k, renders, draws, keep_image=True))
+            mujoco.mj_step(m, d, 25)
+        for (_, detections), job in zip(expected, jobs, strict=True):
+            assert job.result() == detections and len(detections) == bed.n
+        assert [i for i, _ in back] == [0, 1, 2, 3]  # in frame order
+        for (image, _), (_, got) in zip(expected, back, strict=True):
+            assert np.array_equal(got, image)
+    finally:
+        pipeline.close()
+        bed.close()

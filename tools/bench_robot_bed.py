@@ -6,6 +6,8 @@ Prints, in one run:
 - frames/s of the global eye at the scenario's resolution, against the baseline of the
   same scene rendered the MuJoCo default way (a shadow-casting light, 4x multisampling).
 - the perception loop with `realism: ideal` and `lab`, for 6 and 20 robots.
+The lab profile processes its frames in two worker processes (rcsim/devices/frame_process.py):
+the per-task breakdown shows the main process only.
 Bars (issue 2): physics-only ≥ 50x, full perception loop ≥ 10x real time on 2 cores;
 (issue 12) with `lab`: 6 robots ≥ 10x, 20 robots ≥ 4x.
 

@@ -8,7 +8,8 @@ Ground truth goes only to the metrics (robot_metrics.py) and the recording.
 from __future__ import annotations
 
 import dataclasses
-from concurrent.futures import ThreadPoolExecutor
+from collections import deque
+from collections.abc import Callable
 
 import numpy as np
 import rerun as rr
@@ -27,6 +28,7 @@ from rcsim.config import as_config
 from rcsim.config.base import UserClass
 from rcsim.config.robot import RobotScenario
 from rcsim.devices.camera import RenderedCamera
+from rcsim.devices.frame_process import FramePipeline, FrameResult, FrameSetup, poses_of
 from rcsim.devices.imaging import Sensor, SensorConfig
 from rcsim.devices.links import DelayConfig, DelayLink
 from rcsim.devices.stepper import STEPS_PER_CYCLE, StepperConfig, StepperWheels, out_of_step
@@ -162,9 +164,10 @@ class RobotBed(Bed):
         bt_rng = np.random.default_rng([s.seed, 6])
         self.bluetooth = [DelayLink(delay_of(s.bluetooth), bt_rng) for _ in range(self.n)]
         self._exposure_start: np.ndarray | None = None
-        self._pipeline = ThreadPoolExecutor(max_workers=1, thread_name_prefix="camera")
         if s.perception:
-            self.camera = RenderedCamera(self.world.model, GLOBAL_EYE, c.width, c.height)
+            hidden = self.world.hidden_from(GLOBAL_EYE, c.width, c.height)
+            self.camera = RenderedCamera(self.world.model, GLOBAL_EYE, c.width, c.height,
+                                         hidden=hidden)  # fmt: skip
             fovy = float(self.world.model.cam_fovy[self.camera.camera_id])
             sensor = {f.name: getattr(c, f.name) for f in dataclasses.fields(SensorConfig)}
             self.sensor = Sensor(
@@ -189,6 +192,12 @@ class RobotBed(Bed):
         self.events: list[dict] = []  # robots taken off, when and why
         self.metrics = Metrics(self.n, active=self.active)
         self._predicted_to = 0.0
+        self._pc_backlog: deque[tuple[Callable, tuple]] = deque()
+        # With frame latency a frame is needed only a latency after it is taken: it is
+        # rendered, sensed and detected in a process of its own meanwhile (started with the
+        # run, rcsim/devices/frame_process.py), while the physics goes on.
+        self._frames: FramePipeline | None = None
+        self._frame_times: dict[int, tuple[float, bool]] = {}
         self._last_image_log = -np.inf
         self._control_dt = 1.0 / s.stepper.control_rate
         frame = 1.0 / s.camera.fps
@@ -252,11 +261,41 @@ class RobotBed(Bed):
         """What the PC knows of the robots: the tracker's, or ground truth without camera."""
         return self.tracker.poses.copy() if self.camera else self.world.poses()
 
+    # The PC's work on its estimate (predict, fuse a frame, log the estimate) runs in sim
+    # order, but behind the physics while it waits for a frame still on the camera's thread:
+    # queued then, and caught up as frames finish, or at once where the estimate is read (the
+    # planner, the results). The same steps on the same inputs: the same numbers, while the
+    # frame and the physics share the two cores.
+    def _on_pc(self, step: Callable, *args) -> None:
+        """`step(*args)` now, or after the PC's steps still waiting for a frame."""
+        if self._pc_backlog:
+            self._pc_backlog.append((step, args))
+            self._catch_up(block=False)
+        else:
+            step(*args)
+
+    def _catch_up(self, block: bool = True, ending: bool = False) -> None:
+        """The PC's queued steps, in order: as far as their frames are processed, or all;
+        `ending` the run: but the frames that did not come back (an interrupt)."""
+        backlog = self._pc_backlog
+        while backlog:
+            step, args = backlog[0]
+            if step == self._fuse and not (block or args[0].done()):
+                if not ending:
+                    return
+                backlog.popleft()
+                continue
+            backlog.popleft()
+            step(*args)
+
     def _predict_task(self, t: float) -> None:
+        self._on_pc(self._predict, t, self.commands.copy())
+
+    def _predict(self, t: float, commands: np.ndarray) -> None:
         """Propagate the EKF to t with the wheel speeds commanded since the last call."""
         dt = t - self._predicted_to
         if dt > 0:
-            u1, u2 = self.geometry.to_unicycle(self.commands[:, 0], self.commands[:, 1])
+            u1, u2 = self.geometry.to_unicycle(commands[:, 0], commands[:, 1])
             self.tracker.predict(u1, u2, dt)
             self._predicted_to = t
 
@@ -270,43 +309,74 @@ class RobotBed(Bed):
         return np.c_[r, half]
 
     def _exposure_task(self, t: float) -> None:
-        self._exposure_start = self.camera.capture(self.world.data, count=False)
+        if self.frames_link.ideal:
+            self._exposure_start = self.camera.snapshot(self.world.data, count=False)
+        else:
+            self._exposure_start = poses_of(self.world.data)
 
     def _camera_task(self, t: float) -> None:
         """The PC's perception: a frame, its detections, the tracker's update (when the
         frame reaches the PC: now, or after the USB stream's latency)."""
         if self.camera is None:
             return
-        renders = [] if self._exposure_start is None else [self._exposure_start]
-        renders.append(self.camera.capture(self.world.data))
+        taken = [] if self._exposure_start is None else [self._exposure_start]
         self._exposure_start = None
-        truth, index = self.world.poses(), self.camera.frames
+        log_image = self._image_due(t)
+        truth = self.world.poses()
         if self.frames_link.ideal:
-            self._update(t, self._perceive(t, index, renders), truth, t)
-        else:
-            # The frame is needed only when it reaches the PC, a latency later: its sensor
-            # model and detection run meanwhile on the second core, the physics goes on.
-            # One worker, in frame order: the sensor's draws, so the numbers, are the same.
-            job = self._pipeline.submit(self._perceive, t, index, renders)
-            self.frames_link.send(t, (job, truth, t))
+            taken.append(self.camera.snapshot(self.world.data))
+            image = self.sensor.frame([self.camera.render(s) for s in taken])
+            detections = self.detector.detect(image)
+            if self.recorder is not None:
+                self._record_frame(t, self.camera.frames, image, detections, log_image)
+            self._update(t, detections, truth, t, self.commands, truth)
+            return
+        taken.append(poses_of(self.world.data))
+        self.camera.frames += 1
+        index = self.camera.frames
+        rec = self.recorder
+        keep = rec is not None and (log_image or rec.image_dir is not None)
+        self._frame_times[index] = (t, log_image)
+        job = self._frame_pipeline().submit(index, taken, self.sensor.draw(), keep)
+        self.frames_link.send(t, (job, truth, t))
 
-    def _perceive(self, t: float, index: int, renders: list) -> list:
-        """What the PC's frame grabber and detector make of the renders taken at t."""
-        image = self.sensor.frame(renders)
-        detections = self.detector.detect(image)
+    def advance(self, duration: float, progress: bool | None) -> None:
+        if self.camera is not None and not self.frames_link.ideal:
+            self._frame_pipeline()  # started before the first frame: it starts up meanwhile
+        super().advance(duration, progress)
+
+    def _frame_pipeline(self) -> FramePipeline:
+        if self._frames is None:
+            self._frames = FramePipeline(
+                FrameSetup(self.world.model, GLOBAL_EYE, self.camera.width, self.camera.height,
+                           tuple(self.camera.hidden), self.sensor, self.detector),
+                self._frame_back,
+            )  # fmt: skip
+        return self._frames
+
+    def _frame_back(self, index: int, detections: list, image) -> None:
+        """A frame back from the frame process, in order: recorded at the time it was taken."""
+        t, log_image = self._frame_times.pop(index)
         if self.recorder is not None:
-            self._record_frame(t, index, image, detections)
-        return detections
+            self._record_frame(t, index, image, detections, log_image)
 
     def _frames_task(self, t: float) -> None:
         for job, truth, taken in self.frames_link.receive(t):
-            self._update(t, job.result(), truth, taken)
+            self._pc_backlog.append(
+                (self._fuse, (job, t, truth, taken, self.commands.copy(), self.world.poses()))
+            )
+            self._catch_up(block=False)
 
-    def _update(self, t: float, detections: list, truth: np.ndarray, taken: float) -> None:
-        """One frame's detections (taken at `taken`, when the truth was `truth`) fused at t."""
-        self._predict_task(t)
+    def _fuse(self, job: FrameResult, t: float, truth, taken, commands, truth_now) -> None:
+        self._update(t, job.result(), truth, taken, commands, truth_now)
+
+    def _update(self, t: float, detections: list, truth: np.ndarray, taken: float,
+                commands: np.ndarray, truth_now: np.ndarray) -> None:  # fmt: skip
+        """One frame's detections (taken at `taken`, when the truth was `truth`) fused at t
+        (the commands and the truth then)."""
+        self._predict(t, commands)
         used = self.tracker.update(detections)
-        self.metrics.frame(detections, used, self.tracker.poses, truth, self.world.poses())
+        self.metrics.frame(detections, used, self.tracker.poses, truth, truth_now)
         if self.recorder is not None:
             self._record_detections(taken, detections, used)
 
@@ -314,6 +384,7 @@ class RobotBed(Bed):
         self.metrics.touching(self.world.touching_pairs())
 
     def _planner_task(self, t: float) -> None:
+        self._catch_up()  # the planner plans on the estimate as of now
         measured = self._measured_poses()
         if not np.isnan(self.references).any():
             self.metrics.references(self.references, measured, self.world.poses())
@@ -368,8 +439,9 @@ class RobotBed(Bed):
         self.world.set_wheel_speeds(speeds)
 
     def _pullout_task(self, t: float) -> None:
-        cycles = out_of_step(self.world.wheel_torque_demand(), self.scenario.stepper.pullout_torque)
-        if cycles.any():
+        torque, pullout = self.world.wheel_torque_demand(), self.scenario.stepper.pullout_torque
+        if np.abs(torque).max() > pullout:  # rare: most steps hold
+            cycles = out_of_step(torque, pullout)
             cycles[~self.active] = 0
             steps = STEPS_PER_CYCLE * cycles
             self.missed_steps += np.abs(steps)
@@ -424,8 +496,12 @@ class RobotBed(Bed):
         rec = self.recorder
         if rec is None:
             return
+        self._on_pc(self._record_estimates, t, self.world.poses())
+
+    def _record_estimates(self, t: float, truth: np.ndarray) -> None:
+        rec = self.recorder
         rec.set_time(t)
-        truth, est = self.world.poses(), self._measured_poses()
+        est = self._measured_poses()
         err = np.hypot(*(est[:, :2] - truth[:, :2]).T)
         z = self.robot.marker_height
         self._series("truth", arrow_columns(z, 0.05)).add(t, truth)
@@ -453,14 +529,24 @@ class RobotBed(Bed):
             rec.log("world/unassigned_detections", points)
             self._unassigned = bool(spare)
 
-    def _record_frame(self, t: float, index: int, image: np.ndarray, detections: list) -> None:
-        """The frame taken at t (its PNG, its image and detections at the image period);
-        called from the camera worker too: the sim time is set here, per thread."""
-        rec = self.recorder
-        rec.save_frame(GLOBAL_EYE, index, image)
+    def _image_due(self, t: float) -> bool:
+        """Whether the frame taken at t goes into the recording (at the image period)."""
+        if self.recorder is None:
+            return False
         period = self.scenario.recording.image_every(self.scenario.camera.fps)
         # A half-frame tolerance: "every" frame is not lost to the frame times' rounding.
         if period is None or t - self._last_image_log < period - 0.5 / self.scenario.camera.fps:
+            return False
+        self._last_image_log = t
+        return True
+
+    def _record_frame(self, t: float, index: int, image: np.ndarray | None, detections: list,
+                      log_image: bool) -> None:  # fmt: skip
+        """The frame taken at t: its PNG, and its image with its detections when due."""
+        rec = self.recorder
+        if image is not None:
+            rec.save_frame(GLOBAL_EYE, index, image)
+        if not log_image:
             return
         rec.set_time(t)
         rec.image(f"world/{GLOBAL_EYE}", image)
@@ -468,7 +554,6 @@ class RobotBed(Bed):
             f"world/{GLOBAL_EYE}/detections",
             rr.Points2D([[d.u, d.v] for d in detections], radii=3, colors=[255, 200, 0]),
         )
-        self._last_image_log = t
 
     def _record_plans(self, t: float, paths: list[np.ndarray]) -> None:
         rec = self.recorder
@@ -560,13 +645,18 @@ class RobotBed(Bed):
 
     # -- results -----------------------------------------------------------------------
     def close(self) -> None:
-        self._pipeline.shutdown(wait=True)  # frames still in the worker are recorded
-        for series in self._columns.values():
-            series.flush()
+        if self._frames is not None:
+            self._frames.settle()  # the frames still in the workers back, and recorded
+        self._catch_up(block=False, ending=True)
+        if self._frames is not None:
+            self._frames.close()
         if self.camera is not None:
             self.camera.close()
+        for series in self._columns.values():
+            series.flush()
 
     def results(self) -> dict:
+        self._catch_up(block=False, ending=True)  # after close: what came back
         s = self.scenario
         return {
             "robots": self.n,

@@ -86,8 +86,18 @@ class Sensor:
             self._noise = np.round(n).astype(np.int16)
         self._psf = config.blur_px
 
-    def frame(self, renders: list[np.ndarray]) -> np.ndarray:
-        """The (H, W, 3) uint8 RGB frame from renders taken over the exposure."""
+    def draw(self) -> tuple[int, int] | None:
+        """A frame's random draws (where its noise window lies), in frame order: made apart
+        from `frame` so that frames can be processed anywhere, in any order, with the same
+        numbers."""
+        if self._noise is None:
+            return None
+        dy, dx = (int(v) for v in self.rng.integers(0, (self.height, self.width)))
+        return dy, dx
+
+    def frame(self, renders: list[np.ndarray], draws: tuple[int, int] | None = None) -> np.ndarray:
+        """The (H, W, 3) uint8 RGB frame from renders taken over the exposure, with the
+        frame's `draws` (made now when not given)."""
         c = self.c
         if c.ideal and len(renders) == 1:
             return renders[0]
@@ -103,7 +113,7 @@ class Sensor:
             if self._scale is not None:
                 f = cv2.multiply(f, self._scale, scale=1.0 / 1024, dtype=cv2.CV_16S)
             if self._noise is not None:
-                dy, dx = (int(v) for v in self.rng.integers(0, (self.height, self.width)))
+                dy, dx = self.draw() if draws is None else draws
                 window = self._noise[dy : dy + self.height, dx : dx + self.width]
                 img = cv2.add(f, window, dtype=cv2.CV_8U)  # saturated at 0 and 255
             else:
