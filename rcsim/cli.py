@@ -68,6 +68,17 @@ def _images(text: str) -> str | float:
     return period
 
 
+def positive_int(text: str) -> int:
+    """An option that must be a whole number ≥ 1 (`--batch 0` would run nothing)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value}: must be at least 1")
+    return value
+
+
 def _run(args: argparse.Namespace) -> int:
     from rcsim.beds import build_bed
     from rcsim.record import Recorder, write_summary
@@ -334,7 +345,7 @@ def parser() -> argparse.ArgumentParser:
         "study (testbed: mcmc) runs its settings x runs. An existing --out is resumed.",
     )
     sweep.add_argument("target", help="a scenario or study name from `rcsim list`, or a path")
-    sweep.add_argument("--runs", type=int, help="runs per setting (scenario default 10)")
+    sweep.add_argument("--runs", type=positive_int, help="runs per setting (scenario default 10)")
     sweep.add_argument("--seed", type=int, help="the first seed (default: the file's)")
     sweep.add_argument("--duration", type=float, help="scenarios: s of sim time per run")
     sweep.add_argument(
@@ -352,7 +363,9 @@ def parser() -> argparse.ArgumentParser:
         "cluster (--address) or a local Ray instance",
     )
     sweep.add_argument("--address", help="Ray cluster address (default: a local Ray instance)")
-    sweep.add_argument("--batch", type=int, default=50, help="studies: runs computed together")
+    sweep.add_argument(
+        "--batch", type=positive_int, default=50, help="studies: runs computed together"
+    )
     sweep.add_argument(
         "--record",
         action="store_true",

@@ -21,6 +21,7 @@ from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler, SpeedPro
 from rcsim.config.base import ScenarioError, Seed, Strict, field_path, read_yaml, validate
 
 Pos = Annotated[float, Field(gt=0)]
+Weight = Annotated[float, Field(gt=0, le=1)]  # a source's peak concentration, C ∈ [0, 1]
 Bins = Annotated[int, Field(ge=2, le=1000)]
 
 
@@ -36,17 +37,26 @@ class DomainSpec(Strict):
         if self.kind == "rectangle":
             if self.bounds is None:
                 raise ValueError("domain.bounds: a rectangle needs (xmin, xmax, ymin, ymax)")
-            return Rectangle(*self.bounds)
+            try:
+                return Rectangle(*self.bounds)
+            except ValueError:
+                raise ValueError(
+                    f"domain.bounds: {self.bounds} (xmin, xmax, ymin, ymax) is an empty "
+                    "rectangle: xmax > xmin and ymax > ymin"
+                ) from None
         if not self.vertices:
             raise ValueError("domain.vertices: a polygon needs its vertices")
-        return Polygon(tuple(self.vertices))
+        try:
+            return Polygon(tuple(self.vertices))
+        except ValueError as e:
+            raise ValueError(f"domain.vertices: {e}") from None
 
 
 class FieldSpec(Strict):
     kind: Literal["gaussian", "exponential"] = "gaussian"
-    weights: list[float] = [0.3, 0.7, 0.9]  # (3.38)
+    weights: Annotated[list[Weight], Field(min_length=1)] = [0.3, 0.7, 0.9]  # (3.38)
     m: Pos = 0.001  # gaussian rate (3.38)
-    rates: list[float] | None = None  # exponential, per source (4.45)
+    rates: list[Pos] | None = None  # exponential, per source (4.45)
     sources: Literal["random"] | list[tuple[float, float]] = "random"  # uniform on X per run
 
 
@@ -144,13 +154,24 @@ class Setting:
         self.sensor_sigma = study.sensor_sigma if spec.sensor_sigma is None else spec.sensor_sigma
         hours = spec.mission_time_h or study.mission_time_h
         self.steps = round(hours * 3600.0 / self.sampler_spec.period)
+        where = f"settings[{spec.name}]"
+        if self.steps < 1:
+            what = "mission_time_h" if spec.mission_time_h else "mission_time_h (the study's)"
+            raise ScenarioError(
+                f"{where}: {what}: {hours} h is {hours * 3600.0 / self.sampler_spec.period:.3g} "
+                f"steps of T = {self.sampler_spec.period} s: a mission needs at least one step"
+            )
         cps = [
             round(h * 3600.0 / self.sampler_spec.period) for h in study.checkpoints_h if h <= hours
         ]
         self.checkpoints = np.unique(
             np.clip(np.array(cps + [self.steps], dtype=np.int64), 1, self.steps)
         )
-        self.domain = study.domain.build()
+        try:
+            self.domain = study.domain.build()
+        except ValueError as e:  # the message names the field
+            raise ScenarioError(f"{e}") from None
+        self._check_field(where)
         s = self.sampler_spec
         try:
             params = MCMCParams(s.speed, s.period, s.r_d, s.g1, s.g2, s.delta)
@@ -169,6 +190,36 @@ class Setting:
             self.sampler = Sampler(self.domain, params, speed, bias, s.share_best)
         except ValueError as e:
             raise ScenarioError(f"settings[{spec.name}]: sampler: {e}") from None
+
+    def _check_field(self, where: str) -> None:
+        """Sources that match the weights (and rates), inside X, and a maximiser inside X:
+        otherwise every run's κ would mean nothing (a target no vehicle may reach)."""
+        f = self.field_spec
+        n = len(f.weights)
+        if f.kind == "exponential":
+            if f.rates is None:
+                raise ScenarioError(f"{where}: field.rates: an exponential field needs a rate "
+                                    f"per source ({n} weights)")  # fmt: skip
+            if len(f.rates) != n:
+                raise ScenarioError(f"{where}: field.rates: {len(f.rates)} rates for {n} weights")
+        if f.sources == "random":
+            return
+        pos = np.asarray(f.sources, dtype=float)
+        if len(pos) != n:
+            raise ScenarioError(f"{where}: field.sources: {len(pos)} sources for {n} weights")
+        outside = np.flatnonzero(~self.domain.contains(pos))
+        if len(outside):
+            i = int(outside[0])
+            raise ScenarioError(
+                f"{where}: field.sources[{i}]: {tuple(pos[i].tolist())} lies outside the domain "
+                f"(bounds {tuple(round(b, 3) for b in self.domain.bounds)})"
+            )
+        top = np.asarray(self.field_of_run(np.random.default_rng(0)).maximiser())
+        if not self.domain.contains(top[None])[0]:
+            raise ScenarioError(
+                f"{where}: field: the field's maximum {tuple(np.round(top, 3).tolist())} "
+                "lies outside the domain"
+            )
 
     def mission(self, seed: int) -> Mission:
         """The engines' run settings of this setting."""

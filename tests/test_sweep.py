@@ -141,3 +141,52 @@ def test_tvd_to_the_mean_distribution_when_asked(tmp_path):
     to_mean = row["mean_tvd_to_mean"]
     assert len(to_mean) == 3 and 0.0 < to_mean[-1] < to_mean[0] <= 1.0  # converging to it
     assert "histograms" in np.load(tmp_path / "fixed" / "run_00000.npz").files
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ("field: {sources: [[0, 0], [2000, 0], [10, 10]]}",
+         r"field\.sources\[1\]: \(2000\.0, 0\.0\) lies outside the domain"),
+        ("field: {weights: [0.3, 1.5]}", r"field\.weights\[1\]: .*less than or equal to 1"),
+        ("field: {weights: [0.3, 0.0]}", r"field\.weights\[1\]: .*greater than 0"),
+        ("field: {weights: [0.3, 0.7], sources: [[0, 0], [10, 10], [20, 20]]}",
+         r"field\.sources: 3 sources for 2 weights"),
+        ("field: {kind: exponential}", r"field\.rates: an exponential field needs a rate"),
+        ("field: {kind: exponential, rates: [0.1]}", r"field\.rates: 1 rates for 3 weights"),
+        ("mission_time_h: 0.001", r"mission_time_h.*0\.001 h is 0\.18 steps"),
+        ("domain: {kind: rectangle}", r"domain\.bounds: a rectangle needs"),
+        ("domain: {kind: rectangle, bounds: [0, -1, 0, 1]}", r"domain\.bounds: .*empty rect"),
+    ],
+)  # fmt: skip
+def test_a_study_the_engine_cannot_run_is_refused_at_load_naming_the_field(tmp_path, body, message):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"testbed: mcmc\nname: bad\n{body}\n")
+    with pytest.raises(ScenarioError, match=message):
+        load_study(bad)
+
+
+def test_batch_and_runs_below_one_are_refused_by_the_command_line(tmp_path, capsys):
+    for option in ("--batch", "--runs"):
+        with pytest.raises(SystemExit) as e:
+            main(["sweep", "auv_basic", "--out", str(tmp_path / "x"), option, "0"])
+        assert e.value.code == 2
+        assert f"{option}: 0: must be at least 1" in capsys.readouterr().err
+
+
+def test_the_maximiser_is_the_fields_global_maximum_where_sources_overlap():
+    """Two sources of 0.6 30 m apart make one peak of 0.96 between them, above the lone
+    0.9 source: κ is measured against that bin, not the strongest centre's."""
+    from controllers.mcmc.fields import ExponentialSources, GaussianSources
+
+    f = GaussianSources(np.array([[0.0, 0.0], [30.0, 0.0], [500.0, 500.0]]),
+                        np.array([0.6, 0.6, 0.9]), 0.001)  # fmt: skip
+    top = f.maximiser()
+    assert np.allclose(top, [15.0, 0.0], atol=1e-6) and f(top[None])[0] > 0.95
+    grid = np.stack(np.meshgrid(np.linspace(-50, 600, 651), np.linspace(-50, 600, 651)), -1)
+    assert f(top[None])[0] >= f(grid.reshape(-1, 2)).max() - 1e-9  # no point higher
+    far = GaussianSources(np.array([[0.0, 0.0], [400.0, 0.0]]), np.array([0.6, 0.9]), 0.001)
+    assert np.allclose(far.maximiser(), [400.0, 0.0], atol=1e-3)  # apart: the strongest
+    e = ExponentialSources(np.array([[0.0, 0.0], [10.0, 0.0], [200.0, 0.0]]),
+                           np.array([0.5, 0.5, 0.8]), np.array([0.01, 0.01, 0.1]))  # fmt: skip
+    assert np.allclose(e.maximiser(), [0.0, 0.0]) or np.allclose(e.maximiser(), [10.0, 0.0])

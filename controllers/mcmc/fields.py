@@ -30,9 +30,25 @@ class GaussianSources:
         return np.exp(-self.m * r2) @ np.asarray(self.weights)
 
     def maximiser(self) -> np.ndarray:
-        """The global maximiser: the strongest source, where the sources are far apart."""
-        s = np.asarray(self.positions)
-        return s[..., int(np.argmax(self.weights)), :]
+        """The global maximiser (2,), or (R, 2) per run: overlapping sources move it off the
+        strongest centre (two halves of a peak make one between them). Each local maximum
+        of a sum of Gaussians is the fixed point of the mean shift x ← Σ a_i x_i / Σ a_i,
+        a_i = w_i exp(−m ‖x − x_i‖²), reached from the source it belongs to; the best of
+        those started at every source is the field's maximum."""
+        s = np.asarray(self.positions, dtype=float)
+        if s.ndim == 3:
+            return np.stack([GaussianSources(p, self.weights, self.m).maximiser() for p in s])
+        w = np.asarray(self.weights, dtype=float)
+        x = s.copy()  # one climb from each source
+        for _ in range(500):
+            d = x[:, None, :] - s[None]
+            a = w * np.exp(-self.m * np.einsum("...i,...i->...", d, d))
+            new = a @ s / a.sum(axis=1, keepdims=True)
+            moved = np.max(np.abs(new - x))
+            x = new
+            if moved < 1e-9 * (1.0 + np.abs(s).max()):
+                break
+        return x[int(np.argmax(self(x)))]
 
 
 @dataclass(frozen=True)
@@ -53,7 +69,11 @@ class ExponentialSources:
         return np.exp(-np.asarray(self.rates) * r) @ np.asarray(self.weights)
 
     def maximiser(self) -> np.ndarray:
-        return np.asarray(self.positions)[int(np.argmax(self.weights))]
+        """The global maximiser: a source's centre — each term peaks in a cusp there, and
+        between centres the sum has no maximum (each term is convex along the line from its
+        centre) — the one where the sum, not the weight, is largest."""
+        s = np.asarray(self.positions, dtype=float)
+        return s[int(np.argmax(self(s)))]
 
 
 @dataclass(frozen=True)
