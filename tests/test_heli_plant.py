@@ -12,6 +12,7 @@ from rcsim.devices.helicopter import HelicopterPlant
 from rcsim.devices.links import Dsm2Config, Dsm2Link, Vicon, ViconConfig
 from rcsim.identify import identify
 from rcsim.paths import model_file
+from rcsim.world import heli_plant_values
 
 
 def link_config(cls, section, exclude=()):
@@ -109,21 +110,23 @@ def test_vicon_delivers_noisy_poses_after_its_latency():
 
 def test_the_plant_section_flies_another_airframe_than_the_model_file():
     """15 % more mass, the same rotors: the hover stick lifts less (g_bz × m0 / m), the
-    plant reports it, and the LTI MPC's z integrator still holds the hover; the LTV MPC,
+    plant reports it, and both MPCs' z integrators hold the hover; the thesis' LTV design,
     whose z has no integrator (Fig. 6.6, red), sags (19 cm: the issue's figure)."""
     from rcsim.beds import build_bed
     from rcsim.config import load_scenario
 
-    def hover(name, **plant):
-        s = load_scenario(name, {"duration": 20.0, "plant": plant})
+    def hover(name, controller=None, **plant):
+        s = load_scenario(name, {"duration": 20.0, "plant": plant, "controller": controller or {}})
         return build_bed(s).run(progress=False)
 
     heavy = hover("heli_hover_lti", mass=0.0322)
     flown = heavy["plant"]["mcx2"]
     assert flown["mass"] == 0.0322 and flown["gain_bz"] == pytest.approx(17.8 / 1.15, rel=1e-4)
     assert heavy["rms_cm"]["z"] < 2.0  # the integrator takes the 15 % out
-    sag = hover("heli_hover_ltv", mass=0.0322)
-    assert sag["rms_cm"]["z"] > 10.0  # the LTV MPC has no offset-free action yet (issue 11)
+    assert hover("heli_hover_ltv", mass=0.0322)["rms_cm"]["z"] < 2.0
+    thesis = {"ltv_weights": {"Q": [50, 50, 5, 10, 3, 3, 1, 2, 15, 15, 0], "R": [2, 2, 2, 2]}}
+    sag = hover("heli_hover_ltv", thesis, mass=0.0322)
+    assert sag["rms_cm"]["z"] > 10.0  # no offset-free action in z
     same = hover("heli_hover_lti", gain_bz=17.8 * 0.8)
     assert (
         same["plant"]["mcx2"]["gain_bz"] == pytest.approx(14.24)
@@ -251,3 +254,33 @@ def test_the_battery_sags_and_backward_flight_has_its_own_gain():
         fly(model, data, plant, [u, 0.0, plant.p.hover_uz, 0.0], 6.0)
         speeds[u] = data.qvel[0]
     assert speeds[-0.05] == pytest.approx(-0.5 * speeds[0.05], rel=0.05)
+
+
+MODEL = heli_plant_values()  # the model file's airframe, the MPC's model
+NOMINAL_GAINS = {k: MODEL[k] for k in ("gain_bx", "gain_bx_backward", "gain_by", "gain_bz",
+                                       "gain_bpsi")}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("scenario", "duration"), [("heli_hover_ltv", 20.0), ("heli_circle_ltv", 26.0),
+                               ("heli_hover_lti", 20.0)]
+)  # fmt: skip
+@pytest.mark.parametrize(
+    "plant",
+    [{"mass": MODEL["mass"] * 1.15}, {"mass": MODEL["mass"] * 0.85},
+     {k: 0.8 * v for k, v in NOMINAL_GAINS.items()},
+     {k: 1.2 * v for k, v in NOMINAL_GAINS.items()}],
+    ids=["mass+15%", "mass-15%", "gains-20%", "gains+20%"],
+)  # fmt: skip
+def test_the_mpc_holds_a_mismatched_plant_within_2_cm_and_5_degrees(scenario, duration, plant):
+    """Issue 11's bounds: mass ±15 % or every gain ±20 % against the model the MPC uses,
+    hover and circle within 2 cm RMS in each axis and the heading within 5° (the integrators
+    take the offsets; docs/heli.md's mismatch table). The thesis' LTV weights fail two of
+    them (a 19-cm sag; a ±60° swing at +20 % gains: test above, docs)."""
+    from rcsim.beds import build_bed
+    from rcsim.config import load_scenario
+
+    summary = build_bed(load_scenario(scenario, {"plant": plant})).run(duration, progress=False)
+    assert summary["status"] == "completed"
+    assert max(summary["rms_cm"].values()) < 2.0, summary["rms_cm"]
+    assert np.degrees(summary["rms_yaw_rad"]) < 5.0

@@ -47,9 +47,19 @@ from controllers.heli.model import (
 )
 from controllers.heli.mpc import MPCBase, MPCConfig
 
-# The thesis' LTV weights (§6.5.4): integrators for x and y only, no terminal cost (P = Q).
-LTV_Q = (50.0, 50.0, 5.0, 10.0, 3.0, 3.0, 1.0, 2.0, 15.0, 15.0, 0.0)
-LTV_R = (2.0, 2.0, 2.0, 2.0)
+# The thesis' LTV weights (§6.5.4, "chosen empirically" on its helicopters), no terminal
+# cost (P = Q), but for two entries, measured in docs/heli.md's mismatch table:
+# - the thesis weights the integrators (6.6) of x and y only; z's is weighted here (50),
+#   for offset-free height: without it a plant 15 % heavier than the model hovers 19 cm
+#   low (the lab kept its batteries alike and chose the hover input by experiment, §6.5.2;
+#   a simulator that varies the plant cannot);
+# - R of u_x, u_y is 4, not 2: at 2 the x, y loop's gain margin is under 1.2 on this model
+#   (its Vicon latency, DSM2 frame and motor lag): lateral gains 20 % above the model's
+#   set the helicopter swinging (4 cm, ±60° of heading); at 4 it holds 0.3 cm, and tracks
+#   the circle of Fig. 6.5 no worse.
+# The thesis' design: Q[10] = 0, R = (2, 2, 2, 2) (scenario: controller.ltv_weights).
+LTV_Q = (50.0, 50.0, 5.0, 10.0, 3.0, 3.0, 1.0, 2.0, 15.0, 15.0, 50.0)
+LTV_R = (4.0, 4.0, 2.0, 2.0)
 NS = 1  # slacks a stage
 NV = NU + NS  # a stage's "inputs" for the solver: the sticks and the slack
 

@@ -17,6 +17,15 @@ except ImportError:  # pragma: no cover
 MAX_GEOM = 10000  # mujoco.Renderer's default
 
 
+class _OwnedGLContext(gl_context.GLContext):
+    """A GL context its camera frees: its MjrContext first, with the context current. Freed
+    by the garbage collector in any order, an MjrContext deletes its GL objects by name in
+    whatever context is current — another camera's framebuffer (its frames came back black)."""
+
+    def __del__(self) -> None:
+        pass
+
+
 class RenderedCamera:
     """An RGB camera rendered with MuJoCo's off-screen renderer (MUJOCO_GL=egl headless).
 
@@ -43,7 +52,7 @@ class RenderedCamera:
         self.hidden = np.asarray(hidden, dtype=int)
         self._rect = mujoco.MjrRect(0, 0, width, height)
         self._free: list[mujoco.MjvScene] = []  # scenes rendered and ready for reuse
-        self._gl = gl_context.GLContext(width, height)
+        self._gl = _OwnedGLContext(width, height)
         self._gl.make_current()
         self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._context)
@@ -88,9 +97,12 @@ class RenderedCamera:
         return self.render(self.snapshot(data, count))
 
     def close(self) -> None:
-        if self._context is None:
+        if getattr(self, "_context", None) is None:
             return
         self._gl.make_current()
         self._context.free()
         self._gl.free()
         self._context = None
+
+    def __del__(self) -> None:
+        self.close()
