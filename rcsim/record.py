@@ -175,6 +175,61 @@ def point_columns(z: float) -> Callable:
     return columns
 
 
+def point3_columns() -> Callable:
+    """Points (x, y, z); a None row shows none at that tick."""
+
+    def columns(rows: list):
+        p, lengths = _stacked(rows)
+        return rr.Points3D.columns(positions=p[:, :3]).partition(lengths)
+
+    return columns
+
+
+def arrow3_columns() -> Callable:
+    """Arrows, rows (origin x, y, z, vector x, y, z)."""
+
+    def columns(rows: list):
+        a, lengths = _stacked(rows)
+        a = a.reshape(-1, 6)
+        return rr.Arrows3D.columns(origins=a[:, :3], vectors=a[:, 3:]).partition(lengths)
+
+    return columns
+
+
+def transform_columns() -> Callable:
+    """Rigid poses, rows (x, y, z, qx, qy, qz, qw): one at every tick."""
+
+    def columns(rows: list):
+        q = np.array(rows, dtype=float).reshape(-1, 7)
+        return rr.Transform3D.columns(translation=q[:, :3], quaternion=q[:, 3:])
+
+    return columns
+
+
+def strip_columns() -> Callable:
+    """A line strip, rows (m, 3) (a plan); a None row shows none at that tick."""
+
+    def columns(rows: list):
+        strips = [r for r in rows if r is not None]
+        return rr.LineStrips3D.columns(strips=strips).partition(
+            [0 if r is None else 1 for r in rows]
+        )
+
+    return columns
+
+
+def scalar_columns() -> Callable:
+    """Scalars, a row of k values (k named series) or one; None: none at that tick."""
+
+    def columns(rows: list):
+        parts = [np.atleast_1d(r) for r in rows if r is not None]
+        flat = np.concatenate(parts) if parts else np.zeros(0)
+        lengths = [0 if r is None else np.atleast_1d(r).size for r in rows]
+        return rr.Scalars.columns(scalars=flat).partition(lengths)
+
+    return columns
+
+
 def stats(values: np.ndarray | list[float]) -> dict[str, float | int | None]:
     """Mean, max, 95th percentile and count of a sample, rounded for the summary."""
     a = np.asarray(values, dtype=float)

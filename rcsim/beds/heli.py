@@ -31,7 +31,16 @@ from rcsim.devices.helicopter import Gusts, HelicopterPlant
 from rcsim.devices.lab_pc import ComputeConfig, LabPC
 from rcsim.devices.links import DelayConfig, DelayLink, Dsm2Config, Dsm2Link, Vicon, ViconConfig
 from rcsim.paths import scenarios_dir
-from rcsim.record import Recorder, stats
+from rcsim.record import (
+    Columns,
+    Recorder,
+    arrow3_columns,
+    point3_columns,
+    scalar_columns,
+    stats,
+    strip_columns,
+    transform_columns,
+)
 from rcsim.runner import MultiRateLoop, Task
 from rcsim.user_code import build
 from rcsim.world import flight_room
@@ -58,6 +67,17 @@ def _cm(v) -> float | None:
     return None if v is None else round(100 * float(v), 4)
 
 
+# Each entity a helicopter has a tick, buffered and sent as columns (record.Columns):
+# one rr.log a tick and entity took half a recorded flight's time.
+SERIES = {
+        "body": transform_columns, "reference": point3_columns,
+        "reference/heading": arrow3_columns, "vicon": point3_columns,
+        "estimate": point3_columns, "plan": strip_columns,
+        "inputs": scalar_columns, "error_m": scalar_columns, "solver_ms": scalar_columns,
+}  # fmt: skip
+TIME_SERIES = ("inputs", "error_m", "solver_ms")  # under the helicopter's series prefix
+
+
 class HeliBed(Bed):
     """Builds the room, the plants, the links and the controllers of a scenario; runs it."""
 
@@ -65,6 +85,7 @@ class HeliBed(Bed):
         super().__init__(scenario, recorder)
         s = scenario
         self.prefix = prefix
+        self._columns: dict[tuple[str, str], Columns] = {}  # buffered series (_row)
         followers = s.formation.followers if s.formation else []
         names = ("h1", *(f.name for f in followers)) if s.formation else ("mcx2",)
         # The airframes flown: the model file's, the scenario's plant section on top, each
@@ -299,38 +320,25 @@ class HeliBed(Bed):
         rec.set_time(t)
         truths, refs = self._now(t)
         for craft, truth, ref in zip(self.craft, truths, refs, strict=True):
-            body, series = self._entity(craft)
+            _, series = self._entity(craft)
             a = self.scene.qpos_adr[craft.index]
             q = self.data.qpos[a : a + 7]
-            rec.log(
-                f"{body}/body",
-                rr.Transform3D(
-                    translation=q[:3], quaternion=rr.Quaternion(xyzw=np.roll(q[3:], -1))
-                ),
-            )
-            rec.log(f"{body}/reference", rr.Points3D([ref[:3]], radii=0.02, colors=[220, 40, 40]))
             heading = 0.12 * np.array([np.cos(ref[3]), np.sin(ref[3]), 0.0])
-            rec.log(f"{body}/reference/heading", rr.Arrows3D(origins=[ref[:3]], vectors=[heading],
-                                                            colors=[220, 40, 40]))  # fmt: skip
-            # What the lab PC had: the Vicon pose, and its filter's estimate.
-            rec.log(f"{body}/vicon", rr.Points3D([craft.measured[:3]], radii=0.006,
-                                                 colors=[250, 200, 0]))  # fmt: skip
             est = getattr(craft.controller, "last_x", None)
-            if est is not None:
-                rec.log(f"{body}/estimate", rr.Points3D([est[:3]], radii=0.008,
-                                                        colors=[40, 80, 230]))  # fmt: skip
-            mpc = getattr(craft.controller, "mpc", None)
-            plan = getattr(mpc, "plan_x", None)
-            if plan is not None:
-                rec.log(
-                    f"{body}/plan",
-                    rr.LineStrips3D([plan[:, :3]], colors=[40, 80, 230], radii=0.004),
-                )
-            # One entity a quantity, its components named series: one log call each.
-            rec.log(f"{series}/inputs", rr.Scalars(craft.received))
-            rec.log(f"{series}/error_m", rr.Scalars(truth[:3] - ref[:3]))
-            if craft.solve_ms:
-                rec.log(f"{series}/solver_ms", rr.Scalars(craft.solve_ms[-1]))
+            plan = getattr(getattr(craft.controller, "mpc", None), "plan_x", None)
+            rows = {  # what the lab PC had too: the Vicon pose and its filter's estimate
+                "body": np.r_[q[:3], np.roll(q[3:], -1)],
+                "reference": ref[:3],
+                "reference/heading": np.r_[ref[:3], heading],
+                "vicon": craft.measured[:3],
+                "estimate": None if est is None else est[:3],
+                "plan": None if plan is None else plan[:, :3],
+                "inputs": craft.received,
+                "error_m": truth[:3] - ref[:3],
+                "solver_ms": craft.solve_ms[-1] if craft.solve_ms else None,
+            }
+            for what, row in rows.items():
+                self._row(craft, what, t, row)
             kind = craft.controller.kind
             if kind != getattr(craft, "_recorded_kind", None):  # on a change, not every tick
                 rec.log(f"{series}/controller", rr.TextLog(kind))
@@ -344,6 +352,18 @@ class HeliBed(Bed):
                 what = "clipped to the geofence" if craft.fenced.clipping else "back inside"
                 rec.log(f"{series}/geofence", rr.TextLog(f"reference {what}", level="WARN"))
                 craft._recorded_clip = craft.fenced.clipping
+
+    def _row(self, craft: Craft, what: str, t: float, row) -> None:
+        key = (craft.name, what)
+        if key not in self._columns:
+            body, series = self._entity(craft)
+            path = f"{series if what in TIME_SERIES else body}/{what}"
+            self._columns[key] = Columns(self.recorder, [path], SERIES[what]())
+        self._columns[key].add(t, [row])
+
+    def close(self) -> None:
+        for series in self._columns.values():
+            series.flush()
 
     def log_static(self) -> None:
         rec = self.recorder
@@ -364,6 +384,15 @@ class HeliBed(Bed):
                 rr.Boxes3D(half_sizes=[0.1, 0.012, 0.02], colors=[200, 30, 30]),
                 static=True,
             )
+            for what, radius, colour in (("reference", 0.02, [220, 40, 40]),
+                                         ("vicon", 0.006, [250, 200, 0]),
+                                         ("estimate", 0.008, [40, 80, 230])):  # fmt: skip
+                rec.log(f"{body}/{what}", rr.Points3D.from_fields(radii=radius, colors=colour),
+                        static=True)  # fmt: skip
+            rec.log(f"{body}/reference/heading", rr.Arrows3D.from_fields(colors=[220, 40, 40]),
+                    static=True)  # fmt: skip
+            rec.log(f"{body}/plan", rr.LineStrips3D.from_fields(colors=[40, 80, 230],
+                    radii=0.004), static=True)  # fmt: skip
             rec.log(f"{series}/inputs", rr.SeriesLines(names=list(INPUTS)), static=True)
             names = [f"{a} (m)" for a in AXES]
             rec.log(f"{series}/error_m", rr.SeriesLines(names=names), static=True)

@@ -29,7 +29,10 @@ class HeliHorizonSweep(Bed):
             bed = HeliBed(s.model_copy(update={"controller": ctrl}), self.recorder, f"N{n}/")
             self.runs[n] = bed
             bed.log_static()
-            bed.advance(duration, progress)
+            try:
+                bed.advance(duration, progress)
+            finally:
+                bed.close()  # its buffered series sent
 
     def results(self) -> dict:
         per_n = {}
