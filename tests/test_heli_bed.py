@@ -86,18 +86,17 @@ def test_horizon_sweep_summary_reports_rms_and_solver_time_per_horizon(tmp_path)
 
 
 def test_a_crash_stops_the_run_with_the_summary_and_recording_kept(tmp_path):
-    """A formation whose offset puts h2 where the leader is: the rotors touch, and the run
-    ends as failed naming the contact, with its summary and recording."""
+    """Airframes 2.5 times the model's mass (a formation whose offsets put two rotors
+    together is refused at load now): the rotors cannot lift them, the leader touches the
+    floor, and the run ends as failed naming the contact, with its summary and recording."""
     bad = tmp_path / "crash.yaml"
-    bad.write_text(
-        "extends: heli_formation\nname: crash\nduration: 20\n"
-        "formation:\n  followers:\n"
-        "    - {name: h2, start: [0.0, 0.5, 1.0, 0.0], offsets: [[0.0, 0.0, 0.05, 0.0, 0.0]]}\n"
-    )
+    bad.write_text("extends: heli_formation\nname: crash\nduration: 20\nplant: {mass: 0.07}\n")
     out = tmp_path / "crash"
     assert main(["run", str(bad), "--out", str(out), "--quiet"]) == 1
     s = json.loads((out / "summary.json").read_text())
-    assert s["status"] == "failed" and "HelicopterCrashed: h2 touched" in s["error"], s["error"]
+    assert s["status"] == "failed" and "HelicopterCrashed: h1 touched floor" in s["error"], s[
+        "error"
+    ]
     assert s["sim_time_s"] < 20.0
     assert "/room/h2/body" in recorded_entities(out / "recording.rrd")
 

@@ -186,3 +186,22 @@ def test_a_follower_reassigned_to_another_leader_mid_flight_keeps_its_place():
     fol[1]["reassign"] = [[6.0, "h4"]]
     with pytest.raises(ScenarioError, match=r"followers\[1\]\.reassign\[0\]: 'h4' is neither"):
         parse_scenario(base)
+
+
+def test_a_formation_whose_rotors_would_touch_is_refused_at_load_naming_the_field():
+    """Two reaches of the mCX2 (rotor tip to rotor tip, 0.28 m) apart at the least: a
+    start, or an offset that brings two places closer at any time, is refused."""
+    with pytest.raises(ScenarioError, match=r"formation\.followers\[1\]\.start: h3 starts "
+                       r"0\.200 m from h1, closer than two mCX2 reaches \(0\.28 m\)"):  # fmt: skip
+        load_scenario("heli_formation", {"formation": {"followers": [
+            {"name": "h2", "start": [0.0, 0.5, 1.0, 0.0], "offsets": [[0.0, 0.0, 0.5, 0.0, 0.0]]},
+            {"name": "h3", "start": [0.0, -0.2, 1.0, 0.0],
+             "offsets": [[0.0, 0.0, -0.5, 0.0, 0.0]]}]}})  # fmt: skip
+    # h3's offset moves it next to h2 at 60 s: 0.1 m apart.
+    with pytest.raises(ScenarioError, match=r"formation\.followers\[1\]\.offsets: h3's place "
+                       r"comes 0\.100 m from h2's at t = 60\.00 s"):  # fmt: skip
+        load_scenario("heli_formation", {"formation": {"followers": [
+            {"name": "h2", "start": [0.0, 0.5, 1.0, 0.0], "offsets": [[0.0, 0.0, 0.5, 0.0, 0.0]]},
+            {"name": "h3", "start": [0.0, -0.5, 1.0, 0.0],
+             "offsets": [[0.0, 0.0, -0.5, 0.0, 0.0], [60.0, 0.0, 0.4, 0.0, 0.0]]}]}})  # fmt: skip
+    load_scenario("heli_formation")  # the shipped one keeps its distance

@@ -123,7 +123,10 @@ def test_the_plant_section_flies_another_airframe_than_the_model_file():
     flown = heavy["plant"]["mcx2"]
     assert flown["mass"] == 0.0322 and flown["gain_bz"] == pytest.approx(17.8 / 1.15, rel=1e-4)
     assert heavy["rms_cm"]["z"] < 2.0  # the integrator takes the 15 % out
-    assert hover("heli_hover_ltv", mass=0.0322)["rms_cm"]["z"] < 2.0
+    held = hover("heli_hover_ltv", mass=0.0322)
+    assert held["rms_cm"]["z"] < 2.0
+    # The offset the integrators found: 15 % more thrust than the model's hover stick.
+    assert held["offset_estimate"]["input"][2] == pytest.approx(0.15 * 0.55, rel=0.1)
     thesis = {"ltv_weights": {"Q": [50, 50, 5, 10, 3, 3, 1, 2, 15, 15, 0], "R": [2, 2, 2, 2]}}
     sag = hover("heli_hover_ltv", thesis, mass=0.0322)
     assert sag["rms_cm"]["z"] > 10.0  # no offset-free action in z

@@ -466,6 +466,23 @@ class HeliBed(Bed):
             "lab_pc": craft.pc.report(),
             "vicon": craft.vicon.report(),
             "poses_rejected": getattr(getattr(craft.controller, "kf", None), "rejected", None),
+            "offset_estimate": self._offset_estimate(craft, u),
+        }
+
+    def _offset_estimate(self, craft: Craft, u: np.ndarray) -> dict | None:
+        """What the integrators (6.6) found the model to miss: the sticks held beyond the
+        model's hover input, mean over the flight's last 5 s (u_z > 0: the plant needs more
+        thrust than the model — heavier, weaker rotors, a sagging battery), and the
+        integrators' state (m s). None for a controller without them."""
+        fc = craft.controller
+        params, integrators = getattr(fc, "p", None), getattr(fc, "integrators", None)
+        if params is None or integrators is None or not len(u):
+            return None
+        last = u[-round(5.0 * self.scenario.vicon.rate) :].mean(axis=0)
+        held = last - np.array([0.0, 0.0, params.hover_uz, 0.0])
+        return {
+            "input": [round(float(v), 5) for v in held],
+            "integrators_m_s": [round(float(v), 5) for v in integrators],
         }
 
     def formation_results(self) -> dict | None:

@@ -112,6 +112,40 @@ def check_room(s: HeliScenario, source: str) -> None:
                 refuse(f"formation.followers[{k}].offsets[{j}] (its place at t = "
                        f"{t[rows][out[0]]:.2f} s)", mine[rows][out[0]])  # fmt: skip
         places[f.name] = mine
+    check_separation(s, source, places, t)
+
+
+def check_separation(s: HeliScenario, source: str, places: dict, t: np.ndarray) -> None:
+    """No two helicopters' starts, nor their places at any time, closer than two mCX2
+    reaches (rotor tip to rotor tip), or a ScenarioError naming the field: a formation
+    whose offsets put two rotors into each other is not flown."""
+    if not s.formation:
+        return
+    gap = 2.0 * heli_reach()
+    followers = s.formation.followers
+    starts = {"h1": ("start", np.asarray(s.start[:3], dtype=float))}
+    for k, f in enumerate(followers):
+        starts[f.name] = (f"formation.followers[{k}].start", np.asarray(f.start[:3], float))
+    names = list(starts)
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            d = float(np.linalg.norm(starts[a][1] - starts[b][1]))
+            if d < gap:
+                raise ScenarioError(
+                    f"{source}: {starts[b][0]}: {b} starts {d:.3f} m from {a}, closer than "
+                    f"two mCX2 reaches ({gap:.2f} m): their rotors would touch"
+                )
+    field = {f.name: f"formation.followers[{k}].offsets" for k, f in enumerate(followers)}
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            d = np.linalg.norm(places[a] - places[b], axis=1)
+            j = int(np.argmin(d))
+            if d[j] < gap:
+                raise ScenarioError(
+                    f"{source}: {field[b]}: {b}'s place comes {d[j]:.3f} m from {a}'s at "
+                    f"t = {t[j]:.2f} s, closer than two mCX2 reaches ({gap:.2f} m): their "
+                    "rotors would touch"
+                )
 
 
 SPREAD_OF = {  # the randomise field that spreads each plant value
