@@ -193,6 +193,7 @@ def test_the_frame_workers_give_the_detections_and_image_of_the_main_process():
 
     bed = build_bed(scenario(realism="lab"))
     assert not bed.frames_link.ideal and len(bed.camera.hidden) == 1  # the floor: unseen
+    assert len(build_bed(scenario()).camera.hidden) == 0  # 16:9: seen past the table's ends
     m, d = bed.world.model, bed.world.data
     sensor = copy.deepcopy(bed.sensor)
     back = []

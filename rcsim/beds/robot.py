@@ -262,10 +262,10 @@ class RobotBed(Bed):
         return self.tracker.poses.copy() if self.camera else self.world.poses()
 
     # The PC's work on its estimate (predict, fuse a frame, log the estimate) runs in sim
-    # order, but behind the physics while it waits for a frame still on the camera's thread:
-    # queued then, and caught up as frames finish, or at once where the estimate is read (the
-    # planner, the results). The same steps on the same inputs: the same numbers, while the
-    # frame and the physics share the two cores.
+    # order, but behind the physics while it waits for a frame still in a frame worker:
+    # queued then, and caught up as frames come back, or at once where the estimate is read
+    # (the planner, the end of the run). The same steps on the same inputs: the same
+    # numbers, while the frames and the physics share the two cores.
     def _on_pc(self, step: Callable, *args) -> None:
         """`step(*args)` now, or after the PC's steps still waiting for a frame."""
         if self._pc_backlog:
