@@ -36,6 +36,7 @@ class Recorder:
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.rrd_path = self.out_dir / "recording.rrd"
+        self.app_id = app_id
         # Rows are batched into chunks for up to a second of wall time: with the default 8 ms
         # a run at 10x real time wrote one small chunk per entity and log (3x the bytes).
         self.rec = rr.RecordingStream(app_id, batcher_config=BATCHING)
@@ -58,8 +59,11 @@ class Recorder:
         self.rec.log(path, entity, static=static)
 
     def send_blueprint(self, blueprint) -> None:
-        """The viewer's layout, saved in the recording: `rerun file.rrd` opens on it."""
+        """The viewer's layout, saved in the recording (`rerun file.rrd` opens on it) and
+        beside it as blueprint.rbl (`rerun part.rrd blueprint.rbl` applies it to a part of
+        the recording: tools/snapshot_recording.py)."""
         self.rec.send_blueprint(blueprint)
+        blueprint.save(self.app_id, self.out_dir / "blueprint.rbl")
 
     def image(self, path: str, rgb: np.ndarray, jpeg_quality: int = 80) -> None:
         self.rec.log(path, rr.Image(rgb).compress(jpeg_quality=jpeg_quality))
@@ -196,6 +200,18 @@ def arrow3_columns() -> Callable:
     return columns
 
 
+def planar_transform_columns() -> Callable:
+    """Planar poses (x, y, θ) as rigid poses on the ground, one at every tick."""
+
+    def columns(rows: list):
+        p = np.array(rows, dtype=float).reshape(-1, 3)
+        zero = np.zeros(len(p))
+        quats = np.c_[zero, zero, np.sin(p[:, 2] / 2), np.cos(p[:, 2] / 2)]  # x, y, z, w
+        return rr.Transform3D.columns(translation=np.c_[p[:, :2], zero], quaternion=quats)
+
+    return columns
+
+
 def transform_columns() -> Callable:
     """Rigid poses, rows (x, y, z, qx, qy, qz, qw): one at every tick."""
 
@@ -258,3 +274,47 @@ def recorded_entities(rrd: Path) -> list[str]:
     from rerun.chunk import RrdReader
 
     return list(RrdReader(str(rrd)).store().schema().entity_paths())
+
+
+def recorded_views(rrd: Path) -> dict[str, dict]:
+    """The views of the blueprint a .rrd file carries, by display name: each view's kind
+    (`3D`, `2D`, `TimeSeries`, ...), origin, and 3-D eye (position, look target, tracked
+    entity) where it sets one."""
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(str(rrd))
+    views: dict[str, dict] = {}
+    eyes: dict[str, dict] = {}
+    for entry in reader.blueprints():
+        for chunk in reader.stream(store=entry):
+            batch, path = chunk.to_record_batch(), chunk.entity_path
+            cols = {}
+            for n in batch.schema.names:
+                kind, _, field = n.partition(":")
+                if kind in ("ViewBlueprint", "EyeControls3D"):
+                    cols[field] = batch.column(n).to_pylist()[-1]
+            if path.endswith("/EyeControls3D"):
+                eyes[path.rsplit("/", 1)[0]] = {k: v[0] if v else None for k, v in cols.items()}
+            elif "display_name" in cols:
+                views[path] = {
+                    "name": cols["display_name"][0],
+                    "kind": cols.get("class_identifier", [None])[0],
+                    "origin": (cols.get("space_origin") or [None])[0],
+                }
+    return {v["name"]: {**v, "eye": eyes.get(path)} for path, v in views.items()}
+
+
+def recorded_series(rrd: Path) -> dict[str, list[str]]:
+    """Every entity of a .rrd file that logs scalars, with the names its series carry
+    (an empty list: the series are unnamed)."""
+    from rerun.chunk import RrdReader
+
+    scalars: set[str] = set()
+    names: dict[str, list[str]] = {}
+    for chunk in RrdReader(str(rrd)).stream():
+        batch = chunk.to_record_batch()
+        if "Scalars:scalars" in batch.schema.names:
+            scalars.add(chunk.entity_path)
+        if "SeriesLines:names" in batch.schema.names:
+            names[chunk.entity_path] = batch.column("SeriesLines:names").to_pylist()[-1]
+    return {e: names.get(e) or [] for e in sorted(scalars)}

@@ -271,7 +271,11 @@ class Timed:
 
     def record(self, recorder, clock) -> None:
         """Log every call's compute time, and each deadline miss, at the sim time `clock()`."""
+        import rerun as rr
+
         object.__setattr__(self, "_rec", (recorder, clock))
+        name = f"{self.times.cls} compute (ms)"  # the series named, with its unit
+        recorder.log(f"{self.entity}/compute_ms", rr.SeriesLines(names=[name]), static=True)
 
     def _wrap(self, fn, name: str):
         times = self.times

@@ -334,20 +334,33 @@ class AuropasBed(RobotBed):
             top = max(xi.max(), 1e-12)
             rec.log(f"maps/guidance_{rig.name}", rr.Image((255 * xi / top).astype(np.uint8)),
                     static=True)  # fmt: skip
-            rec.log(f"ptz/{rig.name}/detections", rr.SeriesLines(names=[f"{rig.name} events"]),
+            rec.log(f"ptz/{rig.name}/detections",
+                    rr.SeriesLines(names=[f"{rig.name} (detection events)"]),
+                    static=True)  # fmt: skip
+            rec.log(f"ptz/{rig.name}/solver_ms",
+                    rr.SeriesLines(names=[f"{rig.name} pan-tilt MPC (ms)"]),
                     static=True)  # fmt: skip
 
     def blueprint(self) -> rrb.Blueprint:
         names = [r.name for r in self.scenario.rigs]
+        """The platform in 3-D (the rigs' footprints on it); each rig's image with its
+        detections; the detection events per camera, and the pan-tilt MPC's solve times."""
         return rrb.Blueprint(
             rrb.Horizontal(
-                rrb.Spatial3DView(origin="world", name="platform"),
+                self.platform_view(),
                 rrb.Vertical(
                     *[rrb.Spatial2DView(origin=f"ptz/{n}/image", name=n) for n in names],
-                    rrb.TimeSeriesView(
-                        origin="ptz",
-                        name="detections",
-                        contents=[f"ptz/{n}/detections" for n in names],
+                    rrb.Tabs(
+                        rrb.TimeSeriesView(
+                            origin="ptz",
+                            name="detection events",
+                            contents=[f"ptz/{n}/detections" for n in names],
+                        ),
+                        rrb.TimeSeriesView(
+                            origin="ptz",
+                            name="pan-tilt MPC solve (ms)",
+                            contents=[f"ptz/{n}/solver_ms" for n in names],
+                        ),
                     ),
                 ),
                 column_shares=[2, 1],

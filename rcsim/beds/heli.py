@@ -41,11 +41,13 @@ from rcsim.record import (
     strip_columns,
     transform_columns,
 )
+from rcsim.record_shapes import log_part_shapes
 from rcsim.runner import MultiRateLoop, Task
 from rcsim.user_code import build
 from rcsim.world import flight_room
 
-INPUTS = ("roll u_x", "pitch u_y", "thrust u_z", "yaw u_psi")  # the sticks, [-1, 1] / [0, 1]
+# The sticks as the recording names them: roll, pitch and yaw in [-1, 1], thrust in [0, 1].
+INPUTS = ("roll u_x (-1..1)", "pitch u_y (-1..1)", "thrust u_z (0..1)", "yaw u_psi (-1..1)")
 AXES = ("x", "y", "z")
 
 
@@ -73,9 +75,10 @@ SERIES = {
         "body": transform_columns, "reference": point3_columns,
         "reference/heading": arrow3_columns, "vicon": point3_columns,
         "estimate": point3_columns, "plan": strip_columns,
-        "inputs": scalar_columns, "error_m": scalar_columns, "solver_ms": scalar_columns,
+        "inputs": scalar_columns, "error_m": scalar_columns, "rms_cm": scalar_columns,
+        "solver_ms": scalar_columns,
 }  # fmt: skip
-TIME_SERIES = ("inputs", "error_m", "solver_ms")  # under the helicopter's series prefix
+TIME_SERIES = ("inputs", "error_m", "rms_cm", "solver_ms")  # under the series prefix
 
 
 class HeliBed(Bed):
@@ -306,6 +309,7 @@ class HeliBed(Bed):
                 err = truth - ref
                 err[3] = wrap(err[3])
                 craft.errors.append(err)
+                craft.squared_error += err**2
             craft.check_box(truth)
 
     # -- recording ---------------------------------------------------------------------
@@ -335,6 +339,7 @@ class HeliBed(Bed):
                 "plan": None if plan is None else plan[:, :3],
                 "inputs": craft.received,
                 "error_m": truth[:3] - ref[:3],
+                "rms_cm": self._rms_cm(craft),
                 "solver_ms": craft.solve_ms[-1] if craft.solve_ms else None,
             }
             for what, row in rows.items():
@@ -352,6 +357,14 @@ class HeliBed(Bed):
                 what = "clipped to the geofence" if craft.fenced.clipping else "back inside"
                 rec.log(f"{series}/geofence", rr.TextLog(f"reference {what}", level="WARN"))
                 craft._recorded_clip = craft.fenced.clipping
+
+    @staticmethod
+    def _rms_cm(craft: Craft) -> np.ndarray | None:
+        """The summary's RMS error per axis (cm) and heading (deg) so far."""
+        if not craft.errors:
+            return None
+        rms = np.sqrt(craft.squared_error / len(craft.errors))
+        return np.r_[100.0 * rms[:3], np.degrees(rms[3])]
 
     def _row(self, craft: Craft, what: str, t: float, row) -> None:
         key = (craft.name, what)
@@ -379,11 +392,8 @@ class HeliBed(Bed):
         )
         for craft in self.craft:
             body, series = self._entity(craft)
-            rec.log(
-                f"{body}/body",
-                rr.Boxes3D(half_sizes=[0.1, 0.012, 0.02], colors=[200, 30, 30]),
-                static=True,
-            )
+            frame = self.model.body(f"{craft.name}/").id
+            log_part_shapes(rec, f"{body}/body/shape", self.model, frame)  # posed by body
             for what, radius, colour in (("reference", 0.02, [220, 40, 40]),
                                          ("vicon", 0.006, [250, 200, 0]),
                                          ("estimate", 0.008, [40, 80, 230])):  # fmt: skip
@@ -396,6 +406,8 @@ class HeliBed(Bed):
             rec.log(f"{series}/inputs", rr.SeriesLines(names=list(INPUTS)), static=True)
             names = [f"{a} (m)" for a in AXES]
             rec.log(f"{series}/error_m", rr.SeriesLines(names=names), static=True)
+            names = [*(f"{a} (cm)" for a in AXES), "heading (deg)"]
+            rec.log(f"{series}/rms_cm", rr.SeriesLines(names=names), static=True)
             rec.log(f"{series}/solver_ms", rr.SeriesLines(names=["solve (ms)"]), static=True)
         rec.log(
             f"{p}room/trajectory",
@@ -403,10 +415,34 @@ class HeliBed(Bed):
             static=True,
         )
 
+    def room_view(self) -> rrb.Spatial3DView:
+        """The flight room in 3-D, the eye turning to follow the (lead) helicopter: it
+        stands behind and above the flight, 0.8 m beyond the farthest point of the
+        trajectory and the starts from their middle, so the helicopter is seen large
+        (its rotors, reference and plan) and never passes through the eye. (A tracked
+        eye keeps its position and turns: Rerun 0.41.)"""
+        body, _ = self._entity(self.craft[0])
+        pts = np.vstack([self.trajectory.w[:, :3], *(c.pose()[:3] for c in self.craft)])
+        mid = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        reach = float(np.linalg.norm(pts - mid, axis=1).max())
+        away = np.array([-1.0, -1.1, 0.6]) / np.linalg.norm([-1.0, -1.1, 0.6])
+        return rrb.Spatial3DView(
+            origin=f"{self.prefix}room",
+            name="flight room",
+            eye_controls=rrb.EyeControls3D(
+                position=mid + (reach + 0.8) * away,
+                look_target=mid,
+                eye_up=[0.0, 0.0, 1.0],
+                tracking_entity=f"{body}/body",
+            ),
+        )
+
     def blueprint(self) -> rrb.Blueprint:
-        """The room in 3-D; per helicopter its error, inputs and solve time."""
+        """The room in 3-D; per helicopter (a tab each in a formation) its RMS error so
+        far, its error, its inputs and its MPC's solve time."""
         tabs = [
             rrb.Vertical(
+                rrb.TimeSeriesView(origin=f"{series}/rms_cm", name=f"{c.name} RMS error"),
                 rrb.TimeSeriesView(origin=f"{series}/error_m", name=f"{c.name} error (m)"),
                 rrb.TimeSeriesView(origin=f"{series}/inputs", name=f"{c.name} inputs"),
                 rrb.TimeSeriesView(origin=f"{series}/solver_ms", name=f"{c.name} MPC solve (ms)"),
@@ -417,7 +453,7 @@ class HeliBed(Bed):
         ]
         return rrb.Blueprint(
             rrb.Horizontal(
-                rrb.Spatial3DView(origin=f"{self.prefix}room", name="flight room"),
+                self.room_view(),
                 rrb.Tabs(*tabs) if len(tabs) > 1 else tabs[0],
                 column_shares=[3, 2],
             ),

@@ -45,6 +45,7 @@ class Craft:
         self.received = self.u.copy()
         self.measured = np.asarray(start, dtype=float)  # the last Vicon pose the PC got
         self.errors: list[np.ndarray] = []
+        self.squared_error = np.zeros(4)  # Σ e² over `errors`, for the recording's running RMS
         self.solve_ms: list[float] = []
         self.commands: list[np.ndarray] = []
         self.violations = 0

@@ -15,6 +15,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from controllers.common.angles import wrap_angle
 from controllers.common.roles import RobotBedContext
 from controllers.epuck.dubins import shortest_path
 from controllers.epuck.navigation import DubinsFollower, NavigationConfig
@@ -38,8 +39,10 @@ from rcsim.record import (
     arrow_columns,
     ellipse_columns,
     planar_arrows,
+    planar_transform_columns,
     point_columns,
 )
+from rcsim.record_shapes import log_part_shapes
 from rcsim.runner import MultiRateLoop, Task
 from rcsim.user_code import build
 from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometry
@@ -388,6 +391,7 @@ class RobotBed(Bed):
         measured = self._measured_poses()
         if not np.isnan(self.references).any():
             self.metrics.references(self.references, measured, self.world.poses())
+            self._record_reference_errors(t, measured)
         refs = self._plan(t, measured)
         period = self.scenario.navigation.T_nav
         paths = []
@@ -504,13 +508,27 @@ class RobotBed(Bed):
         est = self._measured_poses()
         err = np.hypot(*(est[:, :2] - truth[:, :2]).T)
         z = self.robot.marker_height
-        self._series("truth", arrow_columns(z, 0.05)).add(t, truth)
+        self._series("truth", planar_transform_columns()).add(t, truth)  # the model drawn
         self._series("estimate", arrow_columns(z, 0.05)).add(t, est)
         cov = getattr(self.tracker, "covariances", None) if self.camera else None
         if cov is not None:  # a user's estimator may keep none
             rows = np.c_[est[:, :2], cov[:, 0, 0], cov[:, 0, 1], cov[:, 1, 1]]
             self._series("estimate/covariance", ellipse_columns(z)).add(t, rows)
         rec.log("errors/estimate_cm", rr.Scalars(100.0 * err))  # a named series per robot
+
+    def _record_reference_errors(self, t: float, measured: np.ndarray) -> None:
+        """Fig. 4.12's errors as the planner issues the next references: how far each
+        robot's measured pose is from the reference it was given."""
+        if self.recorder is None:
+            return
+        rec = self.recorder
+        rec.set_time(t)
+        d = measured - self.references
+        off = ~self.active  # robots out of the run: a gap
+        cm = np.where(off, np.nan, 100.0 * np.hypot(d[:, 0], d[:, 1]))
+        deg = np.where(off, np.nan, np.degrees(np.abs(wrap_angle(d[:, 2]))))
+        rec.log("errors/reference_cm", rr.Scalars(cm))
+        rec.log("errors/reference_heading_deg", rr.Scalars(deg))
 
     def _record_detections(self, taken: float, detections: list, used: dict) -> None:
         """Each robot's detection of a frame (none when it was missed), at the frame's time;
@@ -590,10 +608,18 @@ class RobotBed(Bed):
             ),
             static=True,
         )
-        rec.log("errors/estimate_cm", rr.SeriesLines(names=self.world.names), static=True)
-        for i, name in enumerate(self.world.names):
-            rec.log(f"{self._robot(i)}/truth", rr.Arrows3D.from_fields(colors=[40, 160, 40],
-                    labels=[name]), static=True)  # fmt: skip
+        names = self.world.names[: self.n]
+        for what, unit in (("estimate_cm", "cm"), ("reference_cm", "cm"),
+                           ("reference_heading_deg", "deg")):  # fmt: skip
+            rec.log(f"errors/{what}", rr.SeriesLines(names=[f"{n} ({unit})" for n in names]),
+                    static=True)  # fmt: skip
+        z = self.robot.marker_height
+        model = self.world.model
+        for i, name in enumerate(names):
+            truth = f"{self._robot(i)}/truth"  # posed every tick; the model's geoms under it
+            rec.log(truth, rr.Arrows3D(origins=[[0, 0, z]], vectors=[[0.05, 0, 0]],
+                    colors=[40, 160, 40], labels=[name]), static=True)  # fmt: skip
+            log_part_shapes(rec, f"{truth}/shape", model, model.body(f"{name}/").id)
             rec.log(f"{self._robot(i)}/estimate", rr.Arrows3D.from_fields(colors=[40, 80, 230]),
                     static=True)  # fmt: skip
             rec.log(f"{self._robot(i)}/estimate/covariance",
@@ -626,17 +652,38 @@ class RobotBed(Bed):
             )
 
     def side_views(self) -> list:
-        """The views beside the platform: the estimate error per robot."""
-        return [rrb.TimeSeriesView(origin="errors/estimate_cm", name="estimate error (cm)")]
+        """The time series beside the platform, a tab each: per robot the error to its
+        reference as the next is issued (Fig. 4.12), and the estimate's error."""
+        return [
+            rrb.TimeSeriesView(origin="errors/reference_cm", name="reference error (cm)"),
+            rrb.TimeSeriesView(
+                origin="errors/reference_heading_deg", name="reference heading error (deg)"
+            ),
+            rrb.TimeSeriesView(origin="errors/estimate_cm", name="estimate error (cm)"),
+        ]
+
+    def platform_view(self) -> rrb.Spatial3DView:
+        """The table from the south, above and at an angle, the whole of it in view."""
+        hx, hy = self.plat.half_size
+        return rrb.Spatial3DView(
+            origin="world",
+            name=self.view_name,
+            eye_controls=rrb.EyeControls3D(
+                position=[0.0, -1.2 * hy - 0.75, 0.6 * hx + 1.0],
+                look_target=[0.0, -0.05 * hy, 0.0],
+                eye_up=[0.0, 0.0, 1.0],
+            ),
+        )
 
     def blueprint(self) -> rrb.Blueprint:
-        """The platform in 3-D; the global eye's image and the bed's `side_views` beside."""
+        """The platform in 3-D; the global eye's image with its detections and the bed's
+        `side_views` (tabs) beside."""
         return rrb.Blueprint(
             rrb.Horizontal(
-                rrb.Spatial3DView(origin="world", name=self.view_name),
+                self.platform_view(),
                 rrb.Vertical(
                     rrb.Spatial2DView(origin=f"world/{GLOBAL_EYE}", name="global eye"),
-                    *self.side_views(),
+                    rrb.Tabs(*self.side_views()),
                 ),
                 column_shares=[2, 1],
             ),

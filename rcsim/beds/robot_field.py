@@ -166,14 +166,18 @@ class FieldBed(RobotBed):
             rr.Points3D([[*self.maximiser, 0.002]], radii=0.02, colors=[255, 255, 255]),
             static=True,
         )
-        rec.log("mcmc/measurement", rr.SeriesLines(names=self.world.names), static=True)
+        names = [f"{n} (concentration, 0–1)" for n in self.world.names[: self.n]]
+        rec.log("mcmc/measurement", rr.SeriesLines(names=names), static=True)
         rec.log("mcmc/kappa_percent", rr.SeriesLines(names="κ (% of X)"), static=True)
 
     def side_views(self) -> list:
-        """Beside the platform over the field: the histogram and κ."""
+        """Beside the platform over the field: the histogram, κ, the measurements, and
+        the robot bed's own."""
         return [
             rrb.Spatial2DView(origin="mcmc/histogram", name="histogram (Fig. 4.14)"),
             rrb.TimeSeriesView(origin="mcmc/kappa_percent", name="κ (%)"),
+            rrb.TimeSeriesView(origin="mcmc/measurement", name="measured concentration"),
+            *super().side_views(),
         ]
 
     # -- results -----------------------------------------------------------------------
