@@ -244,6 +244,29 @@ def plot(study: StudySpec, table: dict, out: Path) -> None:
     plt.close(fig)
 
 
+FLIP_Y = np.array([1.0, -1.0])  # (x, y) → (x, −y): north up in a 2-D view (y down)
+
+
+def study_blueprint(names: list[str]):
+    """A tab per setting: its run 0's chains and paths on the field (x east, y north), and
+    the run's final histogram."""
+    import rerun.blueprint as rrb
+
+    tabs = [
+        rrb.Horizontal(
+            rrb.Spatial2DView(
+                origin=name,
+                name=f"{name}: run 0 on the field",
+                contents=[f"{name}/field", f"{name}/chains", f"{name}/paths/**"],
+            ),
+            rrb.Spatial2DView(origin=f"{name}/histogram", name=f"{name}: histogram"),
+            name=name,
+        )
+        for name in names
+    ]
+    return rrb.Blueprint(rrb.Tabs(*tabs) if len(tabs) > 1 else tabs[0], collapse_panels=True)
+
+
 def record_first_run(study: StudySpec, out: Path, max_steps: int = 20_000, every: int = 10) -> Path:
     """A Rerun recording of run 0 of each setting: its field, its chains, its histogram.
 
@@ -265,16 +288,20 @@ def record_first_run(study: StudySpec, out: Path, max_steps: int = 20_000, every
             pts = np.stack([gx, gy], axis=-1)
             field = setting.field_of_run(run_generator(study.seed, 0))
             values = np.where(dom.contains(pts), field(pts), 0.0)
-            rec.log(
-                f"{spec.name}/field", rr.Image((255 * values[::-1]).astype(np.uint8)), static=True
-            )
+            # A 2-D view's y points down: everything is logged at (x, −y) in metres, so
+            # north is up and the chains lie on the field image.
+            image = rr.Image((255 * values[::-1]).astype(np.uint8))
+            rec.log(f"{spec.name}/field", image, static=True)
+            rec.log(f"{spec.name}/field", rr.Transform3D(translation=[xmin, -ymax, 0.0],
+                    scale=[(xmax - xmin) / len(g), (ymax - ymin) / len(g), 1.0]),
+                    static=True)  # fmt: skip
             trail: list[np.ndarray] = []
             radius = max(xmax - xmin, ymax - ymin) / 150
 
             def trace(k0, pos, name=spec.name, trail=trail, period=p.period, radius=radius):
                 for k in range(0, len(pos), every):
                     rec.set_time((k0 + k + 1) * period)
-                    rec.log(f"{name}/chains", rr.Points2D(pos[k], radii=radius))
+                    rec.log(f"{name}/chains", rr.Points2D(pos[k] * FLIP_Y, radii=radius))
                 trail.append(pos[::every])
 
             steps = min(setting.steps, max_steps)
@@ -288,7 +315,9 @@ def record_first_run(study: StudySpec, out: Path, max_steps: int = 20_000, every
             )
             path = np.concatenate(trail)
             for v in range(setting.vehicles):
-                rec.log(f"{spec.name}/paths/{v}", rr.LineStrips2D([path[:, v]]), static=True)
+                strip = rr.LineStrips2D([path[:, v] * FLIP_Y], radii=radius / 4)
+                rec.log(f"{spec.name}/paths/{v}", strip, static=True)
+        rec.send_blueprint(study_blueprint([spec.name for spec in study.settings]))
     finally:
         rec.close()
     return rec.rrd_path

@@ -7,7 +7,7 @@ import pytest
 
 from rcsim.cli import main
 from rcsim.config import ScenarioError
-from rcsim.record import recorded_entities
+from rcsim.record import recorded_entities, recorded_views
 from rcsim.study import StudySpec, load_study
 from rcsim.sweep import load_runs, run_study
 
@@ -86,6 +86,9 @@ def test_same_seed_same_results_and_the_cli(tmp_path, capsys):
     entities = recorded_entities(tmp_path / "c" / "recording.rrd")
     for e in ("/base/field", "/base/chains", "/base/histogram", "/base/paths/1"):
         assert e in entities
+    views = recorded_views(tmp_path / "c" / "recording.rrd")  # opens on the chains, field
+    assert views["base: run 0 on the field"]["origin"] == "base"
+    assert views["base: histogram"]["kind"] == "2D"
 
 
 def test_bad_studies_are_refused_naming_the_field(tmp_path):
