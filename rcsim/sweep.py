@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from controllers.mcmc.engine import Mission, simulate
-from controllers.mcmc.metrics import grid_shape, kappa_at, normalise, tvd
+from controllers.mcmc.metrics import bootstrap_interval, grid_shape, kappa_at, normalise, tvd
 from controllers.mcmc.streams import run_generator
 from rcsim.engines import LocalEngine
 from rcsim.study import Setting, StudySpec
@@ -140,11 +140,26 @@ def run_study(study: StudySpec, out: Path, batch: int = 50, log=print, engine=No
             f"{time.perf_counter() - started:.1f} s)"
         )
     (out / "failures.json").write_text(json.dumps(failures, indent=2) + "\n")
+    computed = sum(len(runs) for _, _, runs in tasks)
+    cold = _cold_timing(out, computed, time.perf_counter() - started)
     summary = aggregate(study, out)
     summary["failures"] = len(failures)
     summary["wall_time_s"] = round(time.perf_counter() - started, 2)
+    summary["compute"] = cold
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
+
+
+def _cold_timing(out: Path, computed: int, seconds: float) -> dict:
+    """The wall time spent computing the study's runs, summed over the calls that computed
+    some (timing.json): a resumed or cached sweep still reports what its runs cost."""
+    path = out / "timing.json"
+    t = json.loads(path.read_text()) if path.exists() else {"runs_computed": 0, "seconds": 0.0}
+    if computed:
+        t = {"runs_computed": t["runs_computed"] + computed,
+             "seconds": round(t["seconds"] + seconds, 2), "cpus": os.cpu_count()}  # fmt: skip
+        path.write_text(json.dumps(t, indent=2) + "\n")
+    return t
 
 
 def load_runs(folder: Path) -> dict[str, np.ndarray]:
@@ -175,12 +190,19 @@ def aggregate(study: StudySpec, out: Path) -> dict:
             continue
         hours = (runs["checkpoints"][0] * setting.sampler_spec.period / 3600.0).tolist()
         kap = runs["kappa"]
+        cps = range(kap.shape[1])
         table[setting.name] = {
             "runs": len(runs["run"]),
             "vehicles": setting.vehicles,
             "hours": [round(h, 3) for h in hours],
-            f"kappa_at_xi_{study.xi:g}": [
-                round(kappa_at(kap[:, j], study.xi), 6) for j in range(kap.shape[1])
+            f"kappa_at_xi_{study.xi:g}": [round(kappa_at(kap[:, j], study.xi), 6) for j in cps],
+            # 95 % percentile-bootstrap intervals over runs (metrics.bootstrap_interval)
+            f"kappa_at_xi_{study.xi:g}_ci95": [
+                _rounded(bootstrap_interval(kap[:, j], "kappa_at", study.xi, seed=study.seed))
+                for j in cps
+            ],
+            "mean_tvd_to_final_ci95": [
+                _rounded(bootstrap_interval(runs["tvd_final"][:, j], seed=study.seed)) for j in cps
             ],
             "mean_sample_gain": (
                 None
@@ -200,24 +222,33 @@ def aggregate(study: StudySpec, out: Path) -> dict:
     return {"study": study.name, "seed": study.seed, "settings": table}
 
 
+def _rounded(interval: tuple[float, float]) -> list[float]:
+    return [round(interval[0], 6), round(interval[1], 6)]
+
+
 def write_table(study: StudySpec, table: dict, out: Path) -> None:
+    """κ at ξ per setting at every checkpoint, each with its 95 % bootstrap interval."""
+    (out / "table.md").write_text("\n".join(kappa_table(study, table)) + "\n")
+
+
+def kappa_table(study: StudySpec, table: dict) -> list[str]:
+    """Markdown rows: κ at ξ [95 % interval] per setting and checkpoint."""
     key = f"kappa_at_xi_{study.xi:g}"
+    if not table:
+        return [f"# {study.name}: no runs"]
+    hours = next(iter(table.values()))["hours"]
     lines = [
-        f"# {study.name}: κ at ξ = {study.xi:g} (fraction of X searched)",
+        f"κ at ξ = {study.xi:g} (fraction of X searched before the maximum is found by "
+        f"{100 * study.xi:g} % of the runs) [95 % bootstrap interval over runs]",
         "",
-        "| setting | runs | "
-        + " | ".join(f"{h:g} h" for h in next(iter(table.values()))["hours"])
-        + " |"
-        if table
-        else "",
+        "| setting | runs | " + " | ".join(f"{h:g} h" for h in hours) + " |",
+        "|---|---|" + "---|" * len(hours),
     ]
-    if table:
-        lines.append("|---|---|" + "---|" * len(next(iter(table.values()))["hours"]))
-        for name, row in table.items():
-            lines.append(
-                f"| {name} | {row['runs']} | " + " | ".join(f"{v:.4f}" for v in row[key]) + " |"
-            )
-    (out / "table.md").write_text("\n".join(lines) + "\n")
+    for name, row in table.items():
+        cells = [f"{v:.4f} [{lo:.4f}, {hi:.4f}]"
+                 for v, (lo, hi) in zip(row[key], row[f"{key}_ci95"], strict=True)]  # fmt: skip
+        lines.append(f"| {name} | {row['runs']} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def plot(study: StudySpec, table: dict, out: Path) -> None:
@@ -231,9 +262,11 @@ def plot(study: StudySpec, table: dict, out: Path) -> None:
 
     key = f"kappa_at_xi_{study.xi:g}"
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
-    for name, row in table.items():
-        a.loglog(row["hours"], np.maximum(row["mean_tvd_to_final"], 1e-6), marker="o", label=name)
-        b.loglog(row["hours"], np.maximum(row[key], 1e-6), marker="o", label=name)
+    for name, row in table.items():  # each line with its 95 % bootstrap band
+        for ax, k in ((a, "mean_tvd_to_final"), (b, key)):
+            line = ax.loglog(row["hours"], np.maximum(row[k], 1e-6), marker="o", label=name)
+            lo, hi = np.maximum(np.array(row[f"{k}_ci95"]).T, 1e-6)
+            ax.fill_between(row["hours"], lo, hi, color=line[0].get_color(), alpha=0.2)
     a.set(xlabel="mission time (h)", ylabel="mean TVD to the run's final", title=study.name)
     b.set(xlabel="mission time (h)", ylabel=f"κ at ξ = {study.xi:g}")
     for ax in (a, b):

@@ -301,3 +301,22 @@ def test_a_narrow_bias_pointing_out_of_x_still_finds_a_valid_heading():
     planner = RobotPlanner(s, state, seed=0)
     nominal, theta = planner.plan(x, 0.95)  # high y: a turn; the bias points outwards
     assert s.inside(nominal + 30.0 * np.array([np.cos(theta), np.sin(theta)]), 2 * AUV.r_d)
+
+
+def test_bootstrap_intervals_cover_as_the_normal_theory_says():
+    from controllers.mcmc.metrics import bootstrap_interval, kappa_at
+
+    rng = np.random.default_rng(3)
+    x = rng.normal(2.0, 1.0, 400)
+    lo, hi = bootstrap_interval(x, seed=1)
+    # The mean's 95 % interval: ±1.96 σ/√n = ±0.098 about the sample mean.
+    assert abs((hi - lo) / 2 - 0.098) < 0.012 and lo < x.mean() < hi
+    assert bootstrap_interval(x, seed=1) == (lo, hi)  # seeded: the same interval
+    # κ at ξ: an order statistic; its interval holds the estimate and lies within the
+    # sample, and is coarse with few runs (its ends are order statistics too).
+    k = rng.exponential(0.05, 100)
+    klo, khi = bootstrap_interval(k, "kappa_at", 0.9, seed=1)
+    assert klo <= kappa_at(k, 0.9) <= khi and k.min() <= klo and khi <= k.max()
+    assert np.isclose(np.sort(k), klo).any() and np.isclose(np.sort(k), khi).any()
+    with pytest.raises(ValueError, match="'mean' or 'kappa_at'"):
+        bootstrap_interval(k, "median")

@@ -36,14 +36,22 @@ def test_sweep_writes_runs_table_figure_and_resumes(tmp_path):
     assert row["hours"] == [5.0, 10.0, 20.0] and len(row["kappa_at_xi_0.9"]) == 3
     assert row["mean_tvd_to_final"][-1] == 0.0  # the final is its own reference
     assert (tmp_path / "curves.png").stat().st_size > 1000
-    assert "rD_15" in (tmp_path / "table.md").read_text()
+    # Every checkpoint's κ with its 95 % interval over the runs, which holds it.
+    for k, (lo, hi) in zip(row["kappa_at_xi_0.9"], row["kappa_at_xi_0.9_ci95"], strict=True):
+        assert 0 < lo <= k <= hi <= 1
+    table = (tmp_path / "table.md").read_text()
+    assert "rD_15" in table and "| 5 h | 10 h | 20 h |" in table
+    lo, hi = row["kappa_at_xi_0.9_ci95"][0]
+    assert f"{row['kappa_at_xi_0.9'][0]:.4f} [{lo:.4f}, {hi:.4f}]" in table
+    assert summary["compute"]["runs_computed"] == 12  # two settings × six runs, cold
     # Resume: delete two runs; only those are computed again, to the same numbers.
     before = (tmp_path / "rD_3" / "run_00002.npz").read_bytes()
     (tmp_path / "rD_3" / "run_00002.npz").unlink()
     (tmp_path / "rD_3" / "run_00005.npz").unlink()
     stamps = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "rD_3").glob("run_*.npz")}
     logs = []
-    run_study(study, tmp_path, batch=4, log=logs.append)
+    again_summary = run_study(study, tmp_path, batch=4, log=logs.append)
+    assert again_summary["compute"]["runs_computed"] == 14  # the cost of all, summed
     assert any("4 runs done before, 2 to go" in m for m in logs)
     assert sum("done (" in m for m in logs) == 1  # one batch of the two missing runs
     for name, t in stamps.items():

@@ -11,7 +11,6 @@ resumable sweep), plots and the report to docs/reproduction/.
 from __future__ import annotations
 
 import argparse
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,9 +20,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from controllers.mcmc.metrics import grid_shape, kappa_at, normalise, success_rate, tvd
+from controllers.mcmc.metrics import (
+    bootstrap_interval,
+    grid_shape,
+    kappa_at,
+    normalise,
+    success_rate,
+    tvd,
+)
 from rcsim.study import Setting, StudySpec, load_study
-from rcsim.sweep import load_runs, run_study
+from rcsim.sweep import kappa_table, load_runs, run_study
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -70,7 +76,7 @@ FIGURES = [
         "3.16",
         "mcmc_fig_3_16",
         ("xi_vehicles", "xi_time"),
-        {"runs": 100, "mission_time_h": 100, "checkpoints_h": [0.1, 1, 5, 10, 100]},
+        {"runs": 100, "mission_time_h": 200, "checkpoints_h": [0.1, 1, 5, 10, 100, 200]},
         "Figs. 3.16/3.17: more vehicles raise ξ(κ) towards the upper-left corner; "
         "vehicles and mission time are roughly exchangeable (5 vehicles after 200 h ≈ "
         "200 vehicles after 5 h), given a minimal mission time (mixing).",
@@ -79,7 +85,7 @@ FIGURES = [
         "4.1",
         "mcmc_fig_4_1",
         ("tvd", "kappa"),
-        {"runs": 100, "mission_time_h": 500, "checkpoints_h": [1, 5, 10, 50, 100, 500]},
+        {"runs": 100, "mission_time_h": 500, "checkpoints_h": [1, 5, 10, 40, 50, 100, 500]},
         "Figs. 4.1/4.2: variable velocity converges almost as Alg. 3.1 and improves its "
         "optimisation (κ at ξ = 90 %); a higher acceptance c is better, σ_v matters little.",
         (
@@ -100,7 +106,7 @@ FIGURES = [
         "4.8",
         "mcmc_fig_4_8",
         ("tvd", "kappa"),
-        {"runs": 20},
+        {"runs": 20, "checkpoints_h": [1, 5, 10, 20, 40, 50, 100, 200]},
         "VMCMC reaches a given κ in less real time than its base algorithms: VMCMC-NH-VV "
         "needs only 5 h for κ < 1 %; VMCMC-VV has κ < 1 % after 40 h where VV alone has 7 % "
         "(Figs. 4.8-4.10).",
@@ -125,6 +131,47 @@ FIGURES = [
         "NH concentrates the mass around the global maximum; with VV even more so.",
     ),
 ]
+
+
+# What the thesis prints in its text (κ at ξ = 90 %), set beside ours: (figure, setting,
+# hours, as printed, the value, "=" or "<").
+THESIS_POINTS = [
+    ("3.16", "V_1", 200.0, "1 vehicle: κ = 32 % after 200 h (§3.4.3)", 0.32, "="),
+    ("3.16", "V_200", 1.0, "200 vehicles: κ = 40 % after 1 h (§3.4.3)", 0.40, "="),
+    ("4.1", "VV", 40.0, "Alg. 4.1: κ = 7 % after 40 h (§4.3.3, against VMCMC-VV)", 0.07, "="),
+    ("4.8", "VMCMC-VV", 40.0, "VMCMC-VV: κ < 1 % after 40 h (§4.3.3)", 0.01, "<"),
+    ("4.8", "VMCMC-NH-VV", 5.0, "VMCMC-NH-VV: κ < 1 % after 5 h (§4.3.3)", 0.01, "<"),
+]
+
+
+def thesis_rows(fig: Figure, study: StudySpec, out: Path) -> list[str]:
+    """Thesis (as printed) | ours with its 95 % interval and run count | inside?"""
+    rows = []
+    for key, name, hours, printed, value, rel in THESIS_POINTS:
+        if key != fig.key:
+            continue
+        r = load_runs(out / name)
+        if not r:
+            continue
+        spec = next(s for s in study.settings if s.name == name)
+        h = r["checkpoints"][0] * Setting(study, spec).sampler_spec.period / 3600
+        j = int(np.argmin(abs(h - hours)))
+        if abs(h[j] - hours) > 1e-6:
+            rows.append(f"| {printed} | not at this size (checkpoints {h.tolist()} h) | – |")
+            continue
+        k = r["kappa"][:, j]
+        ours = kappa_at(k, study.xi)
+        lo, hi = bootstrap_interval(k, "kappa_at", study.xi, seed=study.seed)
+        inside = lo <= value <= hi if rel == "=" else lo < value
+        rows.append(
+            f"| {printed} | {100 * ours:.2f} % [{100 * lo:.2f}, {100 * hi:.2f}] "
+            f"({len(k)} runs × {Setting(study, spec).vehicles}) | {'yes' if inside else 'no'} |"
+        )
+    if not rows:
+        return []
+    head = ["| the thesis prints | ours [95 % interval] (runs × vehicles) | thesis inside? |",
+            "|---|---|---|"]  # fmt: skip
+    return [*head, *rows, ""]
 
 
 def reduced(study: StudySpec, fig: Figure, full: bool) -> StudySpec:
@@ -152,13 +199,19 @@ def _curves(study, settings, runs, key, ax, title):
                     ms=3,
                     label=f"{name}, to the mean",
                 )
+            band = [bootstrap_interval(r["tvd_final"][:, j], seed=study.seed)
+                    for j in range(r["tvd_final"].shape[1])]  # fmt: skip
         else:
             y = np.maximum(
                 [kappa_at(r["kappa"][:, j], study.xi) for j in range(r["kappa"].shape[1])], 1e-5
             )
+            band = [bootstrap_interval(r["kappa"][:, j], "kappa_at", study.xi, seed=study.seed)
+                    for j in range(r["kappa"].shape[1])]  # fmt: skip
+        lo, hi = np.maximum(np.array(band).T, 1e-6 if key == "tvd" else 1e-5)
         if key == "tvd":  # the last checkpoint is the final itself: TVD 0, off a log axis
-            hours, y = hours[:-1], y[:-1]
-        ax.loglog(hours, y, marker="o", ms=3, label=name)
+            hours, y, lo, hi = hours[:-1], y[:-1], lo[:-1], hi[:-1]
+        line = ax.loglog(hours, y, marker="o", ms=3, label=name)
+        ax.fill_between(hours, lo, hi, color=line[0].get_color(), alpha=0.2, lw=0)
     ax.set(
         xlabel="mission time (h)",
         title=title,
@@ -221,24 +274,35 @@ def plot_figure(fig: Figure, study: StudySpec, out: Path, img: Path) -> list[str
 
 
 def headline(study: StudySpec, out: Path) -> list[str]:
+    """Per setting its size, final κ and, for a study with more than one checkpoint, the
+    mean TVD to the run's final at the first (with one checkpoint it is 0 by definition);
+    each figure with its 95 % bootstrap interval over runs."""
+    loaded = {spec.name: load_runs(out / spec.name) for spec in study.settings}
+    several = any(r and r["kappa"].shape[1] > 1 for r in loaded.values())
     rows = [
-        "| setting | runs × vehicles | hours | κ at ξ = 90 % (final) | mean TVD at the first "
-        "checkpoint | sample gain (VMCMC, Fig. 4.9) |",
-        "|---|---|---|---|---|---|",
+        "| setting | runs × vehicles | hours | κ at ξ = 90 % (final) [95 %] |"
+        + (" mean TVD at the first checkpoint [95 %] |" if several else "")
+        + " sample gain (VMCMC, Fig. 4.9) |",
+        "|---|---|---|---|" + ("---|" if several else "") + "---|",
     ]
     for spec in study.settings:
-        r = load_runs(out / spec.name)
+        r = loaded[spec.name]
         if not r:
             continue
         s = Setting(study, spec)
-        rows.append(
-            f"| {spec.name} | {len(r['run'])} × {s.vehicles} | "
-            f"{s.steps * s.sampler_spec.period / 3600:g} | "
-            f"{kappa_at(r['kappa'][:, -1], study.xi):.4f} | "
-            f"{r['tvd_final'][:, 0].mean():.3f} | "
-            + ("–" if np.isnan(r["sample_gain"]).all() else f"{np.nanmean(r['sample_gain']):.1f}")
-            + " |"
-        )
+        lo, hi = bootstrap_interval(r["kappa"][:, -1], "kappa_at", study.xi, seed=study.seed)
+        cells = [
+            spec.name,
+            f"{len(r['run'])} × {s.vehicles}",
+            f"{s.steps * s.sampler_spec.period / 3600:g}",
+            f"{kappa_at(r['kappa'][:, -1], study.xi):.4f} [{lo:.4f}, {hi:.4f}]",
+        ]
+        if several:
+            tlo, thi = bootstrap_interval(r["tvd_final"][:, 0], seed=study.seed)
+            cells.append(f"{r['tvd_final'][:, 0].mean():.3f} [{tlo:.3f}, {thi:.3f}]")
+        gain = r["sample_gain"]
+        cells.append("–" if np.isnan(gain).all() else f"{np.nanmean(gain):.1f}")
+        rows.append("| " + " | ".join(cells) + " |")
     return rows
 
 
@@ -257,18 +321,29 @@ def main() -> None:
             continue
         study = reduced(load_study(fig.study), fig, args.full)
         out = Path(args.runs_dir) / ("full" if args.full else "reduced") / fig.study
-        t0 = time.perf_counter()
-        run_study(study, out, log=lambda m: None)
-        took = time.perf_counter() - t0
+        summary = run_study(study, out, log=lambda m: None)
+        cold = summary["compute"]  # what computing the runs cost, however often resumed
         files = plot_figure(fig, study, out, img)
-        print(f"Fig. {fig.key}: {took:.0f} s")
+        print(f"Fig. {fig.key}: {cold['seconds']:.0f} s for {cold['runs_computed']} runs")
         size = "full size" if args.full else "reduced"
+        steps = sum(
+            row["runs"] * row["vehicles"] * Setting(study, spec).steps
+            for spec in study.settings
+            for row in [summary["settings"].get(spec.name)]
+            if row
+        )
         sections += [
-            f"## Fig. {fig.key} — `scenarios/{fig.study}.yaml` ({size}, {took:.0f} s here)",
+            f"## Fig. {fig.key} — `scenarios/{fig.study}.yaml` ({size})",
             "",
             f"**Thesis:** {fig.reading}",
             "",
+            f"Computed cold in {cold['seconds']:.0f} s on {cold.get('cpus', '?')} cores "
+            f"({cold['runs_computed']} runs; the study is {steps / 1e6:.0f} M vehicle-steps).",
+            "",
+            *thesis_rows(fig, study, out),
             *headline(study, out),
+            "",
+            *kappa_table(study, summary["settings"]),
             "",
             *[f"![Fig. {fig.key}](img/{f})" for f in files],
             "",
@@ -280,7 +355,12 @@ def main() -> None:
         + (" --full" if args.full else "")
         + ". Reduced runs use fewer runs and shorter missions than the thesis (each "
         "section says which); `--full` runs the thesis' sizes. VMCMC (Figs. 4.8–4.10) "
-        "runs on the tiled regression (docs/mcmc.md).",
+        "runs on the tiled regression (docs/mcmc.md). Every κ and TVD figure carries its "
+        "95 % percentile-bootstrap interval over runs, as `value [low, high]` and as bands "
+        "in the plots; the per-checkpoint table lists every checkpoint; the timings are "
+        "those of computing the runs (cold), kept with the runs when a sweep resumes. Where "
+        "the thesis prints a number in its text, it is set beside ours with the interval "
+        "and the run count behind it.",
         "",
         *sections,
     ]

@@ -70,3 +70,36 @@ def kappa_at(kappas: np.ndarray, xi: float) -> float:
     if not 0.0 < xi <= 1.0 or k.size == 0:
         raise ValueError(f"xi must lie in (0, 1] and kappas be non-empty, got {xi}, {k.size}")
     return float(k[max(int(np.ceil(xi * k.size - 1e-9)) - 1, 0)])
+
+
+BOOTSTRAP = 2000  # resamples: the 2.5 % and 97.5 % points move < 1 % of their value beyond
+
+
+def bootstrap_interval(
+    values: np.ndarray,
+    statistic: str = "mean",
+    xi: float = 0.9,
+    level: float = 0.95,
+    resamples: int = BOOTSTRAP,
+    seed: int = 0,
+) -> tuple[float, float]:
+    """Percentile-bootstrap interval over runs (Efron & Tibshirani 1993, §13.3) of the
+    mean of `values` (one per run) or, with statistic "kappa_at", of κ at ξ = xi (the
+    (⌈ξ R⌉)-th smallest of R). Runs are independent (each has its own streams), so
+    resampling them with replacement is the bootstrap of the study; `seed` makes the
+    interval reproducible. A quantile statistic of few runs has a coarse interval: its
+    ends are order statistics of the sample."""
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or v.size == 0:
+        raise ValueError("one value per run, at least one run")
+    rng = np.random.default_rng(seed)
+    draws = v[rng.integers(0, v.size, size=(resamples, v.size))]
+    if statistic == "mean":
+        stats = draws.mean(axis=1)
+    elif statistic == "kappa_at":
+        k = max(int(np.ceil(xi * v.size - 1e-9)) - 1, 0)
+        stats = np.partition(draws, k, axis=1)[:, k]
+    else:
+        raise ValueError(f"statistic {statistic!r}: 'mean' or 'kappa_at'")
+    lo, hi = np.quantile(stats, [(1 - level) / 2, (1 + level) / 2])
+    return float(lo), float(hi)
