@@ -96,6 +96,17 @@ def test_a_formation_has_a_tab_per_helicopter(tmp_path):
     assert_named(rrd)
 
 
+def test_a_horizon_sweep_has_a_tab_per_horizon(tmp_path):
+    rrd = record(tmp_path, "heli_horizon_sweep", 1)
+    views = recorded_views(rrd)
+    for n in (2, 7, 18, 60, 110):  # each flight its room, following it, and its series
+        room = views[f"N{n} flight room"]
+        assert room["origin"] == f"N{n}/room"
+        assert room["eye"]["tracking_entity"] == f"N{n}/room/mcx2/body"
+        assert views[f"N{n} mcx2 RMS error"]["origin"] == f"N{n}/mcx2/rms_cm"
+    assert_named(rrd)
+
+
 def test_auropas_opens_on_the_platform_its_cameras_and_their_detections(tmp_path):
     rrd = record(tmp_path, "ptz_patrol_slp", 8)
     views = recorded_views(rrd)

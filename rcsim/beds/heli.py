@@ -415,6 +415,11 @@ class HeliBed(Bed):
             static=True,
         )
 
+    @property
+    def _tag(self) -> str:
+        """What a view's name starts with: the flight's prefix in a horizon sweep."""
+        return f"{self.prefix.rstrip('/')} " if self.prefix else ""
+
     def room_view(self) -> rrb.Spatial3DView:
         """The flight room in 3-D, the eye turning to follow the (lead) helicopter: it
         stands behind and above the flight, 0.8 m beyond the farthest point of the
@@ -428,7 +433,7 @@ class HeliBed(Bed):
         away = np.array([-1.0, -1.1, 0.6]) / np.linalg.norm([-1.0, -1.1, 0.6])
         return rrb.Spatial3DView(
             origin=f"{self.prefix}room",
-            name="flight room",
+            name=f"{self._tag}flight room",
             eye_controls=rrb.EyeControls3D(
                 position=mid + (reach + 0.8) * away,
                 look_target=mid,
@@ -440,24 +445,24 @@ class HeliBed(Bed):
     def blueprint(self) -> rrb.Blueprint:
         """The room in 3-D; per helicopter (a tab each in a formation) its RMS error so
         far, its error, its inputs and its MPC's solve time."""
-        tabs = [
-            rrb.Vertical(
-                rrb.TimeSeriesView(origin=f"{series}/rms_cm", name=f"{c.name} RMS error"),
-                rrb.TimeSeriesView(origin=f"{series}/error_m", name=f"{c.name} error (m)"),
-                rrb.TimeSeriesView(origin=f"{series}/inputs", name=f"{c.name} inputs"),
-                rrb.TimeSeriesView(origin=f"{series}/solver_ms", name=f"{c.name} MPC solve (ms)"),
-                name=c.name,
-            )
-            for c in self.craft
-            for _, series in [self._entity(c)]
-        ]
-        return rrb.Blueprint(
-            rrb.Horizontal(
-                self.room_view(),
-                rrb.Tabs(*tabs) if len(tabs) > 1 else tabs[0],
-                column_shares=[3, 2],
-            ),
-            collapse_panels=True,
+        return rrb.Blueprint(self.layout(), collapse_panels=True)
+
+    def layout(self, name: str | None = None) -> rrb.Horizontal:
+        """`blueprint`'s container (a horizon sweep puts one per N in a tab)."""
+        views = (("rms_cm", "RMS error"), ("error_m", "error (m)"), ("inputs", "inputs"),
+                 ("solver_ms", "MPC solve (ms)"))  # fmt: skip
+        tabs = []
+        for c in self.craft:
+            _, series = self._entity(c)
+            tag = f"{self._tag}{c.name}"
+            plots = [rrb.TimeSeriesView(origin=f"{series}/{what}", name=f"{tag} {title}")
+                     for what, title in views]  # fmt: skip
+            tabs.append(rrb.Vertical(*plots, name=c.name))
+        return rrb.Horizontal(
+            self.room_view(),
+            rrb.Tabs(*tabs) if len(tabs) > 1 else tabs[0],
+            column_shares=[3, 2],
+            name=name,
         )
 
     # -- results -----------------------------------------------------------------------

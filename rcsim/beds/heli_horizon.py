@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import rerun.blueprint as rrb
+
 from rcsim.bed import Bed
 from rcsim.beds.heli import HeliBed
 from rcsim.config.heli import HeliScenario
@@ -24,15 +26,20 @@ class HeliHorizonSweep(Bed):
 
     def advance(self, duration: float, progress: bool | None) -> None:
         s = self.scenario
-        for n in s.sweep.horizons:
-            ctrl = s.controller.model_copy(update={"horizon": n})
-            bed = HeliBed(s.model_copy(update={"controller": ctrl}), self.recorder, f"N{n}/")
-            self.runs[n] = bed
-            bed.log_static()
-            try:
-                bed.advance(duration, progress)
-            finally:
-                bed.close()  # its buffered series sent
+        try:
+            for n in s.sweep.horizons:
+                ctrl = s.controller.model_copy(update={"horizon": n})
+                bed = HeliBed(s.model_copy(update={"controller": ctrl}), self.recorder, f"N{n}/")
+                self.runs[n] = bed
+                bed.log_static()
+                try:
+                    bed.advance(duration, progress)
+                finally:
+                    bed.close()  # its buffered series sent
+        finally:  # the layout of the flights flown, also when the sweep is cut short
+            if self.recorder is not None and self.runs:
+                tabs = [bed.layout(f"N = {n}") for n, bed in self.runs.items()]
+                self.recorder.send_blueprint(rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=True))
 
     def results(self) -> dict:
         per_n = {}
