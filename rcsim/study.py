@@ -29,6 +29,7 @@ class DomainSpec(Strict):
     kind: Literal["disc", "rectangle", "polygon"] = "disc"
     radius: Pos = 1000.0  # m, §3.4.1
     bounds: tuple[float, float, float, float] | None = None  # rectangle
+    border: bool = False  # rectangle: turn before an edge, as on the disc (docs/mcmc.md)
     vertices: list[tuple[float, float]] | None = None  # polygon
 
     def build(self) -> Domain:
@@ -38,7 +39,7 @@ class DomainSpec(Strict):
             if self.bounds is None:
                 raise ValueError("domain.bounds: a rectangle needs (xmin, xmax, ymin, ymax)")
             try:
-                return Rectangle(*self.bounds)
+                return Rectangle(*self.bounds, border=self.border)
             except ValueError:
                 raise ValueError(
                     f"domain.bounds: {self.bounds} (xmin, xmax, ymin, ymax) is an empty "

@@ -1,5 +1,7 @@
 """The MCMC library against known answers (thesis Ch. 3–4, SPEC §1)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,7 @@ from controllers.mcmc.fields import ExponentialSources, GaussianSources, Gridded
 from controllers.mcmc.metrics import bin_index, kappa, kappa_at, success_rate, tvd
 from controllers.mcmc.samplers import MCMCParams, Sampler
 
+ROOT = Path(__file__).resolve().parents[1]
 R = 1000.0
 W = np.array([0.3, 0.7, 0.9])
 FIXED = np.array([[0.0, 250.0], [310.0, 450.0], [470.0, -320.0]])
@@ -320,3 +323,49 @@ def test_bootstrap_intervals_cover_as_the_normal_theory_says():
     assert np.isclose(np.sort(k), klo).any() and np.isclose(np.sort(k), khi).any()
     with pytest.raises(ValueError, match="'mean' or 'kappa_at'"):
         bootstrap_interval(k, "median")
+
+
+def test_the_rectangle_border_turns_a_vehicle_before_an_edge_it_heads_for():
+    p = AUV
+    box = Rectangle(-1000.0, 1000.0, -800.0, 800.0, border=True)
+    s = Sampler(box, p)
+    reach = 2 * (p.step + p.r_d)
+
+    def lam(x, y, th, sampler=s):
+        return K.border(K.RECT, sampler.dpar, x, y, th, p.step, p.r_d, p.d1, p.d2, True)
+
+    x_near = 1000.0 - reach + 1.0  # within reach of the east edge
+    assert lam(x_near, 0.0, 0.0) == 0.0 and lam(x_near, 0.0, 0.3) == 0.0  # heading out: turn
+    assert lam(x_near, 0.0, np.pi) == 1.0  # heading back in: free to keep going
+    assert lam(0.0, 0.0, 0.0) == 1.0  # deep inside: every heading is safe
+    # A corner: heading out of either edge turns; into the room does not.
+    cx, cy = x_near, 800.0 - reach + 1.0
+    assert lam(cx, cy, np.pi / 2) == 0.0 and lam(cx, cy, 0.0) == 0.0
+    assert lam(cx, cy, -3 * np.pi / 4) == 1.0
+    # Off (the default): only leaving Xn forces a turn, as before.
+    plain = Sampler(Rectangle(-1000.0, 1000.0, -800.0, 800.0), p)
+    assert lam(x_near, 0.0, 0.0, plain) == 1.0
+
+
+def test_the_rectangle_border_lowers_the_pile_up_at_edges_and_corners():
+    """tools/corner_density.py at a tenth of its size: a flat field (uniform target),
+    long straight runs; the disc's border keeps its edge at the uniform density."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        from corner_density import density
+    finally:
+        sys.path.pop(0)
+    k, bins = 4, (50, 40)
+
+    def corner_edge(d):
+        c = np.concatenate([d[:k, :k], d[:k, -k:], d[-k:, :k], d[-k:, -k:]], axis=None)
+        edge = np.ones(bins, dtype=bool)
+        edge[k:-k, k:-k] = False
+        return np.nanmean(c), np.nanmean(d[edge])
+
+    plain = corner_edge(density(Rectangle(-1000, 1000, -800, 800), 10, 18000, bins))
+    border = corner_edge(density(Rectangle(-1000, 1000, -800, 800, border=True), 10, 18000, bins))
+    assert plain[0] > 1.25 and plain[1] > 1.1  # the pile-up
+    assert border[0] < plain[0] - 0.08 and border[1] < plain[1] - 0.04  # lowered, not gone

@@ -42,12 +42,16 @@ class Disc:
 
 @dataclass(frozen=True)
 class Rectangle:
-    """Axis-aligned rectangle (the robot platform's search space, §4.5.1)."""
+    """Axis-aligned rectangle (the robot platform's search space, §4.5.1). With `border`
+    the sampler turns a vehicle away from an edge it heads for before it reaches it, as
+    the disc's border function (3.42)–(3.44) does (kernel.border): without it a chain
+    runs into the edge and turns there, and density piles up in the corners."""
 
     xmin: float
     xmax: float
     ymin: float
     ymax: float
+    border: bool = False
 
     def __post_init__(self) -> None:
         if not (self.xmax > self.xmin and self.ymax > self.ymin):

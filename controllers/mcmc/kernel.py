@@ -98,10 +98,46 @@ def _sigmoid(z):
 
 
 @_jit
+def _heading_factor(psi, d2):
+    """f2 of (3.44): 1 for a heading at least π/2 + d2 away from the outward normal
+    (ψ its angle to it, in [0, 2π)), ramping to 0 within d2 of pointing along it."""
+    if psi < 0.5 * math.pi:
+        return min(max((d2 - 0.5 * math.pi + psi) / d2, 0.0), 1.0)
+    if psi < 1.5 * math.pi:
+        return 1.0
+    return min(max((d2 + 1.5 * math.pi - psi) / d2, 0.0), 1.0)
+
+
+@_jit
+def _rect_border(dpar, x, y, th, reach, d1, d2):
+    """The disc's λ per edge of a rectangle, multiplied: f1 from the distance to that edge
+    beyond `reach` (3.43), f2 from the heading against its outward normal (3.44), so a
+    vehicle near an edge and heading out of it (near a corner, out of either) turns."""
+    lam = 1.0
+    for e in range(4):
+        if e == 0:
+            dist, normal = x - dpar[0], math.pi  # west edge, outward −x
+        elif e == 1:
+            dist, normal = dpar[1] - x, 0.0
+        elif e == 2:
+            dist, normal = y - dpar[2], -0.5 * math.pi
+        else:
+            dist, normal = dpar[3] - y, 0.5 * math.pi
+        f1 = min(max((dist - reach) / d1, 0.0), 1.0)
+        if f1 < 1.0:
+            f2 = _heading_factor((th - normal) % TWO_PI, d2)
+            lam *= 1.0 - (1.0 - f1) * (1.0 - f2)
+    return lam
+
+
+@_jit
 def border(kind, dpar, x, y, th, step, rd, d1, d2, keep):
-    """λ(s): (3.42)–(3.44) on a disc; 0 wherever keeping θ leaves Xn (`keep` False)."""
+    """λ(s): (3.42)–(3.44) on a disc, and on a rectangle with its border on (dpar[4]);
+    0 wherever keeping θ leaves Xn (`keep` False)."""
     if not keep:
         return 0.0
+    if kind == RECT and dpar.shape[0] > 4 and dpar[4] > 0.0:
+        return _rect_border(dpar, x, y, th, 2.0 * (step + rd), d1, d2)
     if kind != DISC:
         return 1.0
     edge = dpar[0] - 2.0 * (step + rd)
@@ -110,13 +146,7 @@ def border(kind, dpar, x, y, th, step, rd, d1, d2, keep):
     if inner > 0.0 and r2 < inner * inner:
         return 1.0  # f1 = 1: deep inside, every heading is safe
     f1 = min(max((edge - math.sqrt(r2)) / d1, 0.0), 1.0)
-    psi = (th - math.atan2(y, x)) % TWO_PI
-    if psi < 0.5 * math.pi:
-        f2 = min(max((d2 - 0.5 * math.pi + psi) / d2, 0.0), 1.0)
-    elif psi < 1.5 * math.pi:
-        f2 = 1.0
-    else:
-        f2 = min(max((d2 + 1.5 * math.pi - psi) / d2, 0.0), 1.0)
+    f2 = _heading_factor((th - math.atan2(y, x)) % TWO_PI, d2)
     return 1.0 - (1.0 - f1) * (1.0 - f2)
 
 

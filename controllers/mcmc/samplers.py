@@ -114,7 +114,7 @@ def encode_domain(domain: Domain) -> tuple[int, np.ndarray, np.ndarray]:
     if isinstance(domain, Disc):
         return K.DISC, np.array([domain.radius]), none
     if isinstance(domain, Rectangle):
-        return K.RECT, np.array(domain.bounds, dtype=float), none
+        return K.RECT, np.array([*domain.bounds, float(domain.border)]), none
     if isinstance(domain, Polygon):
         return K.POLY, np.zeros(1), np.asarray(domain.vertices, dtype=float)
     raise TypeError(f"unknown domain {domain!r}")
