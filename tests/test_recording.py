@@ -16,7 +16,7 @@ from rcsim.cli import main
 from rcsim.record import recorded_entities, recorded_series, recorded_views
 
 ROOT = Path(__file__).resolve().parents[1]
-UNIT = re.compile(r"\((cm|m|deg|ms|%|-1\.\.1|0\.\.1|detection events|concentration, 0–1)\)$")
+UNIT = re.compile(r"\((cm|m|deg|ms|%|% of X|-1\.\.1|0\.\.1|detection events|concentration, 0–1)\)$")
 
 
 def record(tmp_path: Path, scenario: str, duration: float) -> Path:
@@ -66,6 +66,17 @@ def test_the_robot_bed_opens_on_the_table_its_image_and_its_errors(tmp_path):
     assert "/world/global_eye/detections" in entities
     assert (rrd.parent / "blueprint.rbl").stat().st_size > 500
     assert text_rows(rrd) == 0  # nothing went wrong: no text
+
+
+def test_the_robot_bed_on_a_field_adds_its_histogram_and_kappa(tmp_path):
+    rrd = record(tmp_path, "epuck_mcmc", 8)
+    views = recorded_views(rrd)
+    assert views["platform and field"]["eye"]["position"][2] > 1.0
+    assert views["histogram (Fig. 4.14)"]["origin"] == "mcmc/histogram"
+    assert views["κ (%)"]["origin"] == "mcmc/kappa_percent"
+    series = assert_named(rrd)
+    assert series["/mcmc/kappa_percent"] == ["κ (% of X)"]
+    assert "/world/field" in set(recorded_entities(rrd))
 
 
 def test_the_helicopter_view_follows_it_with_its_errors_inputs_and_solves(tmp_path):
