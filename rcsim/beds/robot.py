@@ -15,7 +15,6 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from controllers.common.angles import wrap_angle
 from controllers.common.roles import RobotBedContext
 from controllers.epuck.dubins import shortest_path
 from controllers.epuck.navigation import DubinsFollower, NavigationConfig
@@ -390,8 +389,8 @@ class RobotBed(Bed):
         self._catch_up()  # the planner plans on the estimate as of now
         measured = self._measured_poses()
         if not np.isnan(self.references).any():
-            self.metrics.references(self.references, measured, self.world.poses())
-            self._record_reference_errors(t, measured)
+            errors = self.metrics.references(self.references, measured, self.world.poses())
+            self._record_reference_errors(t, *errors)
         refs = self._plan(t, measured)
         period = self.scenario.navigation.T_nav
         paths = []
@@ -516,19 +515,15 @@ class RobotBed(Bed):
             self._series("estimate/covariance", ellipse_columns(z)).add(t, rows)
         rec.log("errors/estimate_cm", rr.Scalars(100.0 * err))  # a named series per robot
 
-    def _record_reference_errors(self, t: float, measured: np.ndarray) -> None:
-        """Fig. 4.12's errors as the planner issues the next references: how far each
-        robot's measured pose is from the reference it was given."""
+    def _record_reference_errors(self, t: float, position: np.ndarray, heading: np.ndarray) -> None:
+        """Fig. 4.12's errors (the metrics' own, m and rad) as the planner issues the next
+        references; a robot out of the run is a gap (NaN)."""
         if self.recorder is None:
             return
         rec = self.recorder
         rec.set_time(t)
-        d = measured - self.references
-        off = ~self.active  # robots out of the run: a gap
-        cm = np.where(off, np.nan, 100.0 * np.hypot(d[:, 0], d[:, 1]))
-        deg = np.where(off, np.nan, np.degrees(np.abs(wrap_angle(d[:, 2]))))
-        rec.log("errors/reference_cm", rr.Scalars(cm))
-        rec.log("errors/reference_heading_deg", rr.Scalars(deg))
+        rec.log("errors/reference_cm", rr.Scalars(100.0 * position))
+        rec.log("errors/reference_heading_deg", rr.Scalars(np.degrees(heading)))
 
     def _record_detections(self, taken: float, detections: list, used: dict) -> None:
         """Each robot's detection of a frame (none when it was missed), at the frame's time;

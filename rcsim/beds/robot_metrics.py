@@ -91,8 +91,12 @@ class Metrics:
             self.pair_contacts[pair] = self.pair_contacts.get(pair, 0) + 1
         self._touching = pairs
 
-    def references(self, refs: np.ndarray, measured: np.ndarray, truth: np.ndarray) -> None:
-        """When the next references are issued: how far each robot is from its last one."""
+    def references(
+        self, refs: np.ndarray, measured: np.ndarray, truth: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """When the next references are issued: how far each robot is from its last one.
+        Returns every robot's position (m) and heading (rad) error, NaN for a robot out of
+        the run (the recording's series)."""
         on = self.active
         for i in np.flatnonzero(on):
             self.robot_ref_err[i].append(float(np.hypot(*(measured[i, :2] - refs[i, :2]))))
@@ -100,6 +104,9 @@ class Metrics:
             self.ref_head_err.append(float(abs(wrap_angle(meas[2] - ref[2]))))
             self.ref_pos_err_true.append(float(np.hypot(*(true[:2] - ref[:2]))))
             self.ref_head_err_true.append(float(abs(wrap_angle(true[2] - ref[2]))))
+        d = measured - refs
+        position = np.where(on, np.hypot(d[:, 0], d[:, 1]), np.nan)
+        return position, np.where(on, np.abs(wrap_angle(d[:, 2])), np.nan)
 
     def report(self) -> dict:
         cm = lambda v: [100.0 * x for x in v]  # noqa: E731
