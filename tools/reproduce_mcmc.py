@@ -144,28 +144,25 @@ THESIS_POINTS = [
 ]
 
 
-def thesis_rows(fig: Figure, study: StudySpec, out: Path) -> list[str]:
-    """Thesis (as printed) | ours with its 95 % interval and run count | inside?"""
+def thesis_rows(fig: Figure, study: StudySpec, table: dict) -> list[str]:
+    """Thesis (as printed) | ours with its 95 % interval and run count | inside? — from the
+    sweep's table (rcsim.sweep.aggregate), which holds every checkpoint's κ and interval."""
+    key = f"kappa_at_xi_{study.xi:g}"
     rows = []
-    for key, name, hours, printed, value, rel in THESIS_POINTS:
-        if key != fig.key:
+    for fig_key, name, hours, printed, value, rel in THESIS_POINTS:
+        row = table.get(name)
+        if fig_key != fig.key or row is None:
             continue
-        r = load_runs(out / name)
-        if not r:
-            continue
-        spec = next(s for s in study.settings if s.name == name)
-        h = r["checkpoints"][0] * Setting(study, spec).sampler_spec.period / 3600
+        h = np.array(row["hours"])
         j = int(np.argmin(abs(h - hours)))
-        if abs(h[j] - hours) > 1e-6:
+        if abs(h[j] - hours) > 1e-3:  # the table's hours are rounded to 3 decimals
             rows.append(f"| {printed} | not at this size (checkpoints {h.tolist()} h) | – |")
             continue
-        k = r["kappa"][:, j]
-        ours = kappa_at(k, study.xi)
-        lo, hi = bootstrap_interval(k, "kappa_at", study.xi, seed=study.seed)
+        ours, (lo, hi) = row[key][j], row[f"{key}_ci95"][j]
         inside = lo <= value <= hi if rel == "=" else lo < value
         rows.append(
             f"| {printed} | {100 * ours:.2f} % [{100 * lo:.2f}, {100 * hi:.2f}] "
-            f"({len(k)} runs × {Setting(study, spec).vehicles}) | {'yes' if inside else 'no'} |"
+            f"({row['runs']} runs × {row['vehicles']}) | {'yes' if inside else 'no'} |"
         )
     if not rows:
         return []
@@ -273,35 +270,31 @@ def plot_figure(fig: Figure, study: StudySpec, out: Path, img: Path) -> list[str
     return files
 
 
-def headline(study: StudySpec, out: Path) -> list[str]:
+def headline(study: StudySpec, table: dict) -> list[str]:
     """Per setting its size, final κ and, for a study with more than one checkpoint, the
     mean TVD to the run's final at the first (with one checkpoint it is 0 by definition);
-    each figure with its 95 % bootstrap interval over runs."""
-    loaded = {spec.name: load_runs(out / spec.name) for spec in study.settings}
-    several = any(r and r["kappa"].shape[1] > 1 for r in loaded.values())
+    each figure with its 95 % bootstrap interval over runs — from the sweep's table."""
+    key = f"kappa_at_xi_{study.xi:g}"
+    several = any(len(row["hours"]) > 1 for row in table.values())
     rows = [
         "| setting | runs × vehicles | hours | κ at ξ = 90 % (final) [95 %] |"
         + (" mean TVD at the first checkpoint [95 %] |" if several else "")
         + " sample gain (VMCMC, Fig. 4.9) |",
         "|---|---|---|---|" + ("---|" if several else "") + "---|",
     ]
-    for spec in study.settings:
-        r = loaded[spec.name]
-        if not r:
-            continue
-        s = Setting(study, spec)
-        lo, hi = bootstrap_interval(r["kappa"][:, -1], "kappa_at", study.xi, seed=study.seed)
+    for name, row in table.items():
+        lo, hi = row[f"{key}_ci95"][-1]
         cells = [
-            spec.name,
-            f"{len(r['run'])} × {s.vehicles}",
-            f"{s.steps * s.sampler_spec.period / 3600:g}",
-            f"{kappa_at(r['kappa'][:, -1], study.xi):.4f} [{lo:.4f}, {hi:.4f}]",
+            name,
+            f"{row['runs']} × {row['vehicles']}",
+            f"{row['hours'][-1]:g}",
+            f"{row[key][-1]:.4f} [{lo:.4f}, {hi:.4f}]",
         ]
         if several:
-            tlo, thi = bootstrap_interval(r["tvd_final"][:, 0], seed=study.seed)
-            cells.append(f"{r['tvd_final'][:, 0].mean():.3f} [{tlo:.3f}, {thi:.3f}]")
-        gain = r["sample_gain"]
-        cells.append("–" if np.isnan(gain).all() else f"{np.nanmean(gain):.1f}")
+            tlo, thi = row["mean_tvd_to_final_ci95"][0]
+            cells.append(f"{row['mean_tvd_to_final'][0]:.3f} [{tlo:.3f}, {thi:.3f}]")
+        gain = row["mean_sample_gain"]
+        cells.append("–" if gain is None else f"{gain:.1f}")
         rows.append("| " + " | ".join(cells) + " |")
     return rows
 
@@ -340,8 +333,8 @@ def main() -> None:
             f"Computed cold in {cold['seconds']:.0f} s on {cold.get('cpus', '?')} cores "
             f"({cold['runs_computed']} runs; the study is {steps / 1e6:.0f} M vehicle-steps).",
             "",
-            *thesis_rows(fig, study, out),
-            *headline(study, out),
+            *thesis_rows(fig, study, summary["settings"]),
+            *headline(study, summary["settings"]),
             "",
             *kappa_table(study, summary["settings"]),
             "",

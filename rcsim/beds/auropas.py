@@ -342,9 +342,9 @@ class AuropasBed(RobotBed):
                     static=True)  # fmt: skip
 
     def blueprint(self) -> rrb.Blueprint:
-        names = [r.name for r in self.scenario.rigs]
         """The platform in 3-D (the rigs' footprints on it); each rig's image with its
         detections; the detection events per camera, and the pan-tilt MPC's solve times."""
+        names = [r.name for r in self.scenario.rigs]
         return rrb.Blueprint(
             rrb.Horizontal(
                 self.platform_view(),
