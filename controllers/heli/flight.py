@@ -158,6 +158,7 @@ class MPCFlightConfig:
     accel_noise: tuple[float, float, float, float] = ACCEL_NOISE
     meas_noise: tuple[float, float, float, float] = MEAS_NOISE
     outlier_gate: float | None = None  # σ of the innovation beyond which a pose is not fused
+    max_tilt: float | None = None  # rad: the cyclic's bounds at this tilt (model.tilt_limited)
 
 
 def mpc_factories(config: MPCFlightConfig, params: HeliParams, period: float):
@@ -175,6 +176,7 @@ def mpc_factories(config: MPCFlightConfig, params: HeliParams, period: float):
             R=tuple(w.R),
             slack_quadratic=w.slack_quadratic,
             slack_linear=w.slack_linear,
+            max_tilt=config.max_tilt,
         )
 
     def make_lti(yaw: float) -> SetpointMPC:

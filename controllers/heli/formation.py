@@ -31,6 +31,85 @@ def omega(phi: float) -> np.ndarray:
     return m
 
 
+Offsets = list[tuple[float, float, float, float, float]]  # (t, dx, dy, dz, dψ), each held from t
+
+
+def held(offsets: Offsets, t: float) -> np.ndarray:
+    """The offset (dx, dy, dz, dψ) of a schedule in force at t."""
+    d = offsets[0][1:]
+    for ti, *di in offsets:
+        if ti <= t + 1e-9:
+            d = di
+    return np.asarray(d, dtype=float)
+
+
+def held_over(offsets: Offsets, t: np.ndarray) -> np.ndarray:
+    """`held` at each of the times t: (len(t), 4)."""
+    times = np.array([o[0] for o in offsets])
+    rows = np.maximum(np.searchsorted(times, np.asarray(t) + 1e-9, side="right") - 1, 0)
+    return np.array([o[1:] for o in offsets], dtype=float)[rows]
+
+
+def offset_window(xs: np.ndarray, us: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(6.41): Ω(φ) x*_i + d for a plan's states (N+1, 11), its inputs (N, 4) rotated
+    alike (φ = −dψ, held over the horizon); the integrators' reference is zero."""
+    W = omega(-d[3])
+    ref = xs @ W.T
+    ref[:, :4] += d
+    ref[:, 8:] = 0.0
+    u = np.array(us, dtype=float)
+    u[:, :2] = us[:, :2] @ W[4:6, 4:6].T
+    return ref, u
+
+
+class Composed:
+    """An offset made of schedules: Σ c_k held(offsets_k, t). A follower re-assigned when
+    its leader leaves keeps its place (its offset plus the leaver's); when the lead passes
+    to a helicopter, the others' offsets are taken relative to it (minus its own), so every
+    place stays where it was."""
+
+    def __init__(self, terms: list[tuple[float, Offsets]]):
+        self.terms = list(terms)
+
+    def __call__(self, t: float) -> np.ndarray:
+        d = np.zeros(4)
+        for c, offsets in self.terms:
+            d += c * held(offsets, t)
+        return d
+
+    def over(self, t: np.ndarray) -> np.ndarray:
+        """The offset at each of the times t: (len(t), 4)."""
+        d = np.zeros((len(t), 4))
+        for c, offsets in self.terms:
+            d += c * held_over(offsets, t)
+        return d
+
+    def __add__(self, other: Composed) -> Composed:
+        return Composed(self.terms + other.terms)
+
+    def __neg__(self) -> Composed:
+        return Composed([(-c, o) for c, o in self.terms])
+
+    def __sub__(self, other: Composed) -> Composed:
+        return self + (-other)
+
+
+class LeadReference:
+    """The mission's trajectory offset by d(t): what a helicopter handed the lead flies —
+    the place it held beside the old leader, so the formation keeps its shape."""
+
+    def __init__(self, trajectory, offset: Composed):
+        self.trajectory, self.offset = trajectory, offset
+        self.w = trajectory.w
+
+    def setpoint(self, t: float) -> np.ndarray:
+        return self.trajectory.setpoint(t) + self.offset(t)
+
+    def window(self, p: HeliParams, t: float, horizon: int) -> tuple[np.ndarray, np.ndarray]:
+        xs, us = self.trajectory.window(p, t, horizon)
+        return offset_window(xs, us, self.offset(t))
+
+
 class FollowReference:
     """The follower's reference from its leader's controller: its state estimate and plan
     (the shipped FlightController's `last_x`, `mpc.plan_x`, `mpc.plan_u`). A leader flown
@@ -41,13 +120,14 @@ class FollowReference:
     def __init__(
         self,
         leader,
-        offsets: list[tuple[float, float, float, float, float]],
+        offsets: Offsets,
         params: HeliParams,
         leader_pose=None,
     ):
         if not offsets or offsets[0][0] != 0.0:
             raise ValueError("a follower's offsets start at t = 0")
         self.leader, self.offsets, self.p = leader, offsets, params
+        self.offset = Composed([(1.0, offsets)])  # replaced when its leader changes
         self.leader_pose = leader_pose
         self.u_hover = np.array([0.0, 0.0, params.hover_uz, 0.0])
         self.has_plan = hasattr(leader, "last_x") and hasattr(leader, "mpc")
@@ -55,9 +135,12 @@ class FollowReference:
         if not self.has_plan and leader_pose is None:
             raise ValueError("a leader without a plan needs leader_pose")
 
-    def follow(self, leader, leader_pose=None) -> None:
-        """From now on, keep the offset from another leader (a run-time reassignment)."""
+    def follow(self, leader, leader_pose=None, offset: Composed | None = None) -> None:
+        """From now on, keep the offset (this one's, or `offset`) from another leader (a
+        run-time reassignment)."""
         self.leader, self.leader_pose = leader, leader_pose or self.leader_pose
+        if offset is not None:
+            self.offset = offset
         self.has_plan = hasattr(leader, "last_x") and hasattr(leader, "mpc")
         self.lost = False
 
@@ -67,13 +150,6 @@ class FollowReference:
         x = np.zeros(NX)
         x[:4] = self.leader_pose()
         return x
-
-    def offset(self, t: float) -> np.ndarray:
-        d = self.offsets[0][1:]
-        for ti, *di in self.offsets:
-            if ti <= t + 1e-9:
-                d = di
-        return np.asarray(d, dtype=float)
 
     def _leader(self, horizon: int) -> tuple[np.ndarray, np.ndarray]:
         """The leader's state and plan: states x_0…x_N (N+1, 11), inputs (N, 4); before
@@ -106,12 +182,4 @@ class FollowReference:
 
     def window(self, p: HeliParams, t: float, horizon: int) -> tuple[np.ndarray, np.ndarray]:
         """(6.41): Ω(φ) x*_L,i + d for the states, the rotated leader inputs for u."""
-        d = self.offset(t)
-        xs, us = self._leader(horizon)
-        W = omega(-d[3])
-        ref = xs @ W.T
-        ref[:, :4] += d
-        ref[:, 8:] = 0.0  # the integrators' reference is zero
-        u = us.copy()
-        u[:, :2] = us[:, :2] @ W[4:6, 4:6].T
-        return ref, u
+        return offset_window(*self._leader(horizon), self.offset(t))

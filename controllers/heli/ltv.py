@@ -43,6 +43,7 @@ from controllers.heli.model import (
     dynamics,
     euler,
     hover_linearisation,
+    input_bounds,
     scale_system,
 )
 from controllers.heli.mpc import MPCBase, MPCConfig
@@ -217,9 +218,10 @@ class _Stagewise(_LTVBase):
         self.nnz, self.nrow = len(rows), nrow
         lbx = np.full(self.nz, -np.inf)
         ubx = np.full(self.nz, np.inf)
+        lo, hi = input_bounds(self.p, self.c.max_tilt, 1)
         for k in range(N):
             u = self._xi(k) + NX
-            lbx[u : u + NU], ubx[u : u + NU] = -1.0, 1.0
+            lbx[u : u + NU], ubx[u : u + NU] = lo, hi
             lbx[u + NU : u + NV] = 0.0
         self.lbx, self.ubx = lbx, ubx
         self.x_idx = np.concatenate(
@@ -370,14 +372,15 @@ class CondensedLTVMPC(_LTVBase):
             opts,
         )
         sym = {k: ca.MX.sym(k, len(v)) for k, v in self._bufs.items()}
+        lo, hi = input_bounds(params, config.max_tilt, N)
         sol = solver(
             h=ca.reshape(sym["h"], nv, nv),
             a=ca.reshape(sym["a"], na, nv),
             g=sym["g"],
             lba=sym["lba"],
             uba=sym["uba"],
-            lbx=np.concatenate([np.full(N * NU, -1.0), np.zeros(nc)]),
-            ubx=np.concatenate([np.full(N * NU, 1.0), np.full(nc, np.inf)]),
+            lbx=np.concatenate([lo, np.zeros(nc)]),
+            ubx=np.concatenate([hi, np.full(nc, np.inf)]),
         )
         self.step = ca.Function("heli_ltv_condensed", list(sym.values()), [sol["x"]])
         self._z = np.zeros(nv)

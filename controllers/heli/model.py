@@ -102,6 +102,26 @@ U_LOW = np.array([-1.0, -1.0, 0.0, -0.4])
 U_HIGH = np.array([1.0, 1.0, 1.0, 0.4])
 
 
+def tilt_limited(p: HeliParams, max_tilt: float | None) -> np.ndarray:
+    """The cyclic inputs' bound |u_x|, |u_y| (≤ 1) at which the rotor disc reaches
+    `max_tilt` (rad) at hover thrust: (6.5)'s ẍ_B = b_x u_x is the thrust's horizontal
+    part, g tan θ, so u beyond g tan θ_max / b does nothing on an airframe whose cyclic
+    ends there. None: the sticks' own range."""
+    if max_tilt is None:
+        return np.ones(2)
+    a = G * np.tan(max_tilt)
+    return np.minimum(1.0, [a / p.bx, a / p.by])
+
+
+def input_bounds(p: HeliParams, max_tilt: float | None, horizon: int):
+    """Scaled input bounds (6.21) over a horizon, (N NU,) each: the sticks' [−1, 1],
+    the cyclic's narrowed to the tilt limit."""
+    lo, hi = U_LOW.copy(), U_HIGH.copy()
+    cap = tilt_limited(p, max_tilt)
+    lo[:2], hi[:2] = -cap, cap
+    return np.tile((lo - S_U) / D_U, horizon), np.tile((hi - S_U) / D_U, horizon)
+
+
 def scale_system(Ad: np.ndarray, Bd: np.ndarray, cd: np.ndarray):
     """The discrete system in scaled coordinates: x̃' = Ã x̃ + B̃ ũ + c̃."""
     Dx, Du = np.diag(D_X), np.diag(D_U)

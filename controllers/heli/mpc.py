@@ -36,6 +36,7 @@ from controllers.heli.model import (
     HeliParams,
     euler,
     hover_linearisation,
+    input_bounds,
     scale_system,
 )
 
@@ -60,6 +61,9 @@ class MPCConfig:
     slack_linear: float = SLACK_LINEAR  # σ
     solver: str = "qpoases"
     solver_options: dict = field(default_factory=dict)
+    # The rotor disc's tilt limit (rad) in the input bounds (model.tilt_limited); None:
+    # the thesis' [−1, 1] on the cyclic.
+    max_tilt: float | None = None
 
 
 class MPCBase:
@@ -148,8 +152,9 @@ class LTIMPC(MPCBase):
         self.solver = ca.conic(
             "heli_mpc", config.solver, {"h": self.H.sparsity(), "a": self.A.sparsity()}, opts
         )
-        self.lbx = np.concatenate([np.full(N * NU, -1.0), np.zeros(nc)])
-        self.ubx = np.concatenate([np.full(N * NU, 1.0), np.full(nc, np.inf)])
+        lo, hi = input_bounds(params, config.max_tilt, N)
+        self.lbx = np.concatenate([lo, np.zeros(nc)])
+        self.ubx = np.concatenate([hi, np.full(nc, np.inf)])
         self.nv, self.nc = nv, nc
         self.u_eq = (np.array([0.0, 0.0, params.hover_uz, 0.0]) - S_U) / D_U
         self._init_common()

@@ -19,14 +19,17 @@ import rerun.blueprint as rrb
 
 from controllers.common.angles import wrap
 from controllers.common.roles import HeliContext
-from controllers.heli.formation import FollowReference
+from controllers.heli.formation import FollowReference, LeadReference
 from controllers.heli.geofence import FencedReference
 from controllers.heli.model import HeliParams
+from controllers.heli.pad import PadTransit
 from rcsim.bed import Bed
-from rcsim.beds.heli_craft import Craft, LinkedLeader
+from rcsim.beds.heli_craft import Craft, LinkedLeader, rest_height
 from rcsim.beds.heli_reference import flight_spec, geofence, plant_values, reference_trajectory
+from rcsim.beds.heli_roster import LEAD, Roster
 from rcsim.config import as_config
 from rcsim.config.heli import HeliScenario
+from rcsim.devices.downwash import downwash_forces
 from rcsim.devices.helicopter import Gusts, HelicopterPlant
 from rcsim.devices.lab_pc import ComputeConfig, LabPC
 from rcsim.devices.links import DelayConfig, DelayLink, Dsm2Config, Dsm2Link, Vicon, ViconConfig
@@ -102,7 +105,11 @@ class HeliBed(Bed):
         )
         hover = np.array([0.0, 0.0, params.hover_uz, 0.0])
         d = s.disturbance
-        starts = [s.start, *(f.start for f in followers)]
+        # A follower that joins later waits on its pad (x, y of its start), on its skids.
+        rest = rest_height(self.scene, 0)
+        starts = [s.start, *((*f.start[:2], rest, f.start[3]) if f.join > 0 else f.start
+                             for f in followers)]  # fmt: skip
+        parked = [False, *(f.join > 0 for f in followers)]
         self.craft: list[Craft] = []
         for i, (name, start) in enumerate(zip(names, starts, strict=True)):
             # Streams per helicopter: the leader's are the single-helicopter bed's.
@@ -120,7 +127,9 @@ class HeliBed(Bed):
             plant = HelicopterPlant(self.model, f"{name}/", gusts)
             link = Dsm2Link(as_config(s.dsm2, Dsm2Config, exclude=("phase",)), rng)
             vicon = Vicon(as_config(s.vicon, ViconConfig), rng)
-            self.craft.append(Craft(name, i, plant, self.scene, start, link, vicon, hover))
+            self.craft.append(
+                Craft(name, i, plant, self.scene, start, link, vicon, hover, parked[i])
+            )
             pc = s.lab_pc
             deadline = pc.deadline_ms if pc.deadline_ms is not None else 1e3 / s.vicon.rate
             self.craft[-1].pc = LabPC(
@@ -133,12 +142,14 @@ class HeliBed(Bed):
         self.trajectory = reference_trajectory(s.reference, s.duration, period)
         # What every controller is asked to fly goes through the room's geofence.
         self.fence = geofence(s)
+        self.params, self._period = params, period
         lead = self.craft[0]
         lead.fenced = FencedReference(self.trajectory, self.fence)
+        lead.transit = self._transit(lead, joined=True)
         # The shipped MPCs load through the same path as a user's controller.
         lead.controller = build(
             flight_spec(s), "flight_controller", "controller.user" if c.user else "controller",
-            self._context(params, period, lead.fenced, s.start), period,
+            self._context(params, period, lead.transit, s.start), period,
             name="h1" if s.formation else None,
         )  # fmt: skip
         self.track(lead.controller)
@@ -148,7 +159,11 @@ class HeliBed(Bed):
         # see this period's plan over an ideal link.
         self.links: dict[int, LinkedLeader] = {}
         self.leader_of = [0] + [names.index(f.leader) for f in followers]
-        self._period = period
+        # Who leads whom through the flight's changes (joins, departures, re-assignments,
+        # the lead handed on), checked at load; applied here at their times.
+        self.roster = Roster(s.formation) if s.formation else None
+        # The helicopters flying, leaders first (the order their controllers solve in).
+        self.order = [names.index(n) for n in self.roster.order()] if self.roster else [0]
         for craft, f in zip(self.craft[1:], followers, strict=True):
             boss = self.craft[self.leader_of[craft.index]]
             leader = self._leader_for(boss)
@@ -157,12 +172,22 @@ class HeliBed(Bed):
             base = getattr(boss.fenced.reference, "w", self.trajectory.w)
             follow.w = np.vstack([base + np.asarray(d[1:]) for d in f.offsets])
             craft.fenced = FencedReference(follow, self.fence)
+            craft.transit = self._transit(craft, joined=f.join == 0)
             craft.controller = build(
                 flight_spec(s, follower=f), "flight_controller", f"formation.{craft.name}",
-                self._context(params, period, craft.fenced, f.start), period, name=craft.name,
+                self._context(params, period, craft.transit, craft.pose()), period,
+                name=craft.name,
             )  # fmt: skip
             self.track(craft.controller)
         self.dt = float(self.model.opt.timestep)
+        self._floor = self.model.geom("floor").id
+        v = self.plants[0]  # the wakes between helicopters (every airframe's rotor alike)
+        p = self.craft[0].plant.p
+        self._downwash = (
+            (p.rotor_radius, v["air_density"], v["wake_spreading"])
+            if len(self.craft) > 1 and v["downwash"]
+            else None
+        )
         self._at: tuple | None = None
         v = s.vicon
         self.loop = MultiRateLoop(
@@ -177,7 +202,7 @@ class HeliBed(Bed):
                 else Task("lab_pc", self.dt, self._lab_pc_task, offset=v.latency),
                 Task("dsm2", 1.0 / s.dsm2.rate, self._dsm2_task, offset=s.dsm2.phase),
                 Task("health", s.recording.pose_period, self._health_task),
-                *self._reassign_tasks(),
+                *self._roster_tasks(),
                 Task("metrics", s.recording.pose_period, self._metrics_task),
                 Task("record", s.recording.pose_period, self._record_task),
             ],
@@ -198,40 +223,101 @@ class HeliBed(Bed):
             self.links[boss.index] = LinkedLeader(link, self._period, boss.controller, ln.outages)
         return self.links[boss.index]
 
-    def _reassign_tasks(self) -> list[Task]:
-        """One task a reassignment time, firing once (its period past the run's end)."""
-        f = self.scenario.formation
-        times = sorted({t0 for fol in (f.followers if f else []) for t0, _ in fol.reassign})
-        once = 10.0 * self.scenario.duration + 1.0
-        return [Task(f"reassign@{t0}", once, self._reassign_task, offset=t0) for t0 in times]
+    def _transit(self, craft: Craft, joined: bool) -> PadTransit:
+        """Its reference as its controller sees it: its place, and the legs from and to its
+        pad (its start's x, y on the floor) when it joins late or leaves."""
+        x, y, _, yaw = craft.pose()
+        pad = (x, y, rest_height(self.scene, craft.index), yaw)
+        return PadTransit(craft.fenced, pad, self.params.hover_uz, self._period, joined)
 
-    def _reassign_task(self, t: float) -> None:
-        """Followers whose leader changes now (formation.followers[k].reassign)."""
+    def _roster_tasks(self) -> list[Task]:
+        """One task an instant of formation changes, firing once (its period past the end)."""
+        times = sorted({e.t for e in self.roster.events}) if self.roster else []
+        once = 10.0 * self.scenario.duration + 1.0
+        return [Task(f"formation@{t0}", once, self._roster_task, offset=t0) for t0 in times]
+
+    def _roster_task(self, t: float) -> None:
+        """The formation's changes due now: each helicopter whose role changed gets its
+        reference anew (its place kept); one joining takes off, one leaving lands."""
         names = [c.name for c in self.craft]
-        for craft, f in zip(self.craft[1:], self.scenario.formation.followers, strict=True):
-            for t0, name in f.reassign:
-                if abs(t - t0) < 0.5 * self.dt:
-                    boss = self.craft[names.index(name)]
-                    self.leader_of[craft.index] = boss.index
-                    leader = self._leader_for(boss)
-                    craft.fenced.reference.follow(leader, lambda b=boss: b.measured)
-                    craft.reassigned.append([round(t, 3), name])
+        changed: list[str] = []
+        for e in self.roster.events:
+            if abs(t - e.t) < 0.5 * self.dt:
+                craft = self.craft[names.index(e.name)]
+                if e.kind == "join":
+                    craft.transit.takeoff(t, self._place(craft, t))
+                    craft.parked = False
+                elif e.kind == "leave":
+                    craft.transit.land(t, self._place(craft, t))
+                elif e.kind == "reassign":
+                    craft.reassigned.append([round(t, 3), e.other])
+                craft.events.append([round(t, 3), e.kind, *([e.other] if e.other else [])])
+                changed += self.roster.apply(e)
+        for name in dict.fromkeys(changed):  # the lead first, each once
+            self._take_role(self.craft[names.index(name)])
+        order = self.roster.order()
+        leaving = [c.name for c in self.craft if c.transit.phase(t) == "leaving"]
+        self.order = [names.index(n) for n in order + leaving]
+        self.leader_of = [
+            i if (r := self.roster.roles[c.name]).leader is LEAD else names.index(r.leader)
+            for i, c in enumerate(self.craft)
+        ]
+
+    def _place(self, craft: Craft, t: float) -> np.ndarray:
+        """Its place now as its reference has it (not counted as a geofence clip)."""
+        return self.fence.clip(craft.fenced.reference.setpoint(t))
+
+    def _take_role(self, craft: Craft) -> None:
+        """Its reference from its role: the mission's reference at its offset (the lead), or
+        its leader's plan at its offset."""
+        role = self.roster.roles[craft.name]
+        ref = craft.fenced.reference
+        if role.leader is LEAD:
+            if not isinstance(ref, LeadReference) and craft.index == 0 and not role.offset.terms:
+                return  # h1 leading as it started
+            craft.fenced.reference = LeadReference(self.trajectory, role.offset)
+            return
+        boss = self.craft[[c.name for c in self.craft].index(role.leader)]
+        leader = self._leader_for(boss)
+        pose = lambda b=boss: b.measured  # noqa: E731
+        if isinstance(ref, FollowReference):
+            ref.follow(leader, pose, role.offset)
+        else:  # it led until now
+            follow = FollowReference(leader, [(0.0, 0.0, 0.0, 0.0, 0.0)], self.params, pose)
+            follow.offset = role.offset
+            follow.w = self.trajectory.w
+            craft.fenced.reference = follow
 
     # -- the loop ----------------------------------------------------------------------
     def _physics(self, n: int) -> None:
         for _ in range(n):  # the plants act every physics step (motor lag, flybar)
             for craft in self.craft:
                 craft.plant.apply(self.data, craft.received, self.dt)
+            if self._downwash is not None:
+                self._push_down()
             mujoco.mj_step(self.model, self.data)
+
+    def _push_down(self) -> None:
+        """Each helicopter's downward force from the wakes above it (devices/downwash.py)."""
+        hubs = np.array([c.pose()[:3] for c in self.craft])
+        hubs[:, 2] += self.craft[0].plant.p.rotor_height
+        thrusts = np.array([c.plant.thrust for c in self.craft])
+        forces = downwash_forces(hubs, thrusts, *self._downwash)
+        for craft, f in zip(self.craft, forces, strict=True):
+            self.data.xfrc_applied[craft.plant.body, 2] -= f
 
     def _vicon_task(self, t: float) -> None:
         for craft in self.craft:
             craft.vicon.capture(t, craft.pose())
 
     def _lab_pc_task(self, t: float) -> None:
-        for craft in self.craft:  # the leader first: its plan is the followers' reference
-            if craft.index and self.leader_of[craft.index] in self.links:
-                self.links[self.leader_of[craft.index]].receive(t)
+        for i in self.order:  # leaders first: a leader's plan is its followers' reference
+            craft = self.craft[i]
+            if craft.parked:  # down on its pad: its controller is off
+                continue
+            boss = self.leader_of[i]
+            if boss != i and boss in self.links:
+                self.links[boss].receive(t)
             got = craft.vicon.receive(t)
             if got is None:
                 continue
@@ -267,7 +353,11 @@ class HeliBed(Bed):
 
     def _dsm2_task(self, t: float) -> None:
         for craft in self.craft:  # the newest command ready, else the last plan's next
-            craft.u = craft.pc.frame(t, craft.u)
+            if craft.parked or craft.transit.phase(t) == "landed":
+                craft.parked = True  # rotors off: on its pad, or down on it
+                craft.u = np.zeros(4)
+            else:
+                craft.u = craft.pc.frame(t, craft.u)
             craft.received = craft.link.send(craft.u)
 
     def _health_task(self, t: float) -> None:
@@ -276,16 +366,27 @@ class HeliBed(Bed):
         for craft in self.craft:
             if not np.all(np.isfinite(craft.pose())):
                 raise RuntimeError(f"{craft.name}'s state is not finite at t = {t:.2f} s")
-        for _, b, g1, _ in self.scene.contacts_between_owners():
+        for a, b, g1, _ in self.scene.contacts_between_owners():
+            craft = self.craft[b]
+            if a < 0 and g1 == self._floor and craft.transit.phase(t) != "flying":
+                continue  # on its pad, taking off or landing
             other = self.model.geom(g1).name or "another helicopter"
-            raise HelicopterCrashed(f"{self.craft[b].name} touched {other} at t = {t:.2f} s")
+            raise HelicopterCrashed(f"{craft.name} touched {other} at t = {t:.2f} s")
 
     def references(self, t: float, truths: list[np.ndarray]) -> list[np.ndarray]:
-        """Each helicopter's reference pose now; a follower's is the leader's pose + d (6.41)."""
-        refs = [self.fence.clip(self.trajectory.setpoint(t))]
-        for craft in self.craft[1:]:
-            leader = truths[self.leader_of[craft.index]]
-            refs.append(self.fence.clip(leader + craft.fenced.offset(t)))
+        """Each helicopter's reference pose now: the lead's its trajectory (at its offset,
+        once handed the lead), a follower's its leader's pose + d (6.41); on a take-off or
+        landing leg, the leg's."""
+        refs = []
+        for craft in self.craft:
+            boss = self.leader_of[craft.index]
+            if craft.transit.phase(t) != "flying":
+                ref = craft.transit.leg(t)
+            elif boss == craft.index:
+                ref = self.fence.clip(craft.fenced.reference.setpoint(t))
+            else:
+                ref = self.fence.clip(truths[boss] + craft.fenced.offset(t))
+            refs.append(ref)
         return refs
 
     def _now(self, t: float) -> tuple[list[np.ndarray], list[np.ndarray]]:
@@ -305,6 +406,8 @@ class HeliBed(Bed):
                 craft.lost[-1][1] = t
         truths, refs = self._now(t)
         for craft, truth, ref in zip(self.craft, truths, refs, strict=True):
+            if craft.transit.phase(t) != "flying":
+                continue  # on its pad, or on its way to or from its place
             if t >= self.scenario.settle:
                 err = truth - ref
                 err[3] = wrap(err[3])
@@ -348,6 +451,10 @@ class HeliBed(Bed):
             if kind != getattr(craft, "_recorded_kind", None):  # on a change, not every tick
                 rec.log(f"{series}/controller", rr.TextLog(kind))
                 craft._recorded_kind = kind
+            phase = craft.transit.phase(t)
+            if phase != getattr(craft, "_recorded_phase", "flying"):  # joins, leaves, lands
+                rec.log(f"{series}/formation", rr.TextLog(f"{craft.name} {phase}"))
+                craft._recorded_phase = phase
             lost = bool(craft.lost) and craft.lost[-1][1] is None
             if lost != getattr(craft, "_recorded_lost", False):
                 what = "lost its leader: hovering in place" if lost else "has its leader again"
@@ -532,22 +639,39 @@ class HeliBed(Bed):
         if len(self.craft) == 1:
             return None
         out = {c.name: self.craft_results(i) for i, c in enumerate(self.craft) if i}
-        plan = self.craft[1].fenced.has_plan
+        follows = [c.fenced.reference for c in self.craft]
+        plan = any(getattr(f, "has_plan", False) for f in follows)
         # What the followers' reference (6.41) is made from: a user's leader has no plan.
         out["follows"] = "the leader's plan" if plan else "the leader's measured pose"
         if 0 in self.links:
             ln = self.links[0]
             out["link"] = {**ln.link.report(), "lost_to_outages": ln.silenced,
                            "plan_age_ms": stats(ln.ages_ms)}  # fmt: skip
-        for c in self.craft[1:]:
-            out[c.name]["leader"] = self.craft[self.leader_of[c.index]].name  # at the end
+        if self.roster.events:
+            out["lead"] = self.roster.lead  # at the end
+            out["h1"] = self.craft_results(0)
+        for c in self.craft:
+            if c.name not in out:
+                continue
+            if c.index:  # at the end; None: it leads
+                boss = self.leader_of[c.index]
+                out[c.name]["leader"] = None if boss == c.index else self.craft[boss].name
             if c.reassigned:
                 out[c.name]["reassigned"] = c.reassigned
+            if c.events:  # the formation's changes to it, and when it reached its place
+                out[c.name]["events"] = c.events
+                if c.transit.joined_at is not None:
+                    out[c.name]["joined_at"] = round(c.transit.joined_at, 3)
+                if c.transit.landing_ends is not None:
+                    out[c.name]["landed_at"] = round(c.transit.landing_ends, 3)
+            if not c.index:
+                continue
             if self.leader_of[c.index] in self.links:
                 out[c.name]["leader_lost"] = [
                     [round(a, 3), None if b is None else round(b, 3)] for a, b in c.lost
                 ]
-        if len(self.craft) == 3 and self.leader_of[1] == self.leader_of[2]:
+        pair = len(self.craft) == 3 and not self.roster.events
+        if pair and self.leader_of[1] == self.leader_of[2]:
             e = np.array(self.craft[2].errors) - np.array(self.craft[1].errors)
             if len(e):
                 rms = np.sqrt(np.mean(e[:, :3] ** 2, axis=0))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
+import mujoco
 import numpy as np
 
 from controllers.heli.flight import FlightController
@@ -30,18 +31,22 @@ class Craft:
         link: Dsm2Link,
         vicon: Vicon,
         hover: np.ndarray,
+        parked: bool = False,
     ):
         self.name, self.index, self.plant, self.link, self.vicon = name, index, plant, link, vicon
         self.scene = scene
         x, y, z, yaw = start
         scene.set_pose(index, x, y, z, yaw)
-        plant.reset(plant.mass * plant.gravity)
+        self.parked = parked  # on its pad, rotors still (joins later, or has landed)
+        plant.reset(None if parked else plant.mass * plant.gravity)
         self.controller: FlightController | None = None
         self.fenced = None  # its reference through the room's geofence (FencedReference)
+        self.transit = None  # that, with the legs from and to its pad (PadTransit)
+        self.events: list[list] = []  # [t, kind(, leader)] of the formation's changes to it
         self.pc = None  # its controller thread on the lab PC (rcsim/devices/lab_pc.py)
         self.lost: list[list] = []  # a follower's spells [start, end] without its leader
         self.reassigned: list[list] = []  # [t, new leader] of a follower
-        self.u = np.asarray(hover, dtype=float)
+        self.u = np.zeros(4) if parked else np.asarray(hover, dtype=float)
         self.received = self.u.copy()
         self.measured = np.asarray(start, dtype=float)  # the last Vicon pose the PC got
         self.errors: list[np.ndarray] = []
@@ -63,6 +68,22 @@ class Craft:
             [truth[0], truth[1], truth[2], c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]]
         )
         self.violations += int(np.any((state < X_LOW[BOX]) | (state > X_HIGH[BOX])))
+
+
+def rest_height(scene: Scene, index: int) -> float:
+    """The height of helicopter `index`'s frame when it stands on its skids: its frame
+    above the lowest corner of its collision geoms' boxes, posed upright."""
+    m = scene.model
+    lowest = np.inf
+    for g in np.flatnonzero((scene.geom_owner == index) & (m.geom_contype > 0)):
+        # The geom's box in the body's frame (an upright helicopter: its frame's z is up).
+        centre, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, m.geom_quat[g])
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        z = (corners * half + centre) @ rot.reshape(3, 3)[2] + m.geom_pos[g, 2]
+        lowest = min(lowest, float(z.min()))
+    return -lowest
 
 
 class LinkedLeader:

@@ -12,6 +12,7 @@ import numpy as np
 from controllers.heli.geofence import Geofence
 from controllers.heli.model import X_HIGH, X_LOW
 from controllers.heli.trajectory import FlatTrajectory, held_setpoints, periodic, ruckig_moves
+from rcsim.beds.heli_roster import RosterError, places
 from rcsim.config.base import ScenarioError, UserClass
 from rcsim.config.heli import HeliScenario, ReferenceSection
 from rcsim.world import flyable_volume, heli_plant_values, heli_reach
@@ -54,6 +55,7 @@ def flight_spec(s: HeliScenario, follower=None) -> UserClass:
         "switches": [list(sw) for sw in switches],
         "blend": c.blend,
         "predict_delay": c.predict_delay,
+        "max_tilt": c.max_tilt,
         "lti_weights": c.lti_weights.model_dump(mode="json"),
         "ltv_weights": c.ltv_weights.model_dump(mode="json"),
         **s.estimator.model_dump(mode="json"),
@@ -83,10 +85,12 @@ def check_room(s: HeliScenario, source: str) -> None:
         raise ScenarioError(f"{source}: {where}: ({x:.3f}, {y:.3f}, {z:.3f}) m is {why}")
 
     followers = s.formation.followers if s.formation else []
-    for where, start in [("start", s.start)] + [
-        (f"formation.followers[{k}].start", f.start) for k, f in enumerate(followers)
+    for where, start, on_pad in [("start", s.start, False)] + [
+        (f"formation.followers[{k}].start", f.start, f.join > 0) for k, f in enumerate(followers)
     ]:
-        if fence.outside(np.asarray(start))[0] > 0:
+        # A helicopter joining later waits on its pad: under the fence's box, not off it.
+        p = np.r_[start[:2], fence.lower[2]] if on_pad else np.asarray(start)
+        if fence.outside(p)[0] > 0:
             refuse(where, start)
     r = s.reference
     if r.kind in ("setpoints", "moves"):
@@ -97,22 +101,23 @@ def check_room(s: HeliScenario, source: str) -> None:
     bad = np.flatnonzero(fence.outside(w) > 0)
     if len(bad):
         refuse(f"reference ({r.kind}, at t = {bad[0] / s.vicon.rate:.2f} s)", w[bad[0]])
+    if not s.formation:
+        return
     t = np.arange(len(w)) / s.vicon.rate
-    places = {"h1": w[:, :3]}  # each helicopter's place over time: its leader's + offset
-    for k, f in enumerate(followers):  # (6.41), down a chain, with its reassignments
-        lead, mine = places[f.leader].copy(), np.zeros((len(t), 3))
-        for t0, name in f.reassign:
-            lead[t >= t0 - 1e-9] = places[name][t >= t0 - 1e-9]
-        for j, (t0, *d) in enumerate(f.offsets):
-            t1 = f.offsets[j + 1][0] if j + 1 < len(f.offsets) else np.inf
-            rows = (t >= t0) & (t < t1)
-            mine[rows] = lead[rows] + np.asarray(d[:3])
-            out = np.flatnonzero(fence.outside(mine[rows]) > 0)
-            if len(out):
-                refuse(f"formation.followers[{k}].offsets[{j}] (its place at t = "
-                       f"{t[rows][out[0]]:.2f} s)", mine[rows][out[0]])  # fmt: skip
-        places[f.name] = mine
-    check_separation(s, source, places, t)
+    # Each helicopter's place over time: its leader's + offset (6.41), down a chain,
+    # through every change the formation makes.
+    try:
+        where, _ = places(s.formation, w, t)
+    except RosterError as e:
+        raise ScenarioError(f"{source}: {e}") from None
+    for k, f in enumerate(followers):
+        mine = where[f.name]
+        out = np.flatnonzero(~np.isnan(mine[:, 0]) & (fence.outside(np.nan_to_num(mine)) > 0))
+        if len(out):
+            j = int(np.searchsorted([o[0] for o in f.offsets], t[out[0]] + 1e-9, "right")) - 1
+            refuse(f"formation.followers[{k}].offsets[{j}] (its place at t = "
+                   f"{t[out[0]]:.2f} s)", where[f.name][out[0]])  # fmt: skip
+    check_separation(s, source, where, t)
 
 
 def check_separation(s: HeliScenario, source: str, places: dict, t: np.ndarray) -> None:
@@ -139,7 +144,9 @@ def check_separation(s: HeliScenario, source: str, places: dict, t: np.ndarray) 
     for i, a in enumerate(names):
         for b in names[i + 1 :]:
             d = np.linalg.norm(places[a] - places[b], axis=1)
-            j = int(np.argmin(d))
+            if np.all(np.isnan(d)):  # never both in the formation
+                continue
+            j = int(np.nanargmin(d))
             if d[j] < gap:
                 raise ScenarioError(
                     f"{source}: {field[b]}: {b}'s place comes {d[j]:.3f} m from {a}'s at "

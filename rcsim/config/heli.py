@@ -87,6 +87,11 @@ class HeliControllerSection(Strict):
     # with the model (6.5) and the command in flight, before solving.
     predict_delay: bool = MPCFlightConfig.predict_delay
     lti_weights: WeightsSection = WeightsSection(Q=LTI_Q, R=LTI_R)  # SPEC §4
+    # The rotor disc's tilt limit (rad) as input bounds of the MPCs: |u_x|, |u_y| ≤
+    # g tan θ / b (the thesis' 30° is 0.5236: |u_x| ≤ 0.32, |u_y| ≤ 0.27 with (6.38)'s
+    # gains). None: the sticks' [−1, 1] (the thesis' constraints), which the airframe's
+    # cyclic does not reach beyond its own tilt limit (plant.max_tilt).
+    max_tilt: Annotated[float, Field(gt=0, lt=1.5)] | None = None
     ltv_weights: WeightsSection = WeightsSection(Q=LTV_Q, R=LTV_R)  # §6.5.4
     # A user's flight controller (role FlightControl, rcsim/user_code.py) in place of the
     # shipped MPCs: it gets each Vicon pose and returns the stick inputs.
@@ -185,7 +190,11 @@ class FollowerSection(Strict):
     name: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]
     # Whom it follows: h1 (the scenario's helicopter) or a follower listed before it (a chain).
     leader: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")] = "h1"
-    start: tuple[float, float, float, float]  # x, y, z, ψ in the air
+    # x, y, z, ψ in the air; for one that joins later, where it waits on the floor (z = 0)
+    start: tuple[float, float, float, float]
+    # When it takes off to join the formation (0: in its place from the start). Before, it
+    # waits on its pad, rotors still; it climbs to its place's height and moves over.
+    join: NonNegFloat = 0.0
     # Offsets d (t, dx, dy, dz, dψ) from the leader, each held from its time (6.41).
     offsets: list[tuple[float, float, float, float, float]] = Field(min_length=1)
     # Run-time changes of whom it follows (t, leader), t ascending and > 0: from t on it
@@ -203,6 +212,11 @@ class FollowerSection(Strict):
         ts = [sw[0] for sw in self.switches]
         if any(b <= a for a, b in itertools.pairwise(ts)):
             raise ValueError("switches: times must increase")
+        if self.join > 0 and self.start[2] != 0.0:
+            raise ValueError(
+                f"start: {self.name} joins at {self.join} s and waits on the floor until "
+                f"then: its start's z must be 0 (got {self.start[2]})"
+            )
         return self
 
 
@@ -224,6 +238,14 @@ class FormationSection(Strict):
     horizon: Annotated[int, Field(ge=1, le=200)] = 10  # the thesis' N in formation
     followers: list[FollowerSection] = Field(min_length=1)
     link: PlanLinkSection = PlanLinkSection()
+    # Hand the lead (t, name) to a direct follower of the helicopter leading then: from t
+    # it flies the reference where its place was, the old leader and its other followers
+    # follow it, each keeping its place.
+    lead: list[tuple[PositiveFloat, Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]]] = []
+    # Helicopters leaving the formation (t, name): each flies over its start's (x, y) and
+    # lands there; its followers then follow its leader, keeping their places. The one
+    # leading hands the lead on first.
+    leave: list[tuple[PositiveFloat, Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]]] = []
 
     @model_validator(mode="after")
     def _names(self) -> FormationSection:
@@ -280,6 +302,9 @@ class PlantSection(Strict):
     gain_bx_backward: PositiveFloat | None = None  # m/s² per unit −u_x (§6.5.4's asymmetry)
     battery_sag: Annotated[float, Field(ge=0, le=0.2)] | None = None  # thrust lost a minute
     ground_effect: Literal[0, 1] | None = None  # 1: more thrust near the floor
+    downwash: Literal[0, 1] | None = None  # 1: a rotor's wake pushes down a helicopter below
+    air_density: Annotated[float, Field(gt=0.5, lt=1.5)] | None = None  # kg/m³
+    wake_spreading: Annotated[float, Field(ge=0, le=0.5)] | None = None  # m of width a m
     randomise: PlantSpreadSection = PlantSpreadSection()
 
     def values(self) -> dict:

@@ -32,3 +32,4 @@ plant:
   gain_bx_backward: 14.2
   battery_sag: 0.025
   ground_effect: 1
+  downwash: 1  # a wake pushes down a helicopter below it (rcsim/devices/downwash.py)
