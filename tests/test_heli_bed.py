@@ -78,6 +78,9 @@ def test_horizon_sweep_summary_reports_rms_and_solver_time_per_horizon(tmp_path)
         # No constraint binds in these 9 s, and the DARE terminal cost makes the LTI MPC
         # the LQR for every N: the flights agree whatever the horizon (or the solver).
         assert d["rms_cm"] == pytest.approx(rms, abs=0.05), n
+        # ... which the summary shows: the cyclic and thrust never on their bounds.
+        assert d["inputs_at_bound"]["u_x"] == d["inputs_at_bound"]["u_z"] == 0.0, n
+        assert 0.2 < d["u_z_min"] < 0.5, n
         t = s["timing"]["solver_ms"][n]
         assert 0 < t["mean"] <= t["max"]
     assert s["horizons"]["110"]["controller"].endswith("hpipm")  # auto: the stage-wise form

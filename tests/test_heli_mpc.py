@@ -2,17 +2,21 @@
 
 import json
 import logging
+import math
 
 import numpy as np
 import pytest
 
+from controllers.heli.ltv import CondensedLTVMPC, ltv_config
 from controllers.heli.model import (
     NX,
+    G,
     HeliParams,
     dynamics,
     euler,
     hover_linearisation,
     linearise,
+    tilt_limited,
 )
 from controllers.heli.mpc import LTIMPC, MPCConfig
 from rcsim.paths import scenarios_dir
@@ -80,6 +84,32 @@ def test_an_unreachable_reference_gives_a_bounded_finite_command():
     assert mpc.failures == 0 and np.all(np.isfinite(us))
     assert np.all(np.abs(us[:, :2]) <= 1.0) and np.all((us[:, 2] >= 0) & (us[:, 2] <= 1))
     assert abs(x[0]) < 1.3 and abs(x[1]) < 1.3 and x[2] < 2.1  # the soft boxes hold
+
+
+@pytest.mark.parametrize("form", ["lti", "ltv"])
+def test_the_tilt_limit_bounds_the_cyclic_and_binds_on_a_long_step(form):
+    """30° of rotor tilt at hover thrust is g tan 30° = 5.66 m/s²: |u_x| ≤ 5.66 / b_x."""
+    p = identified()
+    cap = tilt_limited(p, math.radians(30))
+    assert cap == pytest.approx([G * math.tan(math.radians(30)) / p.bx,
+                                 G * math.tan(math.radians(30)) / p.by])  # fmt: skip
+    assert np.all(cap < 0.35)
+    x = np.zeros(NX)
+    x[2] = 1.0
+    ref = np.array([0.8, -0.8, 1.0, 0.0])
+    if form == "lti":
+        u = LTIMPC(p, MPCConfig(max_tilt=math.radians(30))).solve(x, ref)
+        free = LTIMPC(p, MPCConfig()).solve(x, ref)
+    else:
+        N = 18
+        xr = np.tile(np.r_[ref, np.zeros(NX - 4)], (N + 1, 1))
+        ur = np.tile([0.0, 0.0, p.hover_uz, 0.0], (N, 1))
+        u = CondensedLTVMPC(p, ltv_config(solver="qpoases", max_tilt=math.radians(30))).solve(
+            x, xr, ur
+        )
+        free = CondensedLTVMPC(p, ltv_config(solver="qpoases")).solve(x, xr, ur)
+    assert np.all(np.abs(free[:2]) > cap)  # without the limit it asks more than the tilt gives
+    assert np.allclose(np.abs(u[:2]), cap, atol=1e-6)  # with it: on the bound
 
 
 def test_a_solver_failure_triggers_the_logged_fallback(caplog):

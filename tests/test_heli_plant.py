@@ -1,6 +1,7 @@
 """The helicopter plant on MuJoCo, its links, and its identification (issue 3)."""
 
 import math
+from dataclasses import replace
 
 import mujoco
 import numpy as np
@@ -287,3 +288,18 @@ def test_the_mpc_holds_a_mismatched_plant_within_2_cm_and_5_degrees(scenario, du
     assert summary["status"] == "completed"
     assert max(summary["rms_cm"].values()) < 2.0, summary["rms_cm"]
     assert np.degrees(summary["rms_yaw_rad"]) < 5.0
+
+
+def test_the_cyclic_servos_dead_band_holds_small_changes():
+    """A servo moves only once its command leaves the dead band around where it stands:
+    ±0.4 % of the stick from rest moves nothing (a 1 % band), 2 % moves it by 1.5 %."""
+    model, data, plant = hovering()
+    plant.p = replace(plant.p, servo_backlash=0.01)
+    hover = plant.p.hover_uz
+    fly(model, data, plant, [0.004, -0.004, hover, 0.0], 0.5)
+    assert plant.swash == (0.0, 0.0)
+    trace = fly(model, data, plant, [0.02, 0.0, hover, 0.0], 1.0)
+    assert plant.swash[0] == pytest.approx(0.015) and plant.swash[1] == 0.0
+    assert trace[-1, 0] - trace[0, 0] > 0.01  # and the helicopter flies forward on it
+    fly(model, data, plant, [0.012, 0.0, hover, 0.0], 0.1)  # back inside the band: held
+    assert plant.swash[0] == pytest.approx(0.015)

@@ -215,8 +215,23 @@ class LTIMPC(MPCBase):
         # qpOASES hot-starts from its own last active set; the others take the last
         # solution shifted by one step, and its multipliers.
         self.hot_start = self.c.solver == "qpoases"
+        self._z = np.zeros(self.nv)
         if self.hot_start:
-            self.step = ca.Function("heli_lti_step", [x, ref], [self.solver(**qp)["x"]])
+            # The QP's vectors from numpy into CasADi's zero-copy buffers: a call with
+            # numpy arguments costs more than this solve (the condensed LTV does the same).
+            vecs = {"g": self.nv, "lba": 2 * N * nc, "uba": 2 * N * nc}
+            sym = {k: ca.MX.sym(k, n) for k, n in vecs.items()}
+            sol = self.solver(h=self.H, a=self.A, lbx=self.lbx, ubx=self.ubx, **sym)
+            self.step = ca.Function("heli_lti_step", list(sym.values()), [sol["x"]])
+            self._vec = {k: np.zeros(n) for k, n in vecs.items()}
+            self._vec["g"][N * NU :] = self.c.slack_linear
+            self._vec["lba"][: N * nc] = -np.inf
+            self._vec["uba"][N * nc :] = np.inf
+            self._zbuf = np.zeros(self.nv)
+            self._buffer, self._eval = self.step.buffer()
+            for i, v in enumerate(self._vec.values()):
+                self._buffer.set_arg(i, memoryview(v))
+            self._buffer.set_res(0, memoryview(self._zbuf))
         else:
             sol = self.solver(**qp, x0=z0, lam_x0=lam_x0, lam_a0=lam_a0)
             self.step = ca.Function(
@@ -224,7 +239,6 @@ class LTIMPC(MPCBase):
                 [x, ref, z0, lam_a0, lam_x0],
                 [sol["x"], sol["lam_a"], sol["lam_x"]],
             )
-        self._z = np.zeros(self.nv)
         self._lam_a = np.zeros(2 * N * nc)
         self._lam_x = np.zeros(self.nv)
 
@@ -243,17 +257,22 @@ class LTIMPC(MPCBase):
         ref = np.asarray(ref, dtype=float)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(ref))):
             return self._fallback("non-finite state or reference")
+        N, nc = self.c.horizon, self.nc
         if self.hot_start:
-            call = lambda: (self.step(x, ref),)  # noqa: E731
+            v = self._vec
+            v["g"][: N * NU] = self.Gx @ x + self.Gr @ ref + self.g0
+            s = self.Bx @ x + self.Br @ ref + self.b0
+            v["uba"][: N * nc] = 1.0 - s
+            v["lba"][N * nc :] = -1.0 - s
+            res, z = self._attempt(self._eval, self._buffer.stats, lambda _: self._zbuf.copy())
         else:
             call = lambda: self.step(x, ref, self._shifted(self._z), self._lam_a, self._lam_x)  # noqa: E731
-        res, z = self._attempt(call, self.step.stats, lambda r: r[0].full().ravel())
+            res, z = self._attempt(call, self.step.stats, lambda r: r[0].full().ravel())
         if z is None:
             return self._fallback(f"{self.c.solver}: {self.last_status}")
         self._z = z
         if not self.hot_start:
             self._lam_a, self._lam_x = res[1].full().ravel(), res[2].full().ravel()
-        N = self.c.horizon
         self.plan_u = z[: N * NU].reshape(N, NU) * D_U + S_U
         self._plan_of = (x, ref)
         return self.plan_u[0].copy()

@@ -188,6 +188,7 @@ class HeliBed(Bed):
             if len(self.craft) > 1 and v["downwash"]
             else None
         )
+        self._hub_adr = self.scene.qpos_adr[: len(self.craft), None] + np.arange(3)
         self._at: tuple | None = None
         v = s.vicon
         self.loop = MultiRateLoop(
@@ -299,7 +300,7 @@ class HeliBed(Bed):
 
     def _push_down(self) -> None:
         """Each helicopter's downward force from the wakes above it (devices/downwash.py)."""
-        hubs = np.array([c.pose()[:3] for c in self.craft])
+        hubs = self.data.qpos[self._hub_adr]  # each frame's (x, y, z)
         hubs[:, 2] += self.craft[0].plant.p.rotor_height
         thrusts = np.array([c.plant.thrust for c in self.craft])
         forces = downwash_forces(hubs, thrusts, *self._downwash)

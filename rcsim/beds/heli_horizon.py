@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
 import rerun.blueprint as rrb
 
+from controllers.heli.model import U_HIGH, U_LOW, tilt_limited
 from rcsim.bed import Bed
 from rcsim.beds.heli import HeliBed
 from rcsim.config.heli import HeliScenario
@@ -50,8 +52,29 @@ class HeliHorizonSweep(Bed):
                 "rms_cm": r["rms_cm"],
                 "solver_fallbacks": r["solver_fallbacks"],
                 "constraint_violations": r["constraint_violations"],
+                **self._binding(bed),
             }
         return {"reference": self.scenario.reference.kind, "horizons": per_n}
+
+    def _binding(self, bed: HeliBed) -> dict:
+        """How often each command sat on its bound (the MPC's: the sticks' range, the
+        cyclic's narrowed by controller.max_tilt), and the lowest thrust stick: N changes
+        the flight only where a constraint binds (with the DARE terminal cost the
+        unconstrained MPC is the LQR at every N)."""
+        u = np.array(bed.craft[0].commands)
+        if not len(u):
+            return {}
+        lo, hi = U_LOW.copy(), U_HIGH.copy()
+        cap = tilt_limited(bed.params, self.scenario.controller.max_tilt)
+        lo[:2], hi[:2] = -cap, cap
+        at = (u <= lo + 1e-3) | (u >= hi - 1e-3)
+        names = ("u_x", "u_y", "u_z", "u_psi")
+        return {
+            "inputs_at_bound": {
+                k: round(float(v), 4) for k, v in zip(names, at.mean(axis=0), strict=True)
+            },
+            "u_z_min": round(float(u[:, 2].min()), 4),
+        }
 
     def timing(self) -> dict:
         solver_ms = {}

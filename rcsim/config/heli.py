@@ -302,6 +302,7 @@ class PlantSection(Strict):
     gain_bx_backward: PositiveFloat | None = None  # m/s² per unit −u_x (§6.5.4's asymmetry)
     battery_sag: Annotated[float, Field(ge=0, le=0.2)] | None = None  # thrust lost a minute
     ground_effect: Literal[0, 1] | None = None  # 1: more thrust near the floor
+    servo_backlash: Annotated[float, Field(ge=0, le=0.2)] | None = None  # stick units
     downwash: Literal[0, 1] | None = None  # 1: a rotor's wake pushes down a helicopter below
     air_density: Annotated[float, Field(gt=0.5, lt=1.5)] | None = None  # kg/m³
     wake_spreading: Annotated[float, Field(ge=0, le=0.5)] | None = None  # m of width a m

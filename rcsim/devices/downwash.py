@@ -35,17 +35,19 @@ def downwash_forces(
     n = len(rotors)
     out = np.zeros(n)
     area = np.pi * radius * radius
-    for i in range(n):  # the wake of helicopter i
+    hubs = np.asarray(rotors, dtype=float).tolist()  # floats: this runs every physics step
+    for i, (xi, yi, zi) in enumerate(hubs):  # the wake of helicopter i
         if thrusts[i] <= 0.0:
             continue
-        depth = rotors[i, 2] - rotors[:, 2]
-        below = np.flatnonzero(depth > 0.0)
-        for j in below:
-            b = radius + spreading * depth[j]
-            if np.sum((rotors[j, :2] - rotors[i, :2]) ** 2) > (radius + 2.0 * b) ** 2:
+        for j, (xj, yj, zj) in enumerate(hubs):
+            depth = zi - zj
+            if depth <= 0.0:
+                continue
+            b = radius + spreading * depth
+            if (xj - xi) ** 2 + (yj - yi) ** 2 > (radius + 2.0 * b) ** 2:
                 continue  # the disc lies where the wake's flux is below e^-8 of its axis'
             uc2 = 2.0 * thrusts[i] / (density * np.pi * b * b)
-            r = rotors[j, :2] + radius * NODES - rotors[i, :2]  # the lower disc's nodes
+            r = np.array([xj - xi, yj - yi]) + radius * NODES  # the lower disc's nodes
             flux = uc2 * np.exp(-2.0 * np.sum(r * r, axis=1) / (b * b))
             out[j] += density * area * float(flux.mean())
     return out

@@ -13,7 +13,9 @@ and moments of the MuJoCo model (models/mcx2), whose rigid-body dynamics then do
 - optional gusts (`Gusts`): a force and a yaw torque from Ornstein–Uhlenbeck processes;
 - effects (6.5) leaves out, off in the model file: a backward cyclic gain of its own (the
   thesis blames the forward/backward asymmetry for its large x error, §6.5.4), the
-  battery's sag over a flight, and ground effect near the floor.
+  battery's sag over a flight, ground effect near the floor, and the cyclic servos'
+  backlash (the swash plate's two linear servos, §6.2: a dead band in which a changed
+  command moves nothing).
 
 Every number is a `<custom><numeric>` of the model file: one source.
 """
@@ -32,6 +34,7 @@ BODY = "mcx2"
 ACTUATORS = ("thrust", "roll", "pitch", "yaw")
 INPUT_LOW = np.array([-1.0, -1.0, 0.0, -0.4])
 INPUT_HIGH = np.array([1.0, 1.0, 1.0, 0.4])
+LOW, HIGH = tuple(INPUT_LOW.tolist()), tuple(INPUT_HIGH.tolist())
 
 
 @dataclass(frozen=True)
@@ -50,6 +53,7 @@ class PlantParams:
     bx_backward: float = 0.0  # m/s² per unit of −u_x; 0: bx
     battery_sag: float = 0.0  # thrust lost per minute of flight (a fraction)
     ground_effect: bool = False
+    servo_backlash: float = 0.0  # the cyclic servos' dead band, in stick units (u_x, u_y)
     rotor_radius: float = 0.095  # m
     rotor_height: float = 0.035  # m, the rotors' centre above the body's frame
 
@@ -73,6 +77,7 @@ class PlantParams:
             num("gain_bx_backward"),
             num("battery_sag"),
             bool(num("ground_effect")),
+            num("servo_backlash"),
             float(model.geom(prefix + "rotor_disc").size[0]),
             float(model.geom(prefix + "rotor_disc").pos[2]),
         )
@@ -106,10 +111,17 @@ class Gusts:
         self.std = np.array([force_std] * 3 + [torque_std])
         self.tau, self.rng = tau, rng
         self.value = self.std * rng.standard_normal(4)  # start in the stationary law
+        self._dt, self._a, self._b = None, 0.0, np.zeros(4)
+        self._draws, self._next = np.zeros((0, 4)), 0
 
     def advance(self, dt: float) -> np.ndarray:
-        a = math.exp(-dt / self.tau)
-        self.value = a * self.value + self.std * math.sqrt(1 - a * a) * self.rng.standard_normal(4)
+        if dt != self._dt:  # the physics step: the same every call
+            a = math.exp(-dt / self.tau)
+            self._dt, self._a, self._b = dt, a, self.std * math.sqrt(1 - a * a)
+        if self._next == len(self._draws):  # the stream's next draws, 256 steps at a time
+            self._draws, self._next = self.rng.standard_normal((256, 4)), 0
+        self.value = self._a * self.value + self._b * self._draws[self._next]
+        self._next += 1
         return self.value
 
 
@@ -127,8 +139,10 @@ class HelicopterPlant:
         self.act = np.array([model.actuator(prefix + a).id for a in ACTUATORS])
         self.mass = float(model.body_subtreemass[self.body])
         self.inertia = model.body_inertia[self.body].copy()
+        self._inertia = tuple(self.inertia.tolist())
         self.gravity = -float(model.opt.gravity[2])
         self.thrust = 0.0  # N, after the motor lag
+        self.swash = (0.0, 0.0)  # where the cyclic servos stand (u_x, u_y), after backlash
         self.flown = 0.0  # s since the start: the battery's state
 
     def ground_effect(self, z: float) -> float:
@@ -146,38 +160,50 @@ class HelicopterPlant:
     def apply(self, data: mujoco.MjData, u: np.ndarray, dt: float) -> None:
         """Set the body forces and moments for the stick input `u` held over `dt`."""
         p = self.p
-        u = np.clip(np.asarray(u, dtype=float), INPUT_LOW, INPUT_HIGH)
+        # Plain floats: this runs every physics step, and numpy's per-call cost on four
+        # numbers was most of it.
+        ux, uy, uz, upsi = (
+            min(hi, max(lo, float(v))) for v, lo, hi in zip(u, LOW, HIGH, strict=True)
+        )
         # Rotors: first-order lag towards m b_z u_z (exact discretisation), less what the
         # battery has lost, more near the floor.
         self.flown += dt
-        target = self.mass * p.bz * u[2] * (1.0 - p.battery_sag * self.flown / 60.0)
+        target = self.mass * p.bz * uz * (1.0 - p.battery_sag * self.flown / 60.0)
         if p.ground_effect:
             target *= self.ground_effect(float(data.qpos[self.qpos + 2]))
         self.thrust += (target - self.thrust) * (1.0 - math.exp(-dt / p.motor_lag))
-        w, x, y, z = data.qpos[self.qpos + 3 : self.qpos + 7]
+        if p.servo_backlash:  # a servo moves only once asked past its dead band
+            half = 0.5 * p.servo_backlash
+            sx, sy = self.swash
+            self.swash = (min(ux + half, max(ux - half, sx)), min(uy + half, max(uy - half, sy)))
+            ux, uy = self.swash
+        w, x, y, z = data.qpos[self.qpos + 3 : self.qpos + 7].tolist()
         roll, pitch, yaw = roll_pitch_yaw(w, x, y, z)
-        omega = data.qvel[self.qvel + 3 : self.qvel + 6]  # body-frame angular velocity
+        # World-frame linear velocity, body-frame angular velocity.
+        v0, v1, _, o0, o1, o2 = data.qvel[self.qvel : self.qvel + 6].tolist()
         # Flybar: the tilt that gives the demanded acceleration at hover thrust.
         g = self.gravity
         # The cyclic's authority ends at max_tilt: beyond it the disc tilts no further.
         lim = p.max_tilt
-        bx = p.bx if u[0] >= 0 or not p.bx_backward else p.bx_backward
-        pitch_ref = max(-lim, min(lim, math.atan(bx * u[0] / g)))
-        roll_ref = -max(-lim, min(lim, math.atan(p.by * u[1] / g)))
+        bx = p.bx if ux >= 0 or not p.bx_backward else p.bx_backward
+        pitch_ref = max(-lim, min(lim, math.atan(bx * ux / g)))
+        roll_ref = -max(-lim, min(lim, math.atan(p.by * uy / g)))
         wn, zeta = p.flybar_frequency, p.flybar_damping
-        m_roll = self.inertia[0] * (wn * wn * (roll_ref - roll) - 2 * zeta * wn * omega[0])
-        m_pitch = self.inertia[1] * (wn * wn * (pitch_ref - pitch) - 2 * zeta * wn * omega[1])
+        ix, iy, iz = self._inertia
+        m_roll = ix * (wn * wn * (roll_ref - roll) - 2 * zeta * wn * o0)
+        m_pitch = iy * (wn * wn * (pitch_ref - pitch) - 2 * zeta * wn * o1)
         # Heading-hold gyro: ψ̈ = b_ψ u_ψ + k_ψ ψ̇ (6.5).
-        m_yaw = self.inertia[2] * (p.bpsi * u[3] + p.kpsi * omega[2])
+        m_yaw = iz * (p.bpsi * upsi + p.kpsi * o2)
         data.ctrl[self.act] = (self.thrust, m_roll, m_pitch, m_yaw)
         # Drag on the heading-frame horizontal velocity, applied in the world frame.
-        v = data.qvel[self.qvel : self.qvel + 3]
         c, s = math.cos(yaw), math.sin(yaw)
-        vx_b, vy_b = c * v[0] + s * v[1], -s * v[0] + c * v[1]
+        vx_b, vy_b = c * v0 + s * v1, -s * v0 + c * v1
         fx_b, fy_b = self.mass * p.kx * vx_b, self.mass * p.ky * vy_b
-        data.xfrc_applied[self.body, :3] = (c * fx_b - s * fy_b, s * fx_b + c * fy_b, 0.0)
-        data.xfrc_applied[self.body, 3:] = 0.0
+        f = [c * fx_b - s * fy_b, s * fx_b + c * fy_b, 0.0, 0.0, 0.0, 0.0]
         if self.gusts is not None:
-            g = self.gusts.advance(dt)
-            data.xfrc_applied[self.body, :3] += g[:3]
-            data.xfrc_applied[self.body, 5] += g[3]
+            gx, gy, gz, gm = self.gusts.advance(dt).tolist()
+            f[0] += gx
+            f[1] += gy
+            f[2] += gz
+            f[5] += gm
+        data.xfrc_applied[self.body] = f

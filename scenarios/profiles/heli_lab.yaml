@@ -18,6 +18,14 @@ lab_pc:
   compute: modelled
   mean_ms: 3.0
   std_ms: 1.5
+disturbance:
+  # The room's air, stirred by the helicopter's own wake: its induced power T v_i (0.27 N
+  # at v_i = 2.0 m/s by momentum theory: 0.56 W) dissipated in the curtained 3 × 3 × 2.5 m
+  # space (§6.2) gives ε = 0.021 W/kg, and at an integral scale of ~1 m turbulence of
+  # u' = (ε L)^(1/3) = 0.28 m/s over L / u' = 3.6 s; the airframe feels it through its
+  # identified drag, m |k_x| u' = 3.9 mN.
+  force_std: 0.0039
+  correlation_time: 3.6
 plant:
   # Each airframe against the identified model: the identification's gains fitted the
   # plant within 1–6 % (tools/identify_heli.py), an mCX2's mass within ~2 g of 28 g with
@@ -32,4 +40,7 @@ plant:
   gain_bx_backward: 14.2
   battery_sag: 0.025
   ground_effect: 1
+  # The swash plate's two linear servos (§6.2): a dead band of 1 % of the stick's range
+  # (a guess for micro linear servos) in which a changed cyclic command moves nothing.
+  servo_backlash: 0.01
   downwash: 1  # a wake pushes down a helicopter below it (rcsim/devices/downwash.py)
