@@ -5,7 +5,7 @@ default it runs reduced (fewer runs, shorter missions: minutes on 2 cores), `--f
 the thesis' run counts and mission times. Results go to runs/reproduce/<figure>/ (a
 resumable sweep), plots and the report to docs/reproduction/.
 
-    python tools/reproduce_mcmc.py [--full] [--only 3.14 4.4]
+    python tools/reproduce_mcmc.py [--full [KEY ...]] [--only 3.14 4.4]
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ class Figure:
     reduced: dict  # study overrides for the default, reduced run
     reading: str  # what the thesis reads off the figure
     groups: tuple[tuple[str, ...], ...] = ()  # settings plotted together (default: all)
+    full: dict | None = None  # study overrides at full size (checkpoints the thesis reads)
 
 
 FIGURES = [
@@ -93,6 +94,7 @@ FIGURES = [
             ("VV", "VV_sigma_0.1", "VV_sigma_0.5", "VV_sigma_1"),
             ("VV", "VV_c_0.1", "VV_c_0.5", "VV_c_1"),
         ),
+        full={"checkpoints_h": [1, 5, 10, 20, 40, 50, 100, 200, 500, 1000, 2000, 5000]},
     ),
     Figure(
         "4.4",
@@ -172,7 +174,9 @@ def thesis_rows(fig: Figure, study: StudySpec, table: dict) -> list[str]:
 
 
 def reduced(study: StudySpec, fig: Figure, full: bool) -> StudySpec:
-    return study if full else study.model_validate({**study.model_dump(), **fig.reduced})
+    """The study at the thesis' size (with the figure's full-size checkpoints), or reduced."""
+    over = (fig.full or {}) if full else fig.reduced
+    return study.model_validate({**study.model_dump(), **over}) if over else study
 
 
 def _curves(study, settings, runs, key, ax, title):
@@ -301,7 +305,12 @@ def headline(study: StudySpec, table: dict) -> list[str]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--full", action="store_true", help="the thesis' run counts and times")
+    parser.add_argument(
+        "--full",
+        nargs="*",
+        metavar="KEY",
+        help="the thesis' run counts and times: every figure, or these (the rest reduced)",
+    )
     parser.add_argument("--only", nargs="*", help="figure keys, e.g. 3.14 4.4")
     parser.add_argument("--runs-dir", default=str(ROOT / "runs" / "reproduce"))
     args = parser.parse_args()
@@ -312,13 +321,14 @@ def main() -> None:
     for fig in FIGURES:
         if args.only and fig.key not in args.only:
             continue
-        study = reduced(load_study(fig.study), fig, args.full)
-        out = Path(args.runs_dir) / ("full" if args.full else "reduced") / fig.study
+        full = args.full is not None and (not args.full or fig.key in args.full)
+        study = reduced(load_study(fig.study), fig, full)
+        out = Path(args.runs_dir) / ("full" if full else "reduced") / fig.study
         summary = run_study(study, out, log=lambda m: None)
         cold = summary["compute"]  # what computing the runs cost, however often resumed
         files = plot_figure(fig, study, out, img)
         print(f"Fig. {fig.key}: {cold['seconds']:.0f} s for {cold['runs_computed']} runs")
-        size = "full size" if args.full else "reduced"
+        size = "full size" if full else "reduced"
         steps = sum(
             row["runs"] * row["vehicles"] * Setting(study, spec).steps
             for spec in study.settings
@@ -345,7 +355,7 @@ def main() -> None:
         "# Reproduction of the MCMC studies (thesis Ch. 3–4)",
         "",
         "Made by `tools/reproduce_mcmc.py`"
-        + (" --full" if args.full else "")
+        + ("" if args.full is None else " --full " + " ".join(args.full))
         + ". Reduced runs use fewer runs and shorter missions than the thesis (each "
         "section says which); `--full` runs the thesis' sizes. VMCMC (Figs. 4.8–4.10) "
         "runs on the tiled regression (docs/mcmc.md). Every κ and TVD figure carries its "
