@@ -34,20 +34,16 @@ def omega(phi: float) -> np.ndarray:
 Offsets = list[tuple[float, float, float, float, float]]  # (t, dx, dy, dz, dψ), each held from t
 
 
-def held(offsets: Offsets, t: float) -> np.ndarray:
-    """The offset (dx, dy, dz, dψ) of a schedule in force at t."""
-    d = offsets[0][1:]
-    for ti, *di in offsets:
-        if ti <= t + 1e-9:
-            d = di
-    return np.asarray(d, dtype=float)
+def in_force(offsets: Offsets, t: np.ndarray) -> np.ndarray:
+    """The index of the schedule's entry in force at each of the times t (the first
+    before its time)."""
+    times = np.array([o[0] for o in offsets])
+    return np.maximum(np.searchsorted(times, np.asarray(t) + 1e-9, side="right") - 1, 0)
 
 
 def held_over(offsets: Offsets, t: np.ndarray) -> np.ndarray:
-    """`held` at each of the times t: (len(t), 4)."""
-    times = np.array([o[0] for o in offsets])
-    rows = np.maximum(np.searchsorted(times, np.asarray(t) + 1e-9, side="right") - 1, 0)
-    return np.array([o[1:] for o in offsets], dtype=float)[rows]
+    """The offset (dx, dy, dz, dψ) of a schedule in force at each of the times t: (len(t), 4)."""
+    return np.array([o[1:] for o in offsets], dtype=float)[in_force(offsets, t)]
 
 
 def offset_window(xs: np.ndarray, us: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -63,7 +59,7 @@ def offset_window(xs: np.ndarray, us: np.ndarray, d: np.ndarray) -> tuple[np.nda
 
 
 class Composed:
-    """An offset made of schedules: Σ c_k held(offsets_k, t). A follower re-assigned when
+    """An offset made of schedules: Σ c_k held_over(offsets_k, t). A follower re-assigned when
     its leader leaves keeps its place (its offset plus the leaver's); when the lead passes
     to a helicopter, the others' offsets are taken relative to it (minus its own), so every
     place stays where it was."""
@@ -72,10 +68,7 @@ class Composed:
         self.terms = list(terms)
 
     def __call__(self, t: float) -> np.ndarray:
-        d = np.zeros(4)
-        for c, offsets in self.terms:
-            d += c * held(offsets, t)
-        return d
+        return self.over(np.array([t]))[0]
 
     def over(self, t: np.ndarray) -> np.ndarray:
         """The offset at each of the times t: (len(t), 4)."""

@@ -84,6 +84,11 @@ class FencedReference:
         """The last call's reference was clipped."""
         return self._clipping
 
+    def place(self, t: float) -> np.ndarray:
+        """The setpoint clipped to the box, not counted as a clip: for looking (a metric,
+        a leg's start), where `setpoint` is what a controller is asked to fly."""
+        return self.fence.clip(self.reference.setpoint(t))
+
     def setpoint(self, t: float) -> np.ndarray:
         w = self.reference.setpoint(t)
         self._note(t, float(self.fence.outside(w)[0]))

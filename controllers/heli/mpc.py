@@ -189,29 +189,10 @@ class LTIMPC(MPCBase):
         self._build_step()
 
     def _build_step(self) -> None:
-        """One CasADi function from (x, ref, warm start) to the solution: the constant
-        Hessian and constraint matrix stay inside it, and a solve is a single call."""
+        """One CasADi function to the solution, the constant Hessian and constraint matrix
+        inside it: from the QP's vectors (qpOASES, which hot-starts itself), or from
+        (x, ref, warm start) for the others; a solve is a single call."""
         N, nc = self.c.horizon, self.nc
-        x, ref = ca.MX.sym("x", NX), ca.MX.sym("ref", 4)
-        z0, lam_a0, lam_x0 = (
-            ca.MX.sym(n, m)
-            for n, m in (("z0", self.nv), ("lam_a0", 2 * N * nc), ("lam_x0", self.nv))
-        )
-        g = ca.vertcat(
-            ca.DM(self.Gx) @ x + ca.DM(self.Gr) @ ref + ca.DM(self.g0),
-            ca.DM.ones(nc) * self.c.slack_linear,
-        )
-        s = ca.DM(self.Bx) @ x + ca.DM(self.Br) @ ref + ca.DM(self.b0)
-        inf = ca.DM.inf(N * nc)
-        qp = dict(
-            h=self.H,
-            a=self.A,
-            g=g,
-            lba=ca.vertcat(-inf, -1.0 - s),
-            uba=ca.vertcat(1.0 - s, inf),
-            lbx=self.lbx,
-            ubx=self.ubx,
-        )
         # qpOASES hot-starts from its own last active set; the others take the last
         # solution shifted by one step, and its multipliers.
         self.hot_start = self.c.solver == "qpoases"
@@ -232,7 +213,27 @@ class LTIMPC(MPCBase):
             for i, v in enumerate(self._vec.values()):
                 self._buffer.set_arg(i, memoryview(v))
             self._buffer.set_res(0, memoryview(self._zbuf))
-        else:
+        else:  # the QP's vectors affine in (x, ref) inside the function, with a warm start
+            x, ref = ca.MX.sym("x", NX), ca.MX.sym("ref", 4)
+            z0, lam_a0, lam_x0 = (
+                ca.MX.sym(n, m)
+                for n, m in (("z0", self.nv), ("lam_a0", 2 * N * nc), ("lam_x0", self.nv))
+            )
+            g = ca.vertcat(
+                ca.DM(self.Gx) @ x + ca.DM(self.Gr) @ ref + ca.DM(self.g0),
+                ca.DM.ones(nc) * self.c.slack_linear,
+            )
+            s = ca.DM(self.Bx) @ x + ca.DM(self.Br) @ ref + ca.DM(self.b0)
+            inf = ca.DM.inf(N * nc)
+            qp = dict(
+                h=self.H,
+                a=self.A,
+                g=g,
+                lba=ca.vertcat(-inf, -1.0 - s),
+                uba=ca.vertcat(1.0 - s, inf),
+                lbx=self.lbx,
+                ubx=self.ubx,
+            )
             sol = self.solver(**qp, x0=z0, lam_x0=lam_x0, lam_a0=lam_a0)
             self.step = ca.Function(
                 "heli_lti_step",

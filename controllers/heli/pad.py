@@ -136,8 +136,7 @@ class PadTransit:
         None in the formation."""
         if self.phase(t) == "flying":
             return None
-        # The place as the fence has it, not counted as a clip (the controller's call is).
-        place = self.inner.fence.clip(self.inner.reference.setpoint(t))
+        place = self.inner.place(t)  # not counted as a clip (the controller's call is)
         return self._row(t, np.r_[place, np.zeros(NX - 4)], self.u_hover)[0][:4]
 
     def setpoint(self, t: float) -> np.ndarray:

@@ -319,7 +319,7 @@ class HeliBed(FormationChanges, Bed):
             if craft.transit.phase(t) != "flying":
                 ref = craft.transit.leg(t)
             elif boss == craft.index:
-                ref = self.fence.clip(craft.fenced.reference.setpoint(t))
+                ref = craft.fenced.place(t)
             else:
                 ref = self.fence.clip(truths[boss] + craft.fenced.offset(t))
             refs.append(ref)

@@ -4,8 +4,6 @@ leaver's landing, each helicopter's reference anew when its role changes (who le
 
 from __future__ import annotations
 
-import numpy as np
-
 from controllers.heli.formation import FollowReference, LeadReference
 from controllers.heli.pad import PadTransit
 from rcsim.beds.heli_craft import Craft, rest_height
@@ -39,10 +37,10 @@ class FormationChanges:
             if abs(t - e.t) < 0.5 * self.dt:
                 craft = self.craft[names.index(e.name)]
                 if e.kind == "join":
-                    craft.transit.takeoff(t, self._place(craft, t))
+                    craft.transit.takeoff(t, craft.fenced.place(t))
                     craft.parked = False
                 elif e.kind == "leave":
-                    craft.transit.land(t, self._place(craft, t))
+                    craft.transit.land(t, craft.fenced.place(t))
                 elif e.kind == "reassign":
                     craft.reassigned.append([round(t, 3), e.other])
                 craft.events.append([round(t, 3), e.kind, *([e.other] if e.other else [])])
@@ -56,10 +54,6 @@ class FormationChanges:
             i if (r := self.roster.roles[c.name]).leader is LEAD else names.index(r.leader)
             for i, c in enumerate(self.craft)
         ]
-
-    def _place(self, craft: Craft, t: float) -> np.ndarray:
-        """Its place now as its reference has it (not counted as a geofence clip)."""
-        return self.fence.clip(craft.fenced.reference.setpoint(t))
 
     def _take_role(self, craft: Craft) -> None:
         """Its reference from its role: the mission's reference at its offset (the lead), or

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from controllers.heli.formation import in_force
 from controllers.heli.geofence import Geofence
 from controllers.heli.model import X_HIGH, X_LOW
 from controllers.heli.trajectory import FlatTrajectory, held_setpoints, periodic, ruckig_moves
@@ -114,7 +115,7 @@ def check_room(s: HeliScenario, source: str) -> None:
         mine = where[f.name]
         out = np.flatnonzero(~np.isnan(mine[:, 0]) & (fence.outside(np.nan_to_num(mine)) > 0))
         if len(out):
-            j = int(np.searchsorted([o[0] for o in f.offsets], t[out[0]] + 1e-9, "right")) - 1
+            j = int(in_force(f.offsets, t[out[0]]))
             refuse(f"formation.followers[{k}].offsets[{j}] (its place at t = "
                    f"{t[out[0]]:.2f} s)", where[f.name][out[0]])  # fmt: skip
     check_separation(s, source, where, t)
