@@ -40,6 +40,13 @@ def test_algorithm_3_1_forms_agree():
     check_same(Sampler(Disc(1000.0), AUV), Disc(1000.0))
 
 
+def test_algorithm_3_1_forms_agree_at_the_border():
+    # On a disc of five steps' radius every other step meets λ's ramp or a forced turn:
+    # the engine's disc step (kernel.step_disc) against the robot's general step.
+    dom = Disc(150.0)
+    check_same(Sampler(dom, AUV), dom, steps=3000)
+
+
 def test_extensions_forms_agree_on_a_rectangle():
     dom = Rectangle(-1000.0, 1000.0, -700.0, 700.0)
     vv = SpeedProposal(v_min=0.2, sigma=0.05, accept=0.9)

@@ -3,8 +3,11 @@
 Algorithm 3.1 with process and measurement noise and histogram accumulation, on the AUV
 case study (§3.4.1, random sources), vectorised over 500 runs × 5 vehicles, against the
 named baseline of a plain per-vehicle Python loop (each vehicle a RobotPlanner, the same
-chains) in the same run. Bar (issue 4): ≥ 10 million vehicle-steps/s on 2 cores, so that a
-500-run × 5-vehicle × 5000 h study (T = 20 s: 900 000 steps) takes under 4 minutes.
+chains) in the same run. Bar (issue 13): ≥ 25 million vehicle-steps/s on 2 cores (issue 4's
+was 10 M), so that a 500-run × 5-vehicle × 5000 h study (T = 20 s: 900 000 steps) takes
+about 1.5 minutes. The default 40 000 steps (222 h) make the per-run set-up (streams,
+fields, κ) what it is in a study, a few per cent; `tools/reproduce_mcmc.py --full 3.14`
+times the shipped study at full length.
 Then VMCMC-NH-VV (Alg. 4.3): the tiled compiled loop against the dense exact regression;
 bar: the 100-run × 5-vehicle × 200 h study in under 30 minutes.
 
@@ -31,7 +34,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=500)
     parser.add_argument("--vehicles", type=int, default=5)
-    parser.add_argument("--steps", type=int, default=10000)
+    parser.add_argument("--steps", type=int, default=40000)
     parser.add_argument("--baseline-steps", type=int, default=200)
     parser.add_argument("--no-vmcmc", dest="vmcmc", action="store_false")
     parser.add_argument("--vmcmc-hours", type=float, default=200.0)
@@ -53,12 +56,12 @@ def main() -> None:
     simulate_per_vehicle(sampler, field, 0, Mission(args.vehicles, args.baseline_steps, 0, 0.05))
     base = args.vehicles * args.baseline_steps / (time.perf_counter() - t0)
     study = 500 * 5 * 900_000 / rate
-    verdict = "meets" if rate >= 10e6 else "MISSES"
+    verdict = "meets" if rate >= 25e6 else "MISSES"
     print(f"threads: {os.environ.get('NUMBA_NUM_THREADS', os.cpu_count())}")
     print(
         f"vectorised engine  {rate / 1e6:8.2f} M vehicle-steps/s "
         f"({args.runs} runs x {args.vehicles} vehicles x {args.steps} steps in {dt:.1f} s; "
-        f"bar 10 M: {verdict})"
+        f"bar 25 M: {verdict})"
     )
     print(
         f"per-vehicle Python {base / 1e6:8.4f} M vehicle-steps/s (baseline): "

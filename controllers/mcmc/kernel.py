@@ -47,10 +47,13 @@ BIAS_DRAWS = 64
 GRID = 720  # headings of that grid (0.5°)
 
 TWO_PI = 2.0 * math.pi
+FIELD_CUT = 100.0  # exponents beyond which a source's term is left out (field_value)
+DECIDE_MARGIN = 1e-9  # bounds-only decisions keep this clear of the exact value (_below)
 # Fast-math without contraction or reassociation: FMA fusion depends on the surrounding
 # code, and the engine and a lone robot must compute the same bits (tests/test_mcmc_forms).
 _FAST = {"afn", "nnan", "ninf", "nsz", "arcp"}
 _jit = nb.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
+_cold = nb.njit(cache=True, fastmath=_FAST, error_model="numpy")  # rare paths: called
 
 
 @_jit
@@ -82,19 +85,49 @@ def inside(kind, dpar, verts, px, py, margin):
 
 @_jit
 def field_value(fkind, src, w, rates, px, py):
+    """C(x) of (3.38) or (4.45). A source's term whose exponent is below −FIELD_CUT is
+    left out without calling exp: e^−100 ≈ 4e-44 lies ~27 orders below the last bit of
+    any measurement with sensor noise, and most of a study's steps are that far from
+    every source (~85 % of the AUV study's beyond e^−60), so the field costs a few ns."""
     c = 0.0
     for j in range(src.shape[0]):
         dx, dy = px - src[j, 0], py - src[j, 1]
+        d2 = dx * dx + dy * dy
         if fkind == GAUSS:
-            c += w[j] * math.exp(-rates[j] * (dx * dx + dy * dy))
-        else:
-            c += w[j] * math.exp(-rates[j] * math.sqrt(dx * dx + dy * dy))
+            e = rates[j] * d2
+            if e < FIELD_CUT:
+                c += w[j] * math.exp(-e)
+        elif rates[j] * rates[j] * d2 < FIELD_CUT * FIELD_CUT:
+            c += w[j] * math.exp(-rates[j] * math.sqrt(d2))
     return c
 
 
 @_jit
 def _sigmoid(z):
     return 0.5 * (1.0 + math.tanh(0.5 * z))
+
+
+@_jit
+def _below(u, a, b, z):
+    """Is u < a + b σ(z) (b ≥ 0, σ the logistic)? Decided by bounds of σ from
+    e^t ≥ 1 + t + t²/2 + t³/6 = D − 1 (t = |z|): σ(z) ≤ 1/D for z < 0, ≥ 1 − 1/D for
+    z ≥ 0, where u lies clear of them by far more than the exact form's rounding
+    (DECIDE_MARGIN); else −1, and the caller compares with the exact form. A decision
+    therefore equals the exact comparison's (the chains do not change), and tanh is
+    skipped on nearly every step (in the AUV study the band is ~1e-4 wide)."""
+    t = abs(z)
+    d = 2.0 + t * (1.0 + t * (0.5 + t * (1.0 / 6.0)))
+    if z < 0.0:  # 0 < σ ≤ 1/d
+        if u < a - DECIDE_MARGIN:
+            return 1
+        if (u - a - DECIDE_MARGIN) * d >= b:
+            return 0
+    else:  # 1 − 1/d ≤ σ < 1
+        if u >= a + b + DECIDE_MARGIN:
+            return 0
+        if (a + b - DECIDE_MARGIN - u) * d > b:
+            return 1
+    return -1
 
 
 @_jit
@@ -108,7 +141,7 @@ def _heading_factor(psi, d2):
     return min(max((d2 + 1.5 * math.pi - psi) / d2, 0.0), 1.0)
 
 
-@_jit
+@_cold
 def _rect_border(dpar, x, y, th, reach, d1, d2):
     """The disc's λ per edge of a rectangle, multiplied: f1 from the distance to that edge
     beyond `reach` (3.43), f2 from the heading against its outward normal (3.44), so a
@@ -157,6 +190,17 @@ def turn_probability(P, meas, lam):
 
 
 @_jit
+def turns(P, meas, lam, u):
+    """u < α of (3.40) (a U[0, 1) draw u: the turn is taken), without tanh unless u lies
+    within ~1e-4 of α (`_below`)."""
+    a = lam / (1.0 + P[DELTA])  # α = (1 − a) + a σ(z)
+    below = _below(u, 1.0 - a, a, P[G1] * (meas - P[G2]))
+    if below < 0:
+        return u < turn_probability(P, meas, lam)
+    return below == 1
+
+
+@_cold
 def _truncated_on_grid(
     kind, dpar, verts, nx, ny, step, margin, bias, sigma, u, obs, length, clearance
 ):
@@ -221,7 +265,7 @@ def _crosses(ax, ay, bx, by, cx, cy, dx, dy):
     return d1 * d2 < 0.0 and d3 * d4 < 0.0
 
 
-@_jit
+@_cold
 def clear_of(obs, ax, ay, bx, by, clearance):
     """Does the segment a→b keep `clearance` from every obstacle segment of `obs` (M, 4)
     (a standing robot is a segment of zero length)? Swept sets are compared, not
@@ -255,7 +299,7 @@ def _valid(kind, dpar, verts, nx, ny, step, c, margin, obs, length, clearance):
     return obs.shape[0] == 0 or clear_of(obs, nx, ny, nx + length * cc, ny + length * sc, clearance)
 
 
-@_jit
+@_cold
 def _any_valid(kind, dpar, verts, nx, ny, step, margin, obs, length, clearance):
     for j in range(GRID):
         c = -math.pi + TWO_PI * (j + 0.5) / GRID
@@ -277,12 +321,26 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc, obs):
     turn, as leaving Xn does (Assumption 3.3). Returns a status code; on
     NO_VALID_PROPOSAL `s` is unchanged.
     """
+    code, nx, ny, th, ct, st, v, bx, by, bc = step(
+        P, dom, s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V], s[S_BX], s[S_BY],
+        s[S_BC], s[S_HOLD] > 0.0, meas, ps, i, gx, gy, gc, obs,
+    )  # fmt: skip
+    if code == OK:
+        s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V] = nx, ny, th, ct, st, v
+        s[S_BX], s[S_BY], s[S_BC] = bx, by, bc
+        s[S_HOLD] = 0.0
+    return code
+
+
+@_jit
+def step(P, dom, x, y, th, ct, st, v, bx, by, bc, hold, meas, ps, i, gx, gy, gc, obs):
+    """`vehicle_step` on the state's values: returns (status, x, y, θ, cos θ, sin θ, v,
+    position of x̄ (2 values), C̄) of the next state (the position the nominal next one):
+    the engine's loop passes its state as values, the robot's planner as a vector."""
     kind, dpar, verts = dom
-    x, y, th, ct, st, v = s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V]
-    bx, by, bc = s[S_BX], s[S_BY], s[S_BC]
     step_max = P[SPEED] * P[PERIOD]
     margin = 2.0 * P[RD]
-    if s[S_HOLD] > 0.0:
+    if hold:
         nx, ny = x, y
     else:
         nx = x + v * P[PERIOD] * ct
@@ -303,9 +361,8 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc, obs):
     if keep and obs.shape[0] > 0:
         keep = clear_of(obs, nx, ny, nx + length * ct, ny + length * st, clearance)
     lam = border(kind, dpar, x, y, th, step_max, P[RD], P[BD1], P[BD2], keep)
-    alpha = turn_probability(P, meas, lam)
     new_th, nct, nst = th, ct, st
-    if uniform(ps, i) < alpha:
+    if turns(P, meas, lam, uniform(ps, i)):
         found = False
         if P[NH] > 0.0:  # Alg. 4.2: N(θ_bias, σ²) truncated to the valid headings
             bias = math.atan2(by - y, bx - x)  # (4.22): towards x̄_k, from x_k
@@ -330,7 +387,7 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc, obs):
                 ):
                     break
         if not found:
-            return NO_VALID_PROPOSAL
+            return NO_VALID_PROPOSAL, x, y, th, ct, st, v, bx, by, bc
         new_th = (c + math.pi) % TWO_PI - math.pi
         nct, nst = cos_sin(new_th)
     nbx, nby, nbc = bx, by, bc
@@ -339,13 +396,43 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc, obs):
             cx, cy, cc = gx, gy, gc
         else:
             cx, cy, cc = x, y, meas
-        beta = (P[HD1] - P[HEPS]) * _sigmoid(P[HD2] * (cc - bc)) + P[HEPS]
-        if uniform(ps, i) < beta:
+        u = uniform(ps, i)
+        z = P[HD2] * (cc - bc)
+        take = _below(u, P[HEPS], P[HD1] - P[HEPS], z)
+        if take < 0:
+            take = u < (P[HD1] - P[HEPS]) * _sigmoid(z) + P[HEPS]
+        if take:
             nbx, nby, nbc = cx, cy, cc
-    s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V] = nx, ny, new_th, nct, nst, new_v
-    s[S_BX], s[S_BY], s[S_BC] = nbx, nby, nbc
-    s[S_HOLD] = 0.0
-    return OK
+    return OK, nx, ny, new_th, nct, nst, new_v, nbx, nby, nbc
+
+
+@_jit
+def step_disc(P, dpar, x, y, th, ct, st, meas, ps, i):
+    """`step` for the case most studies run: Algorithm 3.1 on a disc, a point vehicle at
+    v̄ (no VV, NH, obstacles or wait). The same arithmetic in the same order, so the same
+    bits (tests/test_mcmc_forms checks the engine against the robot's general step);
+    without the general step's branches the engine's loop runs ~12 % faster. Returns
+    (status, nominal next x, y, θ, cos θ, sin θ)."""
+    step_max = P[SPEED] * P[PERIOD]
+    nx, ny = x + step_max * ct, y + step_max * st
+    r_in = dpar[0] - 2.0 * P[RD]  # Xn's radius (3.15)
+    px, py = nx + step_max * ct, ny + step_max * st
+    keep = px * px + py * py <= r_in * r_in
+    inner = dpar[0] - 2.0 * (step_max + P[RD]) - P[BD1]  # as `border` has it
+    if keep and inner > 0.0 and x * x + y * y < inner * inner:
+        lam = 1.0
+    else:
+        lam = border(DISC, dpar, x, y, th, step_max, P[RD], P[BD1], P[BD2], keep)
+    if not turns(P, meas, lam, uniform(ps, i)):
+        return OK, nx, ny, th, ct, st
+    for _ in range(MAX_DRAWS):  # uniform on the valid headings (3.14)
+        c = -math.pi + TWO_PI * uniform(ps, i)
+        px, py = nx + step_max * math.cos(c), ny + step_max * math.sin(c)
+        if px * px + py * py <= r_in * r_in:
+            new_th = (c + math.pi) % TWO_PI - math.pi
+            nct, nst = cos_sin(new_th)
+            return OK, nx, ny, new_th, nct, nst
+    return NO_VALID_PROPOSAL, x, y, th, ct, st
 
 
 @nb.njit(cache=True, parallel=True, fastmath=_FAST, error_model="numpy")
@@ -364,41 +451,53 @@ def run_block(
     bx, by = grid
     sx = bx / (bounds[1] - bounds[0])
     sy = by / (bounds[3] - bounds[2])
+    rd = P[RD]
+    plain = dom[0] == DISC and P[VV] == 0.0 and P[NH] == 0.0  # step_disc's case
     for r in nb.prange(R):
         V = vehicles
+        i0 = r * V
         meas = np.empty(V)
-        s = np.empty(N_STATE)
         src_r = src[r]
+        cr = counts[r]
+        # The run's state in local arrays, written back after the block: stores to the
+        # caller's arrays would make every later load wait on them.
+        run = slice(i0, i0 + V)
+        x, y, th, sp = X[run, 0].copy(), X[run, 1].copy(), TH[run].copy(), SP[run].copy()
+        hx, hy, hc = BX[run].copy(), BY[run].copy(), BC[run].copy()
         ct = np.empty(V)
         st = np.empty(V)
         for j in range(V):
-            ct[j], st[j] = cos_sin(TH[r * V + j])
+            ct[j], st[j] = cos_sin(th[j])
         for k in range(nsteps):
             gbest = -1.0
-            gi = r * V
+            gj = 0
             for j in range(V):
-                i = r * V + j
-                c = field_value(fkind, src_r, w, rates, X[i, 0], X[i, 1]) + sigma * normal(es, i)
+                c = field_value(fkind, src_r, w, rates, x[j], y[j]) + sigma * normal(es, i0 + j)
                 c = min(max(c, 0.0), 1.0)
                 meas[j] = c
                 if c > gbest:
-                    gbest, gi = c, i
-            gx, gy = X[gi, 0], X[gi, 1]
+                    gbest, gj = c, j
+            gx, gy = x[gj], y[gj]
             for j in range(V):
-                i = r * V + j
-                s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN] = X[i, 0], X[i, 1], TH[i], ct[j], st[j]
-                s[S_V], s[S_BX], s[S_BY], s[S_BC] = SP[i], BX[i], BY[i], BC[i]
-                s[S_HOLD] = 0.0
-                code = vehicle_step(P, dom, s, meas[j], ps, i, gx, gy, gbest, NO_OBSTACLES)
+                i = i0 + j
+                if plain:
+                    code, nx, ny, th[j], ct[j], st[j] = step_disc(
+                        P, dom[1], x[j], y[j], th[j], ct[j], st[j], meas[j], ps, i
+                    )
+                else:
+                    code, nx, ny, th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j] = step(
+                        P, dom, x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j],
+                        False, meas[j], ps, i, gx, gy, gbest, NO_OBSTACLES,
+                    )  # fmt: skip
                 if code != OK:
                     status[i] = code
-                TH[i], SP[i], BX[i], BY[i], BC[i] = s[S_TH], s[S_V], s[S_BX], s[S_BY], s[S_BC]
-                ct[j], st[j] = s[S_COS], s[S_SIN]
-                wx, wy = in_disc(es, i, P[RD])  # w uniform on the disc of radius r_D (3.12)
-                X[i, 0] = s[S_X] + wx
-                X[i, 1] = s[S_Y] + wy
-                ix = min(max(int((X[i, 0] - bounds[0]) * sx), 0), bx - 1)
-                iy = min(max(int((X[i, 1] - bounds[2]) * sy), 0), by - 1)
-                counts[r, ix * by + iy] += 1
+                wx, wy = in_disc(es, i, rd)  # w uniform on the disc of radius r_D (3.12)
+                px, py = nx + wx, ny + wy
+                x[j], y[j] = px, py
+                ix = min(max(int((px - bounds[0]) * sx), 0), bx - 1)
+                iy = min(max(int((py - bounds[2]) * sy), 0), by - 1)
+                cr[ix * by + iy] += 1
                 if r == 0 and trace.shape[0] > 0:
-                    trace[k, j, 0], trace[k, j, 1] = X[i, 0], X[i, 1]
+                    trace[k, j, 0], trace[k, j, 1] = px, py
+        X[run, 0], X[run, 1], TH[run], SP[run] = x, y, th, sp
+        BX[run], BY[run], BC[run] = hx, hy, hc
