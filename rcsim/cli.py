@@ -244,7 +244,10 @@ def _sweep_study(args: argparse.Namespace) -> int:
     if isinstance(made, int):
         return made
     study, engine, out, log = made
-    summary = run_study(study, out, batch=args.batch, log=log, engine=engine)
+    try:
+        summary = run_study(study, out, batch=args.batch, log=log, engine=engine)
+    except ScenarioError as e:
+        return _fail(str(e))
     if args.record:
         from rcsim.sweep import record_first_run
 

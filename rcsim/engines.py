@@ -24,7 +24,11 @@ class LocalEngine:
 
 
 class RayEngine:
-    """Tasks as Ray tasks on a cluster (`address`), or on a local Ray instance."""
+    """Tasks as Ray tasks on a cluster (`address`), or on a local Ray instance.
+
+    A task takes one CPU and its compiled kernel one thread (NUMBA_NUM_THREADS=1 in the
+    job's environment): Ray fills a node with as many tasks as it has cores, where
+    tasks that each spread over every core would oversubscribe it."""
 
     def __init__(self, fn: Callable, address: str | None = None):
         try:
@@ -33,8 +37,13 @@ class RayEngine:
             raise RuntimeError("the ray engine needs Ray: pip install 'rcsim[ray]'") from None
         self.ray = ray
         if not ray.is_initialized():
-            ray.init(address=address, include_dashboard=False, log_to_driver=False)
-        self.remote = ray.remote(fn)
+            ray.init(
+                address=address,
+                include_dashboard=False,
+                log_to_driver=False,
+                runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}},
+            )
+        self.remote = ray.remote(num_cpus=1)(fn)
 
     def map(self, tasks: Iterable[tuple]) -> Iterator[tuple[tuple, object]]:
         pending = {self.remote.remote(*t): t for t in tasks}

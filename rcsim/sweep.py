@@ -21,6 +21,7 @@ import numpy as np
 from controllers.mcmc.engine import Mission, simulate
 from controllers.mcmc.metrics import bootstrap_interval, grid_shape, kappa_at, normalise, tvd
 from controllers.mcmc.streams import run_generator
+from rcsim.config import ScenarioError
 from rcsim.engines import LocalEngine
 from rcsim.study import Setting, StudySpec
 
@@ -120,6 +121,7 @@ def run_study(study: StudySpec, out: Path, batch: int = 50, log=print, engine=No
     engine = engine or LocalEngine(compute_batch)
     out.mkdir(parents=True, exist_ok=True)
     study_json = study.model_dump(mode="json")
+    _check_resumable(out / "study.json", study_json)
     (out / "study.json").write_text(json.dumps(study_json, indent=2))
     failures: list[dict] = []
     started = time.perf_counter()
@@ -148,6 +150,26 @@ def run_study(study: StudySpec, out: Path, batch: int = 50, log=print, engine=No
     summary["compute"] = cold
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
+
+
+def _check_resumable(path: Path, study_json: dict) -> None:
+    """A folder resumes only the study it holds: its finished runs were computed with that
+    study's checkpoints, grid, settings and seed. More runs (`runs`) may be asked for."""
+    if not path.exists():
+        return
+    try:
+        before = json.loads(path.read_text())
+    except (OSError, ValueError):
+        raise ScenarioError(f"--out: {str(path)!r} is unreadable; use a new folder") from None
+    changed = sorted(
+        k for k in set(before) | set(study_json)
+        if k not in ("runs", "description") and before.get(k) != study_json.get(k)
+    )  # fmt: skip
+    if changed:
+        raise ScenarioError(
+            f"--out: {str(path.parent)!r} holds runs of a different study "
+            f"({', '.join(changed)} changed); use a new folder to run this one"
+        )
 
 
 def _cold_timing(out: Path, computed: int, seconds: float) -> dict:

@@ -16,10 +16,10 @@ R_TAIL, V_LAYER = 3.6541528853610088, 4.92867323399e-3
 
 
 @nb.njit(cache=True)
-def _normals(s, n):
+def _draws(s, n, gaussian):
     out = np.empty(n)
     for k in range(n):
-        out[k] = normal(s, 0)
+        out[k] = normal(s, 0) if gaussian else uniform(s, 0)
     return out
 
 
@@ -28,14 +28,6 @@ def _points(s, n, radius):
     out = np.empty((n, 2))
     for k in range(n):
         out[k, 0], out[k, 1] = in_disc(s, 0, radius)
-    return out
-
-
-@nb.njit(cache=True)
-def _uniforms(s, n):
-    out = np.empty(n)
-    for k in range(n):
-        out[k] = uniform(s, 0)
     return out
 
 
@@ -54,7 +46,7 @@ def test_every_ziggurat_layer_has_the_same_area():
 
 
 def test_normals_are_standard_normal_in_the_bulk_and_the_tail():
-    x = _normals(states(11, [(0, 0)], 0), 2_000_000)
+    x = _draws(states(11, [(0, 0)], 0), 2_000_000, True)
     assert abs(x.mean()) < 4 / math.sqrt(len(x)) and abs(x.std() - 1) < 2e-3
     assert stats.kstest(x, "norm").pvalue > 0.01
     # beyond r the base layer's tail: 2 Φ(−r) = 2.58e-4 of the draws, ±4 σ of the count
@@ -76,9 +68,9 @@ def test_disc_points_are_uniform_on_the_disc():
 
 
 def test_a_stream_is_its_seed_and_uniforms_are_uniform():
-    a = _uniforms(states(5, [(2, 1)], 1), 100_000)
-    assert np.array_equal(a, _uniforms(states(5, [(2, 1)], 1), 100_000))
-    assert not np.array_equal(a, _uniforms(states(5, [(2, 1)], 0), 100_000))
+    a = _draws(states(5, [(2, 1)], 1), 100_000, False)
+    assert np.array_equal(a, _draws(states(5, [(2, 1)], 1), 100_000, False))
+    assert not np.array_equal(a, _draws(states(5, [(2, 1)], 0), 100_000, False))
     assert a.min() >= 0.0 and a.max() < 1.0 and stats.kstest(a, "uniform").pvalue > 0.01
 
 

@@ -201,3 +201,17 @@ def test_the_maximiser_is_the_fields_global_maximum_where_sources_overlap():
     e = ExponentialSources(np.array([[0.0, 0.0], [10.0, 0.0], [200.0, 0.0]]),
                            np.array([0.5, 0.5, 0.8]), np.array([0.01, 0.01, 0.1]))  # fmt: skip
     assert np.allclose(e.maximiser(), [0.0, 0.0]) or np.allclose(e.maximiser(), [10.0, 0.0])
+
+
+def test_a_folder_resumes_only_its_own_study(tmp_path):
+    from rcsim.config import ScenarioError
+
+    run_study(small_study(runs=2), tmp_path, batch=2, log=lambda m: None)
+    more = run_study(small_study(runs=3), tmp_path, batch=2, log=lambda m: None)
+    assert more["compute"]["runs_computed"] == 6  # 2 × 2 cold, then one more of each
+    assert more["settings"]["rD_3"]["runs"] == 3
+    # Other checkpoints: the finished runs hold the old ones, so the folder is refused.
+    with pytest.raises(ScenarioError, match=r"different study \(checkpoints_h changed\)"):
+        run_study(small_study(runs=3, checkpoints_h=[5, 20]), tmp_path, log=lambda m: None)
+    with pytest.raises(ScenarioError, match=r"seed changed"):
+        run_study(small_study(runs=3, seed=99), tmp_path, log=lambda m: None)

@@ -81,6 +81,7 @@ FIGURES = [
         "Figs. 3.16/3.17: more vehicles raise ξ(κ) towards the upper-left corner; "
         "vehicles and mission time are roughly exchangeable (5 vehicles after 200 h ≈ "
         "200 vehicles after 5 h), given a minimal mission time (mixing).",
+        full={"checkpoints_h": [0.1, 1, 5, 10, 100, 200, 1000]},  # 200 h: §3.4.3's figures
     ),
     Figure(
         "4.1",
