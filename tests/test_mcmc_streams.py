@@ -10,9 +10,17 @@ from scipy import stats
 from controllers.mcmc import kernel as K
 from controllers.mcmc.domains import Disc
 from controllers.mcmc.samplers import MCMCParams, Sampler
-from controllers.mcmc.streams import in_disc, normal, states, uniform, ziggurat_tables
+from controllers.mcmc.streams import (
+    ZIGGURAT_R,
+    ZIGGURAT_V,
+    in_disc,
+    normal,
+    states,
+    uniform,
+    ziggurat_tables,
+)
 
-R_TAIL, V_LAYER = 3.6541528853610088, 4.92867323399e-3
+R_TAIL, V_LAYER = ZIGGURAT_R, ZIGGURAT_V
 
 
 @nb.njit(cache=True)

@@ -28,8 +28,12 @@ _U53 = 1.0 / 9007199254740992.0  # 2**-53
 _U31 = 1.0 / 2147483648.0  # 2**-31
 
 
+# numpy's constants: where the tail starts, and each layer's area
+ZIGGURAT_R, ZIGGURAT_V = 3.6541528853610088, 4.92867323399e-3
+
+
 def ziggurat_tables(
-    r: float = 3.6541528853610088, v: float = 4.92867323399e-3, layers: int = 256
+    r: float = ZIGGURAT_R, v: float = ZIGGURAT_V, layers: int = 256
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The normal ziggurat's tables (Marsaglia & Tsang 2000, §2; numpy's constants r, v):
     k_i = 2^52 x_{i−1}/x_i (the part of layer i wholly under the density), w_i = x_i/2^52,
@@ -49,7 +53,7 @@ def ziggurat_tables(
 
 
 _ZK, _ZW, _ZF = ziggurat_tables()
-_ZR = 3.6541528853610088
+_ZR = ZIGGURAT_R
 _M52 = np.uint64(0x000FFFFFFFFFFFFF)
 
 
