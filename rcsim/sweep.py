@@ -184,8 +184,12 @@ def _cold_timing(out: Path, computed: int, seconds: float) -> dict:
     return t
 
 
-def load_runs(folder: Path) -> dict[str, np.ndarray]:
+def load_runs(folder: Path, runs: int | None = None) -> dict[str, np.ndarray]:
+    """The runs on disk in a setting's folder; with `runs`, only runs 0 … runs − 1 (a folder
+    that once held a larger study keeps its extra runs, which are not this study's)."""
     files = sorted(folder.glob("run_*.npz"))
+    if runs is not None:
+        files = [f for f in files if int(f.stem.split("_")[1]) < runs]
     if not files:
         return {}
     data = [np.load(f) for f in files]
@@ -207,7 +211,7 @@ def aggregate(study: StudySpec, out: Path) -> dict:
     table = {}
     for spec in study.settings:
         setting = Setting(study, spec)
-        runs = load_runs(out / setting.name)
+        runs = load_runs(out / setting.name, study.runs)
         if not runs:
             continue
         hours = (runs["checkpoints"][0] * setting.sampler_spec.period / 3600.0).tolist()

@@ -7,7 +7,7 @@ description: VMCMC-VV, VMCMC-NH, VMCMC-NH-VV (Figs. 4.8-4.10)
 runs: 100
 vehicles: 5
 mission_time_h: 200
-checkpoints_h: [1, 5, 10, 20, 50, 100, 200]
+checkpoints_h: [1, 5, 10, 20, 40, 50, 100, 200]  # 40 h: §4.3.3 reads VV and VMCMC-VV there
 settings:
   - {name: VMCMC-VV, sampler: {virtual: {}, variable_speed: {}}}
   - {name: VMCMC-NH, sampler: {virtual: {}, bias: {sigma_deg: 45}, share_best: true}}

@@ -369,3 +369,20 @@ def test_the_rectangle_border_lowers_the_pile_up_at_edges_and_corners():
     border = corner_edge(density(Rectangle(-1000, 1000, -800, 800, border=True), 10, 18000, bins))
     assert plain[0] > 1.25 and plain[1] > 1.1  # the pile-up
     assert border[0] < plain[0] - 0.08 and border[1] < plain[1] - 0.04  # lowered, not gone
+
+
+def test_the_reproduction_reads_a_thesis_bound_against_the_whole_interval():
+    """'κ < 1 %' is borne out only by an interval below 1 %: an interval reaching from
+    0.03 % to 100 % cannot tell (it was read as 'yes' from its lower end alone)."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        from reproduce_mcmc import verdict
+    finally:
+        sys.path.pop(0)
+    assert verdict(0.01, "<", 0.0003, 1.0).startswith("open")
+    assert verdict(0.01, "<", 0.0009, 0.0014) == "yes"
+    assert verdict(0.01, "<", 0.01, 0.3) == "no"
+    assert verdict(0.32, "=", 0.2003, 0.3212) == "yes"
+    assert verdict(0.07, "=", 0.0009, 0.0014) == "no"

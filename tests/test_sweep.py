@@ -210,6 +210,9 @@ def test_a_folder_resumes_only_its_own_study(tmp_path):
     more = run_study(small_study(runs=3), tmp_path, batch=2, log=lambda m: None)
     assert more["compute"]["runs_computed"] == 6  # 2 × 2 cold, then one more of each
     assert more["settings"]["rD_3"]["runs"] == 3
+    # Fewer runs: the folder's extra run is not this study's, and is left out.
+    fewer = run_study(small_study(runs=2), tmp_path, batch=2, log=lambda m: None)
+    assert fewer["compute"]["runs_computed"] == 6 and fewer["settings"]["rD_3"]["runs"] == 2
     # Other checkpoints: the finished runs hold the old ones, so the folder is refused.
     with pytest.raises(ScenarioError, match=r"different study \(checkpoints_h changed\)"):
         run_study(small_study(runs=3, checkpoints_h=[5, 20]), tmp_path, log=lambda m: None)

@@ -8,10 +8,12 @@ was 10 M), so that a 500-run × 5-vehicle × 5000 h study (T = 20 s: 900 000 ste
 about 1.5 minutes. The default 40 000 steps (222 h) make the per-run set-up (streams,
 fields, κ) what it is in a study, a few per cent; `tools/reproduce_mcmc.py --full 3.14`
 times the shipped study at full length.
-Then VMCMC-NH-VV (Alg. 4.3): the tiled compiled loop against the dense exact regression;
-bar: the 100-run × 5-vehicle × 200 h study in under 30 minutes.
+Then VMCMC-NH-VV (Alg. 4.3): the shipped study's setting (scenarios/mcmc_fig_4_8.yaml,
+100 runs × 5 vehicles × 200 h) run in full through `rcsim.sweep.run_study`, as
+`rcsim sweep` runs it, against the named baseline of the dense exact regression (timed
+over its first steps); bar (issue 13): the study within 5 minutes on 2 cores.
 
-    python tools/bench_mcmc.py [--steps 10000]
+    python tools/bench_mcmc.py [--steps 10000] [--no-vmcmc]
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -37,7 +40,6 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=40000)
     parser.add_argument("--baseline-steps", type=int, default=200)
     parser.add_argument("--no-vmcmc", dest="vmcmc", action="store_false")
-    parser.add_argument("--vmcmc-hours", type=float, default=200.0)
     args = parser.parse_args()
     dom = Disc(1000.0)
     sampler = Sampler(
@@ -69,61 +71,52 @@ def main() -> None:
     )
     print(f"a 500 x 5 x 5000 h study (900 000 steps) at this rate: {study / 60:.1f} min")
     if args.vmcmc:
-        bench_vmcmc(dom, args.vmcmc_hours)
+        bench_vmcmc()
 
 
-def bench_vmcmc(dom, hours: float) -> None:
-    """VMCMC-NH-VV (§4.3.4): the tiled, compiled loop against the dense exact reference."""
-    from concurrent.futures import ThreadPoolExecutor
+def bench_vmcmc() -> None:
+    """VMCMC-NH-VV (§4.3.4): the shipped 100-run study, tiled and compiled, against the
+    dense exact reference."""
+    import tempfile
+    from pathlib import Path
 
-    from controllers.mcmc.local_regression import tile_layout
     from controllers.mcmc.regression import RBFBasis, grid_centres
-    from controllers.mcmc.samplers import HeadingBias, SpeedProposal
-    from controllers.mcmc.vmcmc import VirtualParams, simulate_vmcmc, simulate_vmcmc_fast
+    from controllers.mcmc.vmcmc import VirtualParams, simulate_vmcmc
+    from rcsim.study import Setting, load_study
+    from rcsim.sweep import run_study
 
-    s = Sampler(
-        dom,
-        MCMCParams(1.5, 20.0, 3.0, 300.0, 0.15, 0.0101),
-        speed=SpeedProposal(0.2, 0.05, 0.9),
-        bias=HeadingBias(np.deg2rad(45.0)),
-        share=True,
-    )
-
-    def field(rg):
-        return GaussianSources(dom.sample(rg, 3), W, 0.001)
-
-    vp = VirtualParams()
-    steps = round(hours * 3600 / 20.0)
-    layout = tile_layout(dom, 2052, 25.0, tile=200.0, margin=100.0)
-    simulate_vmcmc_fast(s, layout, vp, field, 0, Mission(5, 10, 0, 0.05))  # compile
-    workers = os.cpu_count() or 1
-    t0 = time.perf_counter()
-    with ThreadPoolExecutor(workers) as pool:
-        res = list(
-            pool.map(
-                lambda r: simulate_vmcmc_fast(s, layout, vp, field, r, Mission(5, steps, 0, 0.05)),
-                range(workers),
-            )
-        )
-    fast = (time.perf_counter() - t0) / workers
+    shipped = load_study("mcmc_fig_4_8")
+    spec = next(s for s in shipped.settings if s.name == "VMCMC-NH-VV")
+    study = shipped.model_validate({**shipped.model_dump(), "settings": [spec.model_dump()]})
+    setting = Setting(study, spec)
+    with tempfile.TemporaryDirectory() as tmp:  # a compile first, so the study runs cached
+        tiny = study.model_validate({**study.model_dump(), "runs": 2, "mission_time_h": 1})
+        run_study(tiny, Path(tmp) / "compile", log=lambda m: None)
+        t0 = time.perf_counter()
+        summary = run_study(study, Path(tmp) / "study", log=lambda m: None)
+        wall = time.perf_counter() - t0
+    row = summary["settings"]["VMCMC-NH-VV"]
+    v = setting.sampler_spec.virtual
+    vp = VirtualParams(v.sigma_z, v.sigma_eta, v.e_conf, v.l_max)
+    basis = RBFBasis(grid_centres(setting.domain, v.bases), v.sigma_b)
     dense_steps = 100
-    basis = RBFBasis(grid_centres(dom, 2052), 25.0)
+    short = replace(setting.mission(study.seed), steps=dense_steps, checkpoints=None)
     t0 = time.perf_counter()
-    simulate_vmcmc(s, basis, vp, field, 0, Mission(5, dense_steps, 0, 0.05))
-    dense = (time.perf_counter() - t0) / dense_steps * steps
-    gain = np.mean([r.sample_gain for r in res])
-    print(f"VMCMC-NH-VV, 5 vehicles, {hours:g} h ({steps} steps), M = {basis.size} bases:")
+    simulate_vmcmc(setting.sampler, basis, vp, setting.field_of_run, 0, short)
+    dense = (time.perf_counter() - t0) / dense_steps * setting.steps
+    verdict = "meets" if wall <= 300.0 else "MISSES"
     print(
-        f"  tiled compiled loop   {fast:8.1f} s a run ({workers} runs at once); "
-        f"sample gain {gain:.1f}"
+        f"VMCMC-NH-VV, the shipped study: {row['runs']} runs x {row['vehicles']} vehicles x "
+        f"{study.mission_time_h:g} h ({setting.steps} steps), M = {basis.size} bases:"
+    )
+    print(
+        f"  tiled compiled loop   {wall:8.1f} s the study ({wall / row['runs']:.2f} s a run on "
+        f"{os.cpu_count()} cores; bar 300 s: {verdict}); sample gain {row['mean_sample_gain']:.1f}"
     )
     print(
         f"  dense reference       {dense:8.0f} s a run (baseline, from {dense_steps} steps): "
-        f"{dense / fast:.0f}x slower"
-    )
-    print(
-        f"  the 100-run study: {100 * fast / 60:.1f} min (bar 30 min); dense: "
-        f"{100 * dense / 3600:.1f} h"
+        f"the study {row['runs'] * dense / 3600 / (os.cpu_count() or 1):.1f} h on "
+        f"{os.cpu_count()} cores"
     )
 
 

@@ -2,10 +2,13 @@
 
 Each figure's study is a file in scenarios/ (mcmc_fig_*.yaml) at the thesis' size; by
 default it runs reduced (fewer runs, shorter missions: minutes on 2 cores), `--full` runs
-the thesis' run counts and mission times. Results go to runs/reproduce/<figure>/ (a
-resumable sweep), plots and the report to docs/reproduction/.
+the thesis' run counts and mission times, `--largest` the figures too big for 2 cores
+(Figs. 3.11, 3.12, 4.6, 4.10: hours to days; docs/mcmc.md has their Ray recipe) at the
+largest size run here (10–25 minutes each on 2 cores). Results go to
+runs/reproduce/<size>/<figure>/ (a resumable sweep), plots and the report to
+docs/reproduction/.
 
-    python tools/reproduce_mcmc.py [--full [KEY ...]] [--only 3.14 4.4]
+    python tools/reproduce_mcmc.py [--full [KEY ...]] [--largest KEY ...] [--only 3.14 4.4]
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ class Figure:
     reading: str  # what the thesis reads off the figure
     groups: tuple[tuple[str, ...], ...] = ()  # settings plotted together (default: all)
     full: dict | None = None  # study overrides at full size (checkpoints the thesis reads)
+    largest: dict | None = None  # the largest size run on 2 cores, for a study too big there
 
 
 FIGURES = [
@@ -54,6 +58,7 @@ FIGURES = [
         "The mean distribution approximates the field (3.38): all three maxima are "
         "captured and the strongest source (470, −320) holds the most mass; every run "
         "converges to the mean at the same rate, linear on the log-log TVD plot.",
+        largest={"runs": 16},  # of 200, at the full 100 000 h: 29 G vehicle-steps
     ),
     Figure(
         "3.12",
@@ -62,6 +67,7 @@ FIGURES = [
         {"runs": 10, "mission_time_h": 500, "checkpoints_h": [500]},
         "g2 acts as a threshold: for g2 > 0.3 the first source (w = 0.3) is no longer "
         "located, for g2 > 0.7 the second neither; g1 = 0 is a random walk (uniform).",
+        largest={"runs": 25},  # of 200, at the full 10 000 h: 27 G vehicle-steps
     ),
     Figure(
         "3.14",
@@ -109,7 +115,7 @@ FIGURES = [
         "4.8",
         "mcmc_fig_4_8",
         ("tvd", "kappa"),
-        {"runs": 20, "checkpoints_h": [1, 5, 10, 20, 40, 50, 100, 200]},
+        {"runs": 20},
         "VMCMC reaches a given κ in less real time than its base algorithms: VMCMC-NH-VV "
         "needs only 5 h for κ < 1 %; VMCMC-VV has κ < 1 % after 40 h where VV alone has 7 % "
         "(Figs. 4.8-4.10).",
@@ -125,6 +131,7 @@ FIGURES = [
             ("alg_3.1_V5", "NH_V5", "NH_share_V5"),
             ("NH_V10", "NH_share_V10", "NH_V100", "NH_share_V100"),
         ),
+        largest={"runs": 40},  # of 500, at the full 5000 h: 8.5 G vehicle-steps
     ),
     Figure(
         "4.6",
@@ -132,6 +139,7 @@ FIGURES = [
         ("map",),
         {"runs": 10, "mission_time_h": 500, "checkpoints_h": [500]},
         "NH concentrates the mass around the global maximum; with VV even more so.",
+        largest={"runs": 2},  # of 500, at the full 100 000 h: 7.2 G vehicle-steps
     ),
 ]
 
@@ -145,6 +153,15 @@ THESIS_POINTS = [
     ("4.8", "VMCMC-VV", 40.0, "VMCMC-VV: κ < 1 % after 40 h (§4.3.3)", 0.01, "<"),
     ("4.8", "VMCMC-NH-VV", 5.0, "VMCMC-NH-VV: κ < 1 % after 5 h (§4.3.3)", 0.01, "<"),
 ]
+
+
+def verdict(value: float, rel: str, lo: float, hi: float) -> str:
+    """Whether our interval [lo, hi] bears out the thesis' figure: for a value, whether it
+    lies inside; for a bound ("κ < 1 %"), whether the whole interval lies below it (yes), on
+    or above it (no), or spans it (open: these runs cannot tell)."""
+    if rel == "=":
+        return "yes" if lo <= value <= hi else "no"
+    return "yes" if hi < value else "no" if lo >= value else "open: the interval spans it"
 
 
 def thesis_rows(fig: Figure, study: StudySpec, table: dict) -> list[str]:
@@ -162,21 +179,21 @@ def thesis_rows(fig: Figure, study: StudySpec, table: dict) -> list[str]:
             rows.append(f"| {printed} | not at this size (checkpoints {h.tolist()} h) | – |")
             continue
         ours, (lo, hi) = row[key][j], row[f"{key}_ci95"][j]
-        inside = lo <= value <= hi if rel == "=" else lo < value
         rows.append(
             f"| {printed} | {100 * ours:.2f} % [{100 * lo:.2f}, {100 * hi:.2f}] "
-            f"({row['runs']} runs × {row['vehicles']}) | {'yes' if inside else 'no'} |"
+            f"({row['runs']} runs × {row['vehicles']}) | {verdict(value, rel, lo, hi)} |"
         )
     if not rows:
         return []
-    head = ["| the thesis prints | ours [95 % interval] (runs × vehicles) | thesis inside? |",
-            "|---|---|---|"]  # fmt: skip
+    head = ["| the thesis prints | ours [95 % interval] (runs × vehicles) "
+            "| thesis inside? (a bound: ours below it?) |", "|---|---|---|"]  # fmt: skip
     return [*head, *rows, ""]
 
 
-def reduced(study: StudySpec, fig: Figure, full: bool) -> StudySpec:
-    """The study at the thesis' size (with the figure's full-size checkpoints), or reduced."""
-    over = (fig.full or {}) if full else fig.reduced
+def resized(study: StudySpec, fig: Figure, size: str) -> StudySpec:
+    """The study at the thesis' size (with the figure's full-size checkpoints), at the
+    largest size run here, or reduced."""
+    over = {"full": fig.full or {}, "largest": fig.largest, "reduced": fig.reduced}[size]
     return study.model_validate({**study.model_dump(), **over}) if over else study
 
 
@@ -224,7 +241,7 @@ def _curves(study, settings, runs, key, ax, title):
 
 
 def plot_figure(fig: Figure, study: StudySpec, out: Path, img: Path) -> list[str]:
-    runs = {s.name: load_runs(out / s.name) for s in study.settings}
+    runs = {s.name: load_runs(out / s.name, study.runs) for s in study.settings}
     names = [s.name for s in study.settings]
     groups = fig.groups or (tuple(names),)
     files = []
@@ -312,9 +329,20 @@ def main() -> None:
         metavar="KEY",
         help="the thesis' run counts and times: every figure, or these (the rest reduced)",
     )
+    parser.add_argument(
+        "--largest",
+        nargs="*",
+        default=[],
+        metavar="KEY",
+        help="these figures at the largest size run on 2 cores (3.11, 3.12, 4.6, 4.10)",
+    )
     parser.add_argument("--only", nargs="*", help="figure keys, e.g. 3.14 4.4")
     parser.add_argument("--runs-dir", default=str(ROOT / "runs" / "reproduce"))
     args = parser.parse_args()
+    have = [f.key for f in FIGURES if f.largest is not None]
+    for key in args.largest:
+        if key not in have:
+            parser.error(f"--largest: Fig. {key} has no largest size (these do: {have})")
     docs = ROOT / "docs" / "reproduction"
     img = docs / "img"
     img.mkdir(parents=True, exist_ok=True)
@@ -323,13 +351,19 @@ def main() -> None:
         if args.only and fig.key not in args.only:
             continue
         full = args.full is not None and (not args.full or fig.key in args.full)
-        study = reduced(load_study(fig.study), fig, full)
-        out = Path(args.runs_dir) / ("full" if full else "reduced") / fig.study
+        size = "largest" if fig.key in args.largest else "full" if full else "reduced"
+        thesis = load_study(fig.study)
+        study = resized(thesis, fig, size)
+        out = Path(args.runs_dir) / size / fig.study
         summary = run_study(study, out, log=lambda m: None)
         cold = summary["compute"]  # what computing the runs cost, however often resumed
         files = plot_figure(fig, study, out, img)
         print(f"Fig. {fig.key}: {cold['seconds']:.0f} s for {cold['runs_computed']} runs")
-        size = "full size" if full else "reduced"
+        label = {
+            "full": "full size",
+            "reduced": "reduced",
+            "largest": f"the largest run here: {study.runs} runs of the thesis' {thesis.runs}",
+        }[size]
         steps = sum(
             row["runs"] * row["vehicles"] * Setting(study, spec).steps
             for spec in study.settings
@@ -337,7 +371,7 @@ def main() -> None:
             if row
         )
         sections += [
-            f"## Fig. {fig.key} — `scenarios/{fig.study}.yaml` ({size})",
+            f"## Fig. {fig.key} — `scenarios/{fig.study}.yaml` ({label})",
             "",
             f"**Thesis:** {fig.reading}",
             "",
@@ -357,8 +391,11 @@ def main() -> None:
         "",
         "Made by `tools/reproduce_mcmc.py`"
         + ("" if args.full is None else " --full " + " ".join(args.full))
+        + ("" if not args.largest else " --largest " + " ".join(args.largest))
         + ". Reduced runs use fewer runs and shorter missions than the thesis (each "
-        "section says which); `--full` runs the thesis' sizes. VMCMC (Figs. 4.8–4.10) "
+        "section says which); `--full` runs the thesis' sizes; `--largest` the studies too "
+        "big for 2 cores (hours to days; docs/mcmc.md gives their Ray recipe) with fewer "
+        "runs at the thesis' mission time, 10–25 minutes each here. VMCMC (Figs. 4.8–4.10) "
         "runs on the tiled regression (docs/mcmc.md). Every κ and TVD figure carries its "
         "95 % percentile-bootstrap interval over runs, as `value [low, high]` and as bands "
         "in the plots; the per-checkpoint table lists every checkpoint; the timings are "

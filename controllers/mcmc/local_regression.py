@@ -23,6 +23,9 @@ from controllers.mcmc.domains import Domain
 from controllers.mcmc.regression import grid_centres
 
 _jit = nb.njit(cache=True, nogil=True)
+# Inlined where they are called: a call passes the layout's and workspace's arrays, and
+# their reference counting cost VMCMC's loop 14 % of its time.
+_inline = nb.njit(cache=True, nogil=True, inline="always")
 
 
 @dataclass
@@ -87,9 +90,14 @@ def new_posterior(layout: TileLayout, sigma_z: float) -> tuple[np.ndarray, np.nd
     return np.zeros((T, n)), cov
 
 
-@_jit
-def active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals):
-    """Bases within 4 σ_b of (x, y): their global indices and values; returns the count."""
+@_inline
+def active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals, ey):
+    """Bases within 4 σ_b of (x, y): their global indices and values; returns the count.
+
+    A Gaussian on a grid separates, φ = e^{−dx²/2σ²} e^{−dy²/2σ²}, and a grid column (row)
+    shares its x (y) to the bit: one exp a column and one a row (`ey` is their scratch)
+    instead of one a basis.
+    """
     cut = 4.0 * sigma_b
     i0 = max(int(math.floor((x - cut - origin[0]) / spacing)), 0)
     i1 = min(int(math.ceil((x + cut - origin[0]) / spacing)), grid_id.shape[0] - 1)
@@ -97,21 +105,27 @@ def active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals):
     j1 = min(int(math.ceil((y + cut - origin[1]) / spacing)), grid_id.shape[1] - 1)
     n = 0
     inv = 1.0 / (2.0 * sigma_b * sigma_b)
+    for j in range(j1 - j0 + 1):
+        ey[j] = -1.0
     for i in range(i0, i1 + 1):
+        ex = -1.0
         for j in range(j0, j1 + 1):
             g = grid_id[i, j]
             if g < 0:
                 continue
             dx, dy = x - centres[g, 0], y - centres[g, 1]
-            d2 = dx * dx + dy * dy
-            if d2 <= cut * cut:
+            if dx * dx + dy * dy <= cut * cut:
+                if ex < 0.0:
+                    ex = math.exp(-dx * dx * inv)
+                if ey[j - j0] < 0.0:
+                    ey[j - j0] = math.exp(-dy * dy * inv)
                 ids[n] = g
-                vals[n] = math.exp(-d2 * inv)
+                vals[n] = ex * ey[j - j0]
                 n += 1
     return n
 
 
-@_jit
+@_inline
 def _local(local_id, t, ids, vals, n, lids, lvals):
     """The active bases a tile holds, in its local indices, the constant first."""
     lids[0], lvals[0] = 0, 1.0
@@ -124,7 +138,7 @@ def _local(local_id, t, ids, vals, n, lids, lvals):
     return m
 
 
-@_jit
+@_inline
 def core_tile(tile_origin, tile, ntx, nty, x, y):
     tx = min(max(int((x - tile_origin[0]) / tile), 0), ntx - 1)
     ty = min(max(int((y - tile_origin[1]) / tile), 0), nty - 1)
@@ -185,15 +199,16 @@ def workspace(layout: TileLayout) -> tuple:
         np.empty(k, np.int64),
         np.empty(k),
         np.empty(layout.nmax),
+        np.empty(int(8.0 * layout.sigma_b / layout.spacing) + 3),  # a row's exp, per row
     )
 
 
-@_jit
+@_inline
 def assimilate(lay, mean, cov, work, noise, x, y, value):
     """Condition every tile whose margin holds (x, y) on the measurement `value` there."""
     centres, sigma_b, spacing, origin, grid_id, size, local_id, t0, tile, margin, ntx, nty = lay
-    ids, vals, lids, lvals, u = work
-    n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals)
+    ids, vals, lids, lvals, u, ey = work
+    n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals, ey)
     tx0 = max(int(math.floor((x - margin - t0[0]) / tile)), 0)
     tx1 = min(int(math.floor((x + margin - t0[0]) / tile)), ntx - 1)
     ty0 = max(int(math.floor((y - margin - t0[1]) / tile)), 0)
@@ -207,37 +222,66 @@ def assimilate(lay, mean, cov, work, noise, x, y, value):
             pred = 0.0
             for a in range(m):
                 pred += mean[t, lids[a]] * lvals[a]
-            for r in range(nt):  # u = Σ φ
-                acc = 0.0
-                for a in range(m):
-                    acc += c[r, lids[a]] * lvals[a]
-                u[r] = acc
+            # u = Σ φ as a sum of Σ's rows (contiguous), not of its columns: Σ is kept
+            # symmetric to the bit, so the two are the same.
+            u[:nt] = 0.0
+            for a in range(m):
+                row, fa = lids[a], lvals[a]
+                for r in range(nt):
+                    u[r] += c[row, r] * fa
             s = noise
             for a in range(m):
                 s += lvals[a] * u[lids[a]]
             k = (value - pred) / s
+            root = 1.0 / math.sqrt(s)
             for r in range(nt):
                 mean[t, r] += u[r] * k
-                ur = u[r] / s
+                u[r] *= root
+            for r in range(nt):  # Σ −= w wᵀ, w = u / √s: w_r w_q commutes, Σ stays symmetric
+                wr = u[r]
                 for q in range(nt):
-                    c[r, q] -= ur * u[q]
+                    c[r, q] -= wr * u[q]
+
+
+@_inline
+def _core_bases(lay, work, x, y):
+    """The tile whose core holds (x, y) and its active bases (in `work`): (tile, count)."""
+    centres, sigma_b, spacing, origin, grid_id, _, local_id, t0, tile, _, ntx, nty = lay
+    ids, vals, lids, lvals, _, ey = work
+    n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals, ey)
+    t = core_tile(t0, tile, ntx, nty, x, y)
+    return t, _local(local_id, t, ids, vals, n, lids, lvals)
+
+
+@_inline
+def predict(lay, mean, work, x, y):
+    """Ĉ(x, y) = μᵀΦ(x, y) from the tile whose core holds (x, y), (4.39)."""
+    t, m = _core_bases(lay, work, x, y)
+    lids, lvals = work[2], work[3]
+    chat = 0.0
+    for a in range(m):
+        chat += mean[t, lids[a]] * lvals[a]
+    return chat
+
+
+@_inline
+def confidence(lay, cov, work, noise, x, y):
+    """E(x, y) = σ_η² + ΦᵀΣΦ from the tile whose core holds (x, y), (4.41); Σ symmetric,
+    so each pair of bases once."""
+    t, m = _core_bases(lay, work, x, y)
+    lids, lvals = work[2], work[3]
+    c = cov[t]
+    e = 0.0
+    for a in range(m):
+        la = lids[a]
+        acc = 0.0
+        for b in range(a + 1, m):
+            acc += c[la, lids[b]] * lvals[b]
+        e += lvals[a] * (c[la, la] * lvals[a] + 2.0 * acc)
+    return noise + e
 
 
 @_jit
 def query(lay, mean, cov, work, noise, x, y):
-    """(Ĉ(x, y), E(x, y)) from the tile whose core holds (x, y), (4.39), (4.41)."""
-    centres, sigma_b, spacing, origin, grid_id, _, local_id, t0, tile, _, ntx, nty = lay
-    ids, vals, lids, lvals, _ = work
-    n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals)
-    t = core_tile(t0, tile, ntx, nty, x, y)
-    m = _local(local_id, t, ids, vals, n, lids, lvals)
-    c = cov[t]
-    chat = 0.0
-    e = noise
-    for a in range(m):
-        chat += mean[t, lids[a]] * lvals[a]
-        acc = 0.0
-        for b in range(m):
-            acc += c[lids[a], lids[b]] * lvals[b]
-        e += lvals[a] * acc
-    return chat, e
+    """(Ĉ(x, y), E(x, y)), (4.39), (4.41)."""
+    return predict(lay, mean, work, x, y), confidence(lay, cov, work, noise, x, y)

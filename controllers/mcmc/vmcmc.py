@@ -26,7 +26,7 @@ import numpy as np
 
 from controllers.mcmc import kernel as K
 from controllers.mcmc.engine import Mission, encode_fields
-from controllers.mcmc.local_regression import assimilate, query
+from controllers.mcmc.local_regression import assimilate, confidence, predict
 from controllers.mcmc.metrics import bin_index
 from controllers.mcmc.regression import RBFBasis
 from controllers.mcmc.samplers import Sampler
@@ -298,18 +298,16 @@ def _vmcmc_loop(
             counts[0] += 1
             _count(hist, X[v, 0], X[v, 1], bounds, bins)
             ct, st = K.cos_sin(TH[v])
-            _, e = query(
-                lay, mean, cov, work, noise, X[v, 0] + step_max * ct, X[v, 1] + step_max * st
-            )
+            e = confidence(lay, cov, work, noise, X[v, 0] + step_max * ct, X[v, 1] + step_max * st)
             if e >= e_conf:
                 continue
             xv0, xv1, tv, vv = X[v, 0], X[v, 1], TH[v], SP[v]
             for _ in range(l_max):
                 ct, st = K.cos_sin(tv)
-                _, e = query(lay, mean, cov, work, noise, xv0 + step_max * ct, xv1 + step_max * st)
+                e = confidence(lay, cov, work, noise, xv0 + step_max * ct, xv1 + step_max * st)
                 if e >= e_conf:
                     break
-                chat, _ = query(lay, mean, cov, work, noise, xv0, xv1)
+                chat = predict(lay, mean, work, xv0, xv1)
                 sv[K.S_X], sv[K.S_Y], sv[K.S_TH], sv[K.S_V] = xv0, xv1, tv, vv
                 sv[K.S_COS], sv[K.S_SIN] = ct, st
                 sv[K.S_BX], sv[K.S_BY], sv[K.S_BC] = BX[v], BY[v], BC[v]
