@@ -75,6 +75,25 @@ def test_three_helicopters_hold_their_formation_through_offset_steps():
     assert abs(h2pose[2] - lead[2]) < 0.1 and abs(h3pose[2] - lead[2]) < 0.1
 
 
+def test_table_6_1_s_formation_flies_lti_followers_through_a_heading_step():
+    """heli_formation_thesis as the lab flew it (§6.6.2): every helicopter under the LTI at
+    N = 10; the leader's quarter turn leaves the followers in their places, turned with it."""
+    s = load_scenario("heli_formation_thesis")
+    assert s.controller.kind == "lti" and all(f.kind == "lti" for f in s.formation.followers)
+    ref = s.reference.model_copy(
+        update={"points": [(0.0, 0, 0, 1.0, 0), (3.0, 0, 0, 1.0, math.pi / 2)]}
+    )
+    bed = HeliBed(s.model_copy(update={"duration": 12.0, "settle": 1.0, "reference": ref}))
+    r = bed.run(progress=False)
+    assert r["status"] == "completed" and r["solver_fallbacks"] == 0
+    assert r["formation"]["h2"]["controller"].startswith("lti"), r["formation"]["h2"]
+    lead, h2, h3 = (c.pose() for c in bed.craft)
+    assert abs(lead[3] - math.pi / 2) < 0.05
+    for pose, dy in ((h2, 0.5), (h3, -0.5)):
+        assert np.allclose(pose[:3] - lead[:3], [0.0, dy, 0.0], atol=0.05), (pose, lead)
+        assert abs(pose[3] - math.pi / 2) < 0.05
+
+
 def test_formation_scenario_errors_name_the_field():
     base = load_scenario("heli_formation").model_dump()
     fol = base["formation"]["followers"]

@@ -386,3 +386,20 @@ def test_the_reproduction_reads_a_thesis_bound_against_the_whole_interval():
     assert verdict(0.01, "<", 0.01, 0.3) == "no"
     assert verdict(0.32, "=", 0.2003, 0.3212) == "yes"
     assert verdict(0.07, "=", 0.0009, 0.0014) == "no"
+
+
+def test_the_shipped_reproduction_reads_back_section_by_section():
+    """`--only` replaces its figures' sections and keeps the others: the shipped document's
+    sections read back with their sizes, one a figure (Fig. 4.6's at its largest size)."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        from reproduce_mcmc import FIGURES, read_sections
+    finally:
+        sys.path.pop(0)
+    sections = read_sections((ROOT / "docs" / "reproduction" / "mcmc.md").read_text())
+    assert sorted(sections) == sorted(f.key for f in FIGURES)
+    assert sections["4.6"][0] == "largest" and sections["4.8"][0] == "full"
+    assert sections["4.6"][1][0].startswith("## Fig. 4.6 — ")
+    assert all(line.startswith("## Fig. 4.6") for line in sections["4.6"][1] if line[:3] == "## ")

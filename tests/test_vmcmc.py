@@ -112,3 +112,25 @@ def test_tiled_regression_agrees_with_the_dense_posterior():
     # Tiles with a 4 σ_b margin: E within a quarter of e_conf − σ_η², Ĉ within 0.03.
     assert np.max(np.abs(tiled[:, 1] - e_dense)) < 0.25 * (0.004 - 0.0025)
     assert np.max(np.abs(tiled[:, 0] - c_dense)) < 0.03
+
+
+def test_a_block_of_measurements_is_the_same_posterior_as_one_at_a_time():
+    """A step's measurements go in as one block (a rank-k update of each tile they reach):
+    the posterior is that of taking them one by one, to rounding."""
+    from controllers.mcmc.local_regression import LocalRegression, tile_layout
+
+    layout = tile_layout(DOM, 180, 25.0, tile=200.0, margin=100.0)
+    block, single = LocalRegression(layout, 0.5, 0.05), LocalRegression(layout, 0.5, 0.05)
+    rng = np.random.default_rng(3)
+    f = field(None)
+    for _ in range(60):  # five vehicles near each other, some across a tile's edge
+        centre = rng.uniform(-150.0, 150.0, 2)
+        x = centre + rng.normal(0.0, 40.0, (5, 2))
+        y = f(x) + rng.normal(0.0, 0.05, 5)
+        block.update(x, y)
+        for xi, yi in zip(x, y, strict=True):
+            single.update(xi, yi)
+    assert np.abs(single.mean).max() > 0.1  # the measurements moved the weights
+    assert np.allclose(block.mean, single.mean, rtol=0, atol=1e-10)
+    assert np.allclose(block.cov, single.cov, rtol=0, atol=1e-12)
+    assert np.array_equal(block.cov, np.swapaxes(block.cov, 1, 2))  # symmetric to the bit

@@ -14,6 +14,7 @@ docs/reproduction/.
 from __future__ import annotations
 
 import argparse
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -336,7 +337,11 @@ def main() -> None:
         metavar="KEY",
         help="these figures at the largest size run on 2 cores (3.11, 3.12, 4.6, 4.10)",
     )
-    parser.add_argument("--only", nargs="*", help="figure keys, e.g. 3.14 4.4")
+    parser.add_argument(
+        "--only",
+        nargs="*",
+        help="figure keys, e.g. 3.14 4.4: their sections replaced, the others kept as they are",
+    )
     parser.add_argument("--runs-dir", default=str(ROOT / "runs" / "reproduce"))
     args = parser.parse_args()
     have = [f.key for f in FIGURES if f.largest is not None]
@@ -346,7 +351,8 @@ def main() -> None:
     docs = ROOT / "docs" / "reproduction"
     img = docs / "img"
     img.mkdir(parents=True, exist_ok=True)
-    sections = []
+    sections: dict[str, list[str]] = {}
+    sizes: dict[str, str] = {}
     for fig in FIGURES:
         if args.only and fig.key not in args.only:
             continue
@@ -370,7 +376,8 @@ def main() -> None:
             for row in [summary["settings"].get(spec.name)]
             if row
         )
-        sections += [
+        sizes[fig.key] = size
+        sections[fig.key] = [
             f"## Fig. {fig.key} — `scenarios/{fig.study}.yaml` ({label})",
             "",
             f"**Thesis:** {fig.reading}",
@@ -386,13 +393,21 @@ def main() -> None:
             *[f"![Fig. {fig.key}](img/{f})" for f in files],
             "",
         ]
+    doc = docs / "mcmc.md"
+    if args.only and doc.exists():  # the other figures' sections as they were made
+        for key, (size, lines) in read_sections(doc.read_text()).items():
+            if key not in sections:
+                sections[key], sizes[key] = lines, size
+    order = [f.key for f in FIGURES if f.key in sections]
+    full = [k for k in order if sizes[k] == "full"]
+    largest = [k for k in order if sizes[k] == "largest"]
     text = [
         "# Reproduction of the MCMC studies (thesis Ch. 3–4)",
         "",
-        "Made by `tools/reproduce_mcmc.py`"
-        + ("" if args.full is None else " --full " + " ".join(args.full))
-        + ("" if not args.largest else " --largest " + " ".join(args.largest))
-        + ". Reduced runs use fewer runs and shorter missions than the thesis (each "
+        "Made by `tools/reproduce_mcmc.py"
+        + ("" if not full else " --full " + " ".join(full))
+        + ("" if not largest else " --largest " + " ".join(largest))
+        + "`. Reduced runs use fewer runs and shorter missions than the thesis (each "
         "section says which); `--full` runs the thesis' sizes; `--largest` the studies too "
         "big for 2 cores (hours to days; docs/mcmc.md gives their Ray recipe) with fewer "
         "runs at the thesis' mission time, 10–25 minutes each here. VMCMC (Figs. 4.8–4.10) "
@@ -403,10 +418,29 @@ def main() -> None:
         "the thesis prints a number in its text, it is set beside ours with the interval "
         "and the run count behind it.",
         "",
-        *sections,
+        *[line for key in order for line in sections[key]],
     ]
-    (docs / "mcmc.md").write_text("\n".join(text) + "\n")
-    print(f"wrote {docs / 'mcmc.md'}")
+    doc.write_text("\n".join(text) + "\n")
+    print(f"wrote {doc}")
+
+
+TITLE = re.compile(r"## Fig\. (\S+) — .*\((full size|reduced|the largest run here.*)\)$")
+
+
+def read_sections(text: str) -> dict[str, tuple[str, list[str]]]:
+    """A reproduction's sections by figure key: (size, lines), the size read from the title
+    (`full size`, `reduced`, `the largest run here: …`)."""
+    out: dict[str, tuple[str, list[str]]] = {}
+    key = None
+    for line in text.splitlines():
+        title = TITLE.match(line)
+        if title:
+            key, label = title.groups()
+            size = {"full size": "full", "reduced": "reduced"}.get(label, "largest")
+            out[key] = (size, [])
+        if key is not None:
+            out[key][1].append(line)
+    return out
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ _jit = nb.njit(cache=True, nogil=True)
 # Inlined where they are called: a call passes the layout's and workspace's arrays, and
 # their reference counting cost VMCMC's loop 14 % of its time.
 _inline = nb.njit(cache=True, nogil=True, inline="always")
+LANES = 16  # doubles a vectorised loop takes at a time (AVX2's 4, unrolled 4 times)
 
 
 @dataclass
@@ -37,6 +38,8 @@ class TileLayout:
     spacing: float  # grid step of the centres
     origin: np.ndarray  # (2,) of the centre grid
     grid_id: np.ndarray  # (nx, ny) global basis index of a grid node, −1 outside X
+    grid_x: np.ndarray  # (nx,) x of a grid column: a column's centres share it to the bit
+    grid_y: np.ndarray  # (ny,) y of a grid row
     tile: float  # tile side
     margin: float  # ρ
     tile_origin: np.ndarray  # (2,)
@@ -45,8 +48,14 @@ class TileLayout:
     size: np.ndarray  # (T,) bases of each tile, constant included (local index 0)
 
     @property
+    def width(self) -> np.ndarray:
+        """(T,) each tile's size rounded up to whole vectors (`LANES`): its posterior's loops
+        run over that many entries, the padding zeros, so no loop ends in scalar steps."""
+        return -(-self.size // LANES) * LANES
+
+    @property
     def nmax(self) -> int:
-        return int(self.size.max())
+        return int(self.width.max())
 
 
 def tile_layout(
@@ -59,6 +68,9 @@ def tile_layout(
     idx = np.rint((centres - origin) / spacing).astype(np.int64)
     grid_id = -np.ones(idx.max(axis=0) + 1, dtype=np.int64)
     grid_id[idx[:, 0], idx[:, 1]] = np.arange(len(centres))
+    grid_x = origin[0] + spacing * np.arange(grid_id.shape[0])  # for a column without bases
+    grid_y = origin[1] + spacing * np.arange(grid_id.shape[1])
+    grid_x[idx[:, 0]], grid_y[idx[:, 1]] = centres[:, 0], centres[:, 1]
     margin = 4.0 * sigma_b if margin is None else margin
     xmin, xmax, ymin, ymax = domain.bounds
     nt = (
@@ -77,7 +89,19 @@ def tile_layout(
             local_id[t, inside] = np.arange(1, inside.sum() + 1)
             size[t] = 1 + inside.sum()
     return TileLayout(
-        centres, sigma_b, spacing, origin, grid_id, tile, margin, tile_origin, nt, local_id, size
+        centres,
+        sigma_b,
+        spacing,
+        origin,
+        grid_id,
+        grid_x,
+        grid_y,
+        tile,
+        margin,
+        tile_origin,
+        nt,
+        local_id,
+        size,
     )
 
 
@@ -91,37 +115,53 @@ def new_posterior(layout: TileLayout, sigma_z: float) -> tuple[np.ndarray, np.nd
 
 
 @_inline
-def active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals, ey):
+def _gaussians(d0, h, a, q, out, n):
+    """out[k] = exp(−a (d0 − k h)²), k < n, from two exps: consecutive values differ by the
+    factor r_k = exp(a (2 (d0 − k h) h − h²)), and consecutive factors by q = exp(−2 a h²)."""
+    g = math.exp(-a * d0 * d0)
+    r = math.exp(a * (2.0 * d0 * h - h * h))
+    for k in range(n):
+        out[k] = g
+        g *= r
+        r *= q
+
+
+@_inline
+def active_bases(grid_x, grid_y, sigma_b, spacing, q, grid_id, x, y, ids, vals, ex, ey, dy2):
     """Bases within 4 σ_b of (x, y): their global indices and values; returns the count.
 
-    A Gaussian on a grid separates, φ = e^{−dx²/2σ²} e^{−dy²/2σ²}, and a grid column (row)
-    shares its x (y) to the bit: one exp a column and one a row (`ey` is their scratch)
-    instead of one a basis.
+    A Gaussian on a grid separates, φ = e^{−dx²/2σ²} e^{−dy²/2σ²}: a factor per grid column
+    and one per row (in `ex`, `ey`), each run of them by `_gaussians` from two exps. The
+    bases come out column by column, a column's in rising y: consecutive indices.
     """
     cut = 4.0 * sigma_b
-    i0 = max(int(math.floor((x - cut - origin[0]) / spacing)), 0)
-    i1 = min(int(math.ceil((x + cut - origin[0]) / spacing)), grid_id.shape[0] - 1)
-    j0 = max(int(math.floor((y - cut - origin[1]) / spacing)), 0)
-    j1 = min(int(math.ceil((y + cut - origin[1]) / spacing)), grid_id.shape[1] - 1)
+    i0 = max(int(math.floor((x - cut - grid_x[0]) / spacing)), 0)
+    i1 = min(int(math.ceil((x + cut - grid_x[0]) / spacing)), grid_id.shape[0] - 1)
+    j0 = max(int(math.floor((y - cut - grid_y[0]) / spacing)), 0)
+    j1 = min(int(math.ceil((y + cut - grid_y[0]) / spacing)), grid_id.shape[1] - 1)
+    nc, nr = i1 - i0 + 1, j1 - j0 + 1
+    if nc <= 0 or nr <= 0:
+        return 0
+    a = 1.0 / (2.0 * sigma_b * sigma_b)
+    _gaussians(x - grid_x[i0], spacing, a, q, ex, nc)
+    _gaussians(y - grid_y[j0], spacing, a, q, ey, nr)
+    for j in range(nr):
+        dy = y - grid_y[j0 + j]
+        dy2[j] = dy * dy
     n = 0
-    inv = 1.0 / (2.0 * sigma_b * sigma_b)
-    for j in range(j1 - j0 + 1):
-        ey[j] = -1.0
-    for i in range(i0, i1 + 1):
-        ex = -1.0
-        for j in range(j0, j1 + 1):
-            g = grid_id[i, j]
-            if g < 0:
-                continue
-            dx, dy = x - centres[g, 0], y - centres[g, 1]
-            if dx * dx + dy * dy <= cut * cut:
-                if ex < 0.0:
-                    ex = math.exp(-dx * dx * inv)
-                if ey[j - j0] < 0.0:
-                    ey[j - j0] = math.exp(-dy * dy * inv)
-                ids[n] = g
-                vals[n] = ex * ey[j - j0]
-                n += 1
+    for i in range(nc):
+        dx = x - grid_x[i0 + i]
+        room = cut * cut - dx * dx
+        if room < 0.0:
+            continue
+        fx = ex[i]
+        for j in range(nr):
+            if dy2[j] <= room:
+                g = grid_id[i0 + i, j0 + j]
+                if g >= 0:
+                    ids[n] = g
+                    vals[n] = fx * ey[j]
+                    n += 1
     return n
 
 
@@ -152,18 +192,17 @@ class LocalRegression:
         self.layout, self.noise = layout, sigma_eta**2
         self.mean, self.cov = new_posterior(layout, sigma_z)
         self._lay, self._work = packed(layout), workspace(layout)
+        self._block = block_workspace(layout, 1)
 
-    def update(self, x: np.ndarray, y: float) -> None:
-        assimilate(
-            self._lay,
-            self.mean,
-            self.cov,
-            self._work,
-            self.noise,
-            float(x[0]),
-            float(x[1]),
-            float(y),
-        )
+    def update(self, x: np.ndarray, y: np.ndarray) -> None:
+        """Condition on measurements y (n,) at x (n, 2), one block."""
+        x, y = np.atleast_2d(np.asarray(x, float)), np.atleast_1d(np.asarray(y, float))
+        if len(y) > len(self._block[2]):
+            self._block = block_workspace(self.layout, len(y))
+        _assimilate(
+            self._lay, self.mean, self.cov, self._work, self._block, self.noise,
+            x[:, 0].copy(), x[:, 1].copy(), y, len(y),
+        )  # fmt: skip
 
     def predict(self, x: np.ndarray) -> tuple[float, float]:
         return query(
@@ -175,12 +214,13 @@ def packed(layout: TileLayout) -> tuple:
     """The layout as one tuple for the compiled loops (numba takes tuples of arrays)."""
     L = layout
     return (
-        L.centres,
+        L.grid_x,
+        L.grid_y,
         float(L.sigma_b),
         float(L.spacing),
-        L.origin,
+        math.exp(-((L.spacing / L.sigma_b) ** 2)),  # `_gaussians`' q
         L.grid_id,
-        L.size,
+        L.width,
         L.local_id,
         L.tile_origin,
         float(L.tile),
@@ -191,64 +231,127 @@ def packed(layout: TileLayout) -> tuple:
 
 
 def workspace(layout: TileLayout) -> tuple:
-    """Scratch arrays for `assimilate` and `query`."""
+    """Scratch arrays for `assimilate`, `predict` and `confidence`."""
     k = len(layout.centres) + 1
+    lines = int(8.0 * layout.sigma_b / layout.spacing) + 3  # grid columns (rows) in reach
     return (
-        np.empty(k, np.int64),
-        np.empty(k),
-        np.empty(k, np.int64),
-        np.empty(k),
-        np.empty(layout.nmax),
-        np.empty(int(8.0 * layout.sigma_b / layout.spacing) + 3),  # a row's exp, per row
+        np.empty(k, np.int64),  # active bases: global indices
+        np.empty(k),  # and values
+        np.empty(k, np.int64),  # in a tile: local indices
+        np.empty(k),  # and values
+        np.empty(lines),  # a column's factor
+        np.empty(lines),  # a row's factor
+        np.empty(lines),  # a row's dy²
+    )
+
+
+def block_workspace(layout: TileLayout, size: int) -> tuple:
+    """Scratch arrays for `assimilate` of up to `size` measurements at once."""
+    lines = int(8.0 * layout.sigma_b / layout.spacing) + 3
+    most = lines * lines + 1  # active bases of a point, the constant included
+    return (
+        np.empty((size, most), np.int64),  # each measurement's active bases
+        np.empty((size, most)),
+        np.empty(size, np.int64),
+        np.empty((size, 4), np.int64),  # the tiles each reaches: x from, to, y from, to
+        np.empty(size, np.int64),  # those a tile takes
+        np.empty((size, most), np.int64),  # their active bases in the tile
+        np.empty((size, most)),
+        np.empty(size, np.int64),
+        np.empty((size, layout.nmax)),  # U, then W
+        np.empty((size, size)),  # S, then L
+        np.empty(size),  # the innovations, then z
     )
 
 
 @_inline
-def assimilate(lay, mean, cov, work, noise, x, y, value):
-    """Condition every tile whose margin holds (x, y) on the measurement `value` there."""
-    centres, sigma_b, spacing, origin, grid_id, size, local_id, t0, tile, margin, ntx, nty = lay
-    ids, vals, lids, lvals, u, ey = work
-    n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals, ey)
-    tx0 = max(int(math.floor((x - margin - t0[0]) / tile)), 0)
-    tx1 = min(int(math.floor((x + margin - t0[0]) / tile)), ntx - 1)
-    ty0 = max(int(math.floor((y - margin - t0[1]) / tile)), 0)
-    ty1 = min(int(math.floor((y + margin - t0[1]) / tile)), nty - 1)
-    for tx in range(tx0, tx1 + 1):
-        for ty in range(ty0, ty1 + 1):
+def assimilate(lay, mean, cov, work, block, noise, xs, ys, values, k):
+    """Condition every tile whose margin holds one of the k measurements `values` at
+    (xs, ys) on those it holds, all at once: (4.37)–(4.38) for a block of N = k.
+
+    A tile's block: U = ΣΦᵀ, S = σ_η² I + ΦU = LLᵀ, W = L⁻¹Uᵀ, z = L⁻¹(y − Φμ); then
+    μ += Wᵀz and Σ −= WᵀW, one pass over Σ for the block (a step's measurements are
+    mostly near each other, in the same tiles) where one at a time made k. Σ stays
+    symmetric to the bit: entry (r, q) and (q, r) take the same products in the same order.
+    """
+    gx, gy, sigma_b, spacing, q, grid_id, size, local_id, t0, tile, margin, ntx, nty = lay
+    ex, ey, dy2 = work[4], work[5], work[6]
+    bids, bvals, bn, reach, sel, blids, blvals, bm, U, S, z = block
+    lo_x, hi_x, lo_y, hi_y = ntx, -1, nty, -1
+    for j in range(k):
+        bn[j] = active_bases(
+            gx, gy, sigma_b, spacing, q, grid_id, xs[j], ys[j], bids[j], bvals[j], ex, ey, dy2
+        )
+        reach[j, 0] = max(int(math.floor((xs[j] - margin - t0[0]) / tile)), 0)
+        reach[j, 1] = min(int(math.floor((xs[j] + margin - t0[0]) / tile)), ntx - 1)
+        reach[j, 2] = max(int(math.floor((ys[j] - margin - t0[1]) / tile)), 0)
+        reach[j, 3] = min(int(math.floor((ys[j] + margin - t0[1]) / tile)), nty - 1)
+        lo_x, hi_x = min(lo_x, reach[j, 0]), max(hi_x, reach[j, 1])
+        lo_y, hi_y = min(lo_y, reach[j, 2]), max(hi_y, reach[j, 3])
+    for tx in range(lo_x, hi_x + 1):
+        for ty in range(lo_y, hi_y + 1):
+            n = 0
+            for j in range(k):
+                if reach[j, 0] <= tx <= reach[j, 1] and reach[j, 2] <= ty <= reach[j, 3]:
+                    sel[n] = j
+                    n += 1
+            if n == 0:
+                continue
             t = tx * nty + ty
-            m = _local(local_id, t, ids, vals, n, lids, lvals)
-            nt = size[t]
-            c = cov[t]
-            pred = 0.0
-            for a in range(m):
-                pred += mean[t, lids[a]] * lvals[a]
-            # u = Σ φ as a sum of Σ's rows (contiguous), not of its columns: Σ is kept
-            # symmetric to the bit, so the two are the same.
-            u[:nt] = 0.0
-            for a in range(m):
-                row, fa = lids[a], lvals[a]
+            nt, c = size[t], cov[t]
+            for a in range(n):
+                j = sel[a]
+                m = _local(local_id, t, bids[j], bvals[j], bn[j], blids[a], blvals[a])
+                bm[a] = m
+                pred = 0.0
+                ua = U[a]
+                ua[:nt] = 0.0
+                for b in range(m):
+                    row, fb = blids[a, b], blvals[a, b]
+                    pred += mean[t, row] * fb
+                    # Σφ from Σ's rows (contiguous), not its columns: Σ is symmetric.
+                    for r in range(nt):
+                        ua[r] += c[row, r] * fb
+                z[a] = values[j] - pred
+            for a in range(n):  # S's lower triangle, then its Cholesky factor in place
+                for b in range(a + 1):
+                    acc = noise if a == b else 0.0
+                    for e in range(bm[a]):
+                        acc += blvals[a, e] * U[b, blids[a, e]]
+                    S[a, b] = acc
+            for a in range(n):
+                for b in range(a + 1):
+                    acc = S[a, b]
+                    for e in range(b):
+                        acc -= S[a, e] * S[b, e]
+                    S[a, b] = math.sqrt(acc) if a == b else acc / S[b, b]
+            for a in range(n):  # W = L⁻¹Uᵀ and z = L⁻¹(y − Φμ), row by row
+                ua = U[a]
+                for b in range(a):
+                    lab, ub = S[a, b], U[b]
+                    z[a] -= lab * z[b]
+                    for r in range(nt):
+                        ua[r] -= lab * ub[r]
+                inv = 1.0 / S[a, a]
+                z[a] *= inv
                 for r in range(nt):
-                    u[r] += c[row, r] * fa
-            s = noise
-            for a in range(m):
-                s += lvals[a] * u[lids[a]]
-            k = (value - pred) / s
-            root = 1.0 / math.sqrt(s)
+                    ua[r] *= inv
+                    mean[t, r] += ua[r] * z[a]
             for r in range(nt):
-                mean[t, r] += u[r] * k
-                u[r] *= root
-            for r in range(nt):  # Σ −= w wᵀ, w = u / √s: w_r w_q commutes, Σ stays symmetric
-                wr = u[r]
-                for q in range(nt):
-                    c[r, q] -= wr * u[q]
+                cr = c[r]
+                for a in range(n):
+                    ua = U[a]
+                    war = ua[r]
+                    for qq in range(nt):
+                        cr[qq] -= war * ua[qq]
 
 
 @_inline
 def _core_bases(lay, work, x, y):
     """The tile whose core holds (x, y) and its active bases (in `work`): (tile, count)."""
-    centres, sigma_b, spacing, origin, grid_id, _, local_id, t0, tile, _, ntx, nty = lay
-    ids, vals, lids, lvals, _, ey = work
-    n = active_bases(centres, sigma_b, spacing, origin, grid_id, x, y, ids, vals, ey)
+    gx, gy, sigma_b, spacing, q, grid_id, _, local_id, t0, tile, _, ntx, nty = lay
+    ids, vals, lids, lvals, ex, ey, dy2 = work
+    n = active_bases(gx, gy, sigma_b, spacing, q, grid_id, x, y, ids, vals, ex, ey, dy2)
     t = core_tile(t0, tile, ntx, nty, x, y)
     return t, _local(local_id, t, ids, vals, n, lids, lvals)
 
@@ -267,18 +370,32 @@ def predict(lay, mean, work, x, y):
 @_inline
 def confidence(lay, cov, work, noise, x, y):
     """E(x, y) = σ_η² + ΦᵀΣΦ from the tile whose core holds (x, y), (4.41); Σ symmetric,
-    so each pair of bases once."""
+    so each pair of bases once. A row's sum runs in four partial sums: one sum waits on
+    each addition's latency, and E is most of a virtual step."""
     t, m = _core_bases(lay, work, x, y)
     lids, lvals = work[2], work[3]
     c = cov[t]
     e = 0.0
     for a in range(m):
         la = lids[a]
-        acc = 0.0
-        for b in range(a + 1, m):
-            acc += c[la, lids[b]] * lvals[b]
-        e += lvals[a] * (c[la, la] * lvals[a] + 2.0 * acc)
+        s0 = s1 = s2 = s3 = 0.0
+        b = a + 1
+        while b + 3 < m:
+            s0 += c[la, lids[b]] * lvals[b]
+            s1 += c[la, lids[b + 1]] * lvals[b + 1]
+            s2 += c[la, lids[b + 2]] * lvals[b + 2]
+            s3 += c[la, lids[b + 3]] * lvals[b + 3]
+            b += 4
+        while b < m:
+            s0 += c[la, lids[b]] * lvals[b]
+            b += 1
+        e += lvals[a] * (c[la, la] * lvals[a] + 2.0 * ((s0 + s1) + (s2 + s3)))
     return noise + e
+
+
+@_jit
+def _assimilate(lay, mean, cov, work, block, noise, xs, ys, values, k):
+    assimilate(lay, mean, cov, work, block, noise, xs, ys, values, k)
 
 
 @_jit

@@ -115,8 +115,7 @@ class TiledRegression:
         self.local = LocalRegression(layout, p.sigma_z, p.sigma_eta)
 
     def update(self, x: np.ndarray, y: np.ndarray) -> None:
-        for xi, yi in zip(x, y, strict=True):  # one at a time, as the compiled loop does
-            self.local.update(xi, yi)
+        self.local.update(x, y)  # one block, as the compiled loop takes a step's
 
     def predict(self, x: np.ndarray) -> float:
         return self.local.predict(x)[0]
@@ -237,6 +236,7 @@ def _vmcmc_loop(
     mean,
     cov,
     work,
+    block,
     bounds,
     bins,
     cps,
@@ -256,17 +256,20 @@ def _vmcmc_loop(
     here = np.empty((V, 2))
     y = np.zeros(V)
     free = np.zeros(V, np.bool_)
+    mx, my, mv = np.empty(V), np.empty(V), np.empty(V)  # a step's measurements, in order
     step_max = P[K.SPEED] * P[K.PERIOD]
     ci = 0
     for k in range(1, steps + 1):
+        nm = 0
         for v in range(V):  # transits first: measure along the line, in vehicle order
             free[v] = t_n[v] == 0
             if not free[v]:
                 t_i[v] += 1
                 X[v, 0] = t_start[v, 0] + t_delta[v, 0] * (t_i[v] / t_n[v])
                 X[v, 1] = t_start[v, 1] + t_delta[v, 1] * (t_i[v] / t_n[v])
-                yv = _measure(fkind, src, w, rates, sigma, es, v, X[v, 0], X[v, 1])
-                assimilate(lay, mean, cov, work, noise, X[v, 0], X[v, 1], yv)
+                mx[nm], my[nm] = X[v, 0], X[v, 1]
+                mv[nm] = _measure(fkind, src, w, rates, sigma, es, v, X[v, 0], X[v, 1])
+                nm += 1
                 counts[2] += 1
                 if t_i[v] == t_n[v]:
                     t_n[v] = 0
@@ -278,7 +281,9 @@ def _vmcmc_loop(
                     best = v
         for v in range(V):
             if free[v]:
-                assimilate(lay, mean, cov, work, noise, X[v, 0], X[v, 1], y[v])
+                mx[nm], my[nm], mv[nm] = X[v, 0], X[v, 1], y[v]
+                nm += 1
+        assimilate(lay, mean, cov, work, block, noise, mx, my, mv, nm)
         here[:] = X
         for v in range(V):
             if not free[v]:
@@ -358,7 +363,12 @@ def simulate_vmcmc_fast(
 ) -> VirtualResult:
     """`simulate_vmcmc` with the tiled regression, compiled: the same chains as the
     reference run with `TiledRegression` (tests), at a fraction of its time."""
-    from controllers.mcmc.local_regression import new_posterior, packed, workspace
+    from controllers.mcmc.local_regression import (
+        block_workspace,
+        new_posterior,
+        packed,
+        workspace,
+    )
 
     dom = sampler.domain
     vehicles, steps, seed, sigma_sens, _ = mission.settings
@@ -385,6 +395,7 @@ def simulate_vmcmc_fast(
         mean,
         cov,
         workspace(layout),
+        block_workspace(layout, vehicles),
         np.asarray(dom.bounds, float),
         mission.grid,
         cps,

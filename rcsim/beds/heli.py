@@ -602,6 +602,10 @@ class HeliBed(FormationChanges, Bed):
                     out[c.name]["landed_at"] = round(c.transit.landing_ends, 3)
             if not c.index:
                 continue
+            f = self.scenario.formation
+            spec = f.followers[c.index - 1]
+            kinds = [spec.kind, *(k for _, k in spec.switches)]
+            out[c.name]["controller"] = " -> ".join(f"{k} N={f.horizon}" for k in kinds)
             if self.leader_of[c.index] in self.links:
                 out[c.name]["leader_lost"] = [
                     [round(a, 3), None if b is None else round(b, 3)] for a, b in c.lost

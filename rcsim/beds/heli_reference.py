@@ -43,14 +43,14 @@ def reference_trajectory(r: ReferenceSection, duration: float, period: float) ->
 
 def flight_spec(s: HeliScenario, follower=None) -> UserClass:
     """The flight controller to build: a user's class, or the shipped MPCs with the
-    controller section as params (a follower, its FollowerSection: the LTV MPC at the
+    controller section as params (a follower, its FollowerSection: its MPC at the
     formation's horizon, switched as the follower says)."""
     c = s.controller
     if c.user is not None and follower is None:
         return c.user
     switches = c.switches if follower is None else follower.switches
     params = {
-        "kind": "ltv" if follower is not None else c.kind,
+        "kind": follower.kind if follower is not None else c.kind,
         "horizon": s.formation.horizon if follower is not None else c.horizon,
         "solver": c.qp_solver,
         "switches": [list(sw) for sw in switches],

@@ -200,8 +200,11 @@ class FollowerSection(Strict):
     # Run-time changes of whom it follows (t, leader), t ascending and > 0: from t on it
     # keeps its offset from that one (h1 or a follower listed before it).
     reassign: list[tuple[PositiveFloat, Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]]] = []
-    # The follower's MPC mid-flight (t, kind), t ascending and > 0; it starts as the LTV
-    # (the thesis' formation MPC); the inputs blend over controller.blend.
+    # The follower's MPC from t = 0: the LTV of §6.6.1's design, or the LTI the thesis
+    # flew its formation experiment with (§6.6.2, Table 6.1).
+    kind: Literal["lti", "ltv"] = "ltv"
+    # The follower's MPC mid-flight (t, kind), t ascending and > 0; the inputs blend over
+    # controller.blend.
     switches: list[tuple[PositiveFloat, Literal["lti", "ltv"]]] = []
 
     @model_validator(mode="after")
