@@ -227,6 +227,20 @@ def _plant_with(model, **values):
     return plant
 
 
+def test_a_turned_cyclic_couples_forward_stick_into_sideways_flight():
+    """`cyclic_phase`: the disc tilts that far off the axis the stick asks, so a forward
+    stick pushes the helicopter off to its left by the phase (an off-axis coupling)."""
+    phase = 0.35
+    model, data, _ = hovering(z=2.0)
+    plant = _plant_with(model, cyclic_phase=phase)
+    fly(model, data, plant, [0.05, 0.0, plant.p.hover_uz, 0.0], 0.5)
+    vx, vy = data.qvel[0], data.qvel[1]  # before the drag (2 s, and k_x ≠ k_y) matters
+    assert math.atan2(vy, vx) == pytest.approx(phase, abs=0.03)
+    model, data, _ = hovering(z=2.0)
+    fly(model, data, _plant_with(model), [0.05, 0.0, plant.p.hover_uz, 0.0], 0.5)
+    assert abs(data.qvel[1]) < 0.01 * data.qvel[0]  # none without it
+
+
 def test_ground_effect_lifts_a_hover_near_the_floor_and_not_at_a_metre():
     model, data, _ = hovering(z=0.15)
     plant = _plant_with(model, ground_effect=True)

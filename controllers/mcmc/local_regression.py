@@ -45,6 +45,8 @@ class TileLayout:
     tile_origin: np.ndarray  # (2,)
     ntiles: tuple[int, int]
     local_id: np.ndarray  # (T, M−1) local index (≥ 1) of a basis in a tile, −1 if absent
+    local_grid: np.ndarray  # (T, wx, wy) local index of a grid node in a tile's window, or −1
+    window: np.ndarray  # (T, 2) the grid node at a tile's window's corner
     size: np.ndarray  # (T,) bases of each tile, constant included (local index 0)
 
     @property
@@ -79,6 +81,9 @@ def tile_layout(
     )
     tile_origin = np.array([xmin, ymin])
     local_id = -np.ones((nt[0] * nt[1], len(centres)), dtype=np.int64)
+    span = int(math.floor((tile + 2 * margin) / spacing)) + 2  # grid nodes a window spans
+    local_grid = -np.ones((nt[0] * nt[1], span, span), dtype=np.int64)
+    window = np.zeros((nt[0] * nt[1], 2), dtype=np.int64)
     size = np.ones(nt[0] * nt[1], dtype=np.int64)
     for tx in range(nt[0]):
         for ty in range(nt[1]):
@@ -88,6 +93,10 @@ def tile_layout(
             t = tx * nt[1] + ty
             local_id[t, inside] = np.arange(1, inside.sum() + 1)
             size[t] = 1 + inside.sum()
+            if inside.any():
+                window[t] = idx[inside].min(axis=0)
+                at = idx[inside] - window[t]
+                local_grid[t, at[:, 0], at[:, 1]] = local_id[t, inside]
     return TileLayout(
         centres,
         sigma_b,
@@ -101,6 +110,8 @@ def tile_layout(
         tile_origin,
         nt,
         local_id,
+        local_grid,
+        window,
         size,
     )
 
@@ -127,8 +138,13 @@ def _gaussians(d0, h, a, q, out, n):
 
 
 @_inline
-def active_bases(grid_x, grid_y, sigma_b, spacing, q, grid_id, x, y, ids, vals, ex, ey, dy2):
-    """Bases within 4 σ_b of (x, y): their global indices and values; returns the count.
+def active_bases(
+    grid_x, grid_y, sigma_b, spacing, q, index, corner, x, y, ids, vals, ex, ey, dy2, n
+):
+    """Bases within 4 σ_b of (x, y): their indices and values, written from slot n on;
+    returns the slots filled. A node's index is index[i − corner[0], j − corner[1]] (the
+    global `grid_id` with corner 0, or a tile's `local_grid` and `window`), −1 or outside
+    `index`: not a basis there.
 
     A Gaussian on a grid separates, φ = e^{−dx²/2σ²} e^{−dy²/2σ²}: a factor per grid column
     and one per row (in `ex`, `ey`), each run of them by `_gaussians` from two exps. The
@@ -136,28 +152,30 @@ def active_bases(grid_x, grid_y, sigma_b, spacing, q, grid_id, x, y, ids, vals, 
     """
     cut = 4.0 * sigma_b
     i0 = max(int(math.floor((x - cut - grid_x[0]) / spacing)), 0)
-    i1 = min(int(math.ceil((x + cut - grid_x[0]) / spacing)), grid_id.shape[0] - 1)
+    i1 = min(int(math.ceil((x + cut - grid_x[0]) / spacing)), grid_x.shape[0] - 1)
     j0 = max(int(math.floor((y - cut - grid_y[0]) / spacing)), 0)
-    j1 = min(int(math.ceil((y + cut - grid_y[0]) / spacing)), grid_id.shape[1] - 1)
+    j1 = min(int(math.ceil((y + cut - grid_y[0]) / spacing)), grid_y.shape[0] - 1)
     nc, nr = i1 - i0 + 1, j1 - j0 + 1
     if nc <= 0 or nr <= 0:
-        return 0
+        return n
     a = 1.0 / (2.0 * sigma_b * sigma_b)
     _gaussians(x - grid_x[i0], spacing, a, q, ex, nc)
     _gaussians(y - grid_y[j0], spacing, a, q, ey, nr)
     for j in range(nr):
         dy = y - grid_y[j0 + j]
         dy2[j] = dy * dy
-    n = 0
+    wi, wj = index.shape
     for i in range(nc):
         dx = x - grid_x[i0 + i]
         room = cut * cut - dx * dx
-        if room < 0.0:
+        a = i0 + i - corner[0]
+        if room < 0.0 or a < 0 or a >= wi:
             continue
         fx = ex[i]
         for j in range(nr):
-            if dy2[j] <= room:
-                g = grid_id[i0 + i, j0 + j]
+            b = j0 + j - corner[1]
+            if dy2[j] <= room and 0 <= b < wj:
+                g = index[a, b]
                 if g >= 0:
                     ids[n] = g
                     vals[n] = fx * ey[j]
@@ -227,6 +245,9 @@ def packed(layout: TileLayout) -> tuple:
         float(L.margin),
         L.ntiles[0],
         L.ntiles[1],
+        L.local_grid,
+        L.window,
+        np.zeros(2, np.int64),  # the global grid's corner
     )
 
 
@@ -274,14 +295,16 @@ def assimilate(lay, mean, cov, work, block, noise, xs, ys, values, k):
     mostly near each other, in the same tiles) where one at a time made k. Σ stays
     symmetric to the bit: entry (r, q) and (q, r) take the same products in the same order.
     """
-    gx, gy, sigma_b, spacing, q, grid_id, size, local_id, t0, tile, margin, ntx, nty = lay
+    gx, gy, sigma_b, spacing, q, grid_id, size, local_id, t0, tile, margin, ntx, nty = lay[:13]
+    origin = lay[15]
     ex, ey, dy2 = work[4], work[5], work[6]
     bids, bvals, bn, reach, sel, blids, blvals, bm, U, S, z = block
     lo_x, hi_x, lo_y, hi_y = ntx, -1, nty, -1
     for j in range(k):
         bn[j] = active_bases(
-            gx, gy, sigma_b, spacing, q, grid_id, xs[j], ys[j], bids[j], bvals[j], ex, ey, dy2
-        )
+            gx, gy, sigma_b, spacing, q, grid_id, origin, xs[j], ys[j], bids[j], bvals[j], ex, ey,
+            dy2, 0,
+        )  # fmt: skip
         reach[j, 0] = max(int(math.floor((xs[j] - margin - t0[0]) / tile)), 0)
         reach[j, 1] = min(int(math.floor((xs[j] + margin - t0[0]) / tile)), ntx - 1)
         reach[j, 2] = max(int(math.floor((ys[j] - margin - t0[1]) / tile)), 0)
@@ -348,12 +371,17 @@ def assimilate(lay, mean, cov, work, block, noise, xs, ys, values, k):
 
 @_inline
 def _core_bases(lay, work, x, y):
-    """The tile whose core holds (x, y) and its active bases (in `work`): (tile, count)."""
-    gx, gy, sigma_b, spacing, q, grid_id, _, local_id, t0, tile, _, ntx, nty = lay
-    ids, vals, lids, lvals, ex, ey, dy2 = work
-    n = active_bases(gx, gy, sigma_b, spacing, q, grid_id, x, y, ids, vals, ex, ey, dy2)
+    """The tile whose core holds (x, y) and its active bases there, the constant first (in
+    `work`): (tile, count). Found on the tile's own grid of local indices: the core tile
+    holds every basis within ρ of its core, and no global index is needed."""
+    gx, gy, sigma_b, spacing, q, _, _, _, t0, tile, _, ntx, nty, local_grid, window, _ = lay
+    _, _, lids, lvals, ex, ey, dy2 = work
     t = core_tile(t0, tile, ntx, nty, x, y)
-    return t, _local(local_id, t, ids, vals, n, lids, lvals)
+    lids[0], lvals[0] = 0, 1.0
+    m = active_bases(
+        gx, gy, sigma_b, spacing, q, local_grid[t], window[t], x, y, lids, lvals, ex, ey, dy2, 1
+    )
+    return t, m
 
 
 @_inline

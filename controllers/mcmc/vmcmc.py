@@ -307,11 +307,12 @@ def _vmcmc_loop(
             if e >= e_conf:
                 continue
             xv0, xv1, tv, vv = X[v, 0], X[v, 1], TH[v], SP[v]
-            for _ in range(l_max):
-                ct, st = K.cos_sin(tv)
-                e = confidence(lay, cov, work, noise, xv0 + step_max * ct, xv1 + step_max * st)
-                if e >= e_conf:
-                    break
+            for i in range(l_max):
+                if i > 0:  # the chain's first E is the one just computed
+                    ct, st = sv[K.S_COS], sv[K.S_SIN]  # the step's, cos_sin(tv) to the bit
+                    e = confidence(lay, cov, work, noise, xv0 + step_max * ct, xv1 + step_max * st)
+                    if e >= e_conf:
+                        break
                 chat = predict(lay, mean, work, xv0, xv1)
                 sv[K.S_X], sv[K.S_Y], sv[K.S_TH], sv[K.S_V] = xv0, xv1, tv, vv
                 sv[K.S_COS], sv[K.S_SIN] = ct, st

@@ -84,6 +84,7 @@
     <numeric name="battery_sag" data="0"/>        <!-- thrust lost per minute of flight -->
     <numeric name="ground_effect" data="0"/>      <!-- 1: Cheeseman-Bennett near the floor -->
     <numeric name="servo_backlash" data="0"/>     <!-- stick units: the cyclic servos' dead band -->
+    <numeric name="cyclic_phase" data="0"/>       <!-- rad: the cyclic's response turned from its axis (off-axis coupling) -->
     <numeric name="downwash" data="0"/>           <!-- 1: its wake pushes down a helicopter below -->
     <numeric name="air_density" data="1.18"/>     <!-- kg/m³: Zurich, ~410 m, 20 °C -->
     <numeric name="wake_spreading" data="0.1"/>   <!-- the wake's width growth per metre of depth (round jet) -->

@@ -306,6 +306,9 @@ class PlantSection(Strict):
     battery_sag: Annotated[float, Field(ge=0, le=0.2)] | None = None  # thrust lost a minute
     ground_effect: Literal[0, 1] | None = None  # 1: more thrust near the floor
     servo_backlash: Annotated[float, Field(ge=0, le=0.2)] | None = None  # stick units
+    # rad: the disc tilts this far counter-clockwise of the axis the cyclic asks (a
+    # misaligned swash plate, the stabiliser bar's phase: off-axis coupling)
+    cyclic_phase: Annotated[float, Field(ge=-0.8, le=0.8)] | None = None
     downwash: Literal[0, 1] | None = None  # 1: a rotor's wake pushes down a helicopter below
     air_density: Annotated[float, Field(gt=0.5, lt=1.5)] | None = None  # kg/m³
     wake_spreading: Annotated[float, Field(ge=0, le=0.5)] | None = None  # m of width a m

@@ -15,7 +15,11 @@ and moments of the MuJoCo model (models/mcx2), whose rigid-body dynamics then do
   thesis blames the forward/backward asymmetry for its large x error, §6.5.4), the
   battery's sag over a flight, ground effect near the floor, and the cyclic servos'
   backlash (the swash plate's two linear servos, §6.2: a dead band in which a changed
-  command moves nothing).
+  command moves nothing), and the cyclic's off-axis coupling (its response turned by
+  `cyclic_phase` from the axis asked: a misaligned swash plate or the stabiliser bar's
+  phase, which models of coaxial micro helicopters with a stabiliser bar carry and
+  (6.5) does not — Fankhauser et al., "Modeling and Decoupling Control of the CoaX Micro
+  Helicopter", ETH Zurich).
 
 Every number is a `<custom><numeric>` of the model file: one source.
 """
@@ -54,6 +58,7 @@ class PlantParams:
     battery_sag: float = 0.0  # thrust lost per minute of flight (a fraction)
     ground_effect: bool = False
     servo_backlash: float = 0.0  # the cyclic servos' dead band, in stick units (u_x, u_y)
+    cyclic_phase: float = 0.0  # rad: the cyclic's response turned from its axis
     rotor_radius: float = 0.095  # m
     rotor_height: float = 0.035  # m, the rotors' centre above the body's frame
 
@@ -78,6 +83,7 @@ class PlantParams:
             num("battery_sag"),
             bool(num("ground_effect")),
             num("servo_backlash"),
+            num("cyclic_phase"),
             float(model.geom(prefix + "rotor_disc").size[0]),
             float(model.geom(prefix + "rotor_disc").pos[2]),
         )
@@ -186,8 +192,12 @@ class HelicopterPlant:
         # The cyclic's authority ends at max_tilt: beyond it the disc tilts no further.
         lim = p.max_tilt
         bx = p.bx if ux >= 0 or not p.bx_backward else p.bx_backward
-        pitch_ref = max(-lim, min(lim, math.atan(bx * ux / g)))
-        roll_ref = -max(-lim, min(lim, math.atan(p.by * uy / g)))
+        ax, ay = bx * ux, p.by * uy  # the accelerations asked, forward and leftward
+        if p.cyclic_phase:  # the disc tilts off the axis asked: its push turned
+            c, s = math.cos(p.cyclic_phase), math.sin(p.cyclic_phase)
+            ax, ay = c * ax - s * ay, s * ax + c * ay
+        pitch_ref = max(-lim, min(lim, math.atan(ax / g)))
+        roll_ref = -max(-lim, min(lim, math.atan(ay / g)))
         wn, zeta = p.flybar_frequency, p.flybar_damping
         ix, iy, iz = self._inertia
         m_roll = ix * (wn * wn * (roll_ref - roll) - 2 * zeta * wn * o0)
