@@ -253,13 +253,10 @@ def packed(layout: TileLayout) -> tuple:
 
 def workspace(layout: TileLayout) -> tuple:
     """Scratch arrays for `assimilate`, `predict` and `confidence`."""
-    k = len(layout.centres) + 1
     lines = int(8.0 * layout.sigma_b / layout.spacing) + 3  # grid columns (rows) in reach
     return (
-        np.empty(k, np.int64),  # active bases: global indices
-        np.empty(k),  # and values
-        np.empty(k, np.int64),  # in a tile: local indices
-        np.empty(k),  # and values
+        np.empty(lines * lines + 1, np.int64),  # a point's active bases in its core tile
+        np.empty(lines * lines + 1),  # and their values
         np.empty(lines),  # a column's factor
         np.empty(lines),  # a row's factor
         np.empty(lines),  # a row's dy²
@@ -295,16 +292,14 @@ def assimilate(lay, mean, cov, work, block, noise, xs, ys, values, k):
     mostly near each other, in the same tiles) where one at a time made k. Σ stays
     symmetric to the bit: entry (r, q) and (q, r) take the same products in the same order.
     """
-    gx, gy, sigma_b, spacing, q, grid_id, size, local_id, t0, tile, margin, ntx, nty = lay[:13]
-    origin = lay[15]
-    ex, ey, dy2 = work[4], work[5], work[6]
+    gx, gy, sigma_b, spacing, q, grid_id, size, local_id, t0, tile, margin, ntx, nty, _, _, o = lay
+    ex, ey, dy2 = work[2], work[3], work[4]
     bids, bvals, bn, reach, sel, blids, blvals, bm, U, S, z = block
     lo_x, hi_x, lo_y, hi_y = ntx, -1, nty, -1
     for j in range(k):
         bn[j] = active_bases(
-            gx, gy, sigma_b, spacing, q, grid_id, origin, xs[j], ys[j], bids[j], bvals[j], ex, ey,
-            dy2, 0,
-        )  # fmt: skip
+            gx, gy, sigma_b, spacing, q, grid_id, o, xs[j], ys[j], bids[j], bvals[j], ex, ey, dy2, 0
+        )
         reach[j, 0] = max(int(math.floor((xs[j] - margin - t0[0]) / tile)), 0)
         reach[j, 1] = min(int(math.floor((xs[j] + margin - t0[0]) / tile)), ntx - 1)
         reach[j, 2] = max(int(math.floor((ys[j] - margin - t0[1]) / tile)), 0)
@@ -375,7 +370,7 @@ def _core_bases(lay, work, x, y):
     `work`): (tile, count). Found on the tile's own grid of local indices: the core tile
     holds every basis within ρ of its core, and no global index is needed."""
     gx, gy, sigma_b, spacing, q, _, _, _, t0, tile, _, ntx, nty, local_grid, window, _ = lay
-    _, _, lids, lvals, ex, ey, dy2 = work
+    lids, lvals, ex, ey, dy2 = work
     t = core_tile(t0, tile, ntx, nty, x, y)
     lids[0], lvals[0] = 0, 1.0
     m = active_bases(
@@ -388,7 +383,7 @@ def _core_bases(lay, work, x, y):
 def predict(lay, mean, work, x, y):
     """Ĉ(x, y) = μᵀΦ(x, y) from the tile whose core holds (x, y), (4.39)."""
     t, m = _core_bases(lay, work, x, y)
-    lids, lvals = work[2], work[3]
+    lids, lvals = work[0], work[1]
     chat = 0.0
     for a in range(m):
         chat += mean[t, lids[a]] * lvals[a]
@@ -401,7 +396,7 @@ def confidence(lay, cov, work, noise, x, y):
     so each pair of bases once. A row's sum runs in four partial sums: one sum waits on
     each addition's latency, and E is most of a virtual step."""
     t, m = _core_bases(lay, work, x, y)
-    lids, lvals = work[2], work[3]
+    lids, lvals = work[0], work[1]
     c = cov[t]
     e = 0.0
     for a in range(m):

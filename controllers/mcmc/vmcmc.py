@@ -13,7 +13,7 @@ skipped) is what the histogram counts. Mission time counts real and transit step
 over all M bases (a rank-N update of the 2053² covariance per step: ~30 ms a step).
 `simulate_vmcmc_fast` is the same loop compiled, with the tiled regression of
 local_regression.py: the same chains as the reference run on that regression (tests),
-~4 s for a 5-vehicle, 200 h run.
+~3 s for a 5-vehicle, 200 h run (NH + VV, 2026-12-17).
 """
 
 from __future__ import annotations
