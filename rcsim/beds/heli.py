@@ -59,6 +59,11 @@ class HelicopterCrashed(RuntimeError):
     (summary `status: failed`, the recording kept)."""
 
 
+def _mpc_label(kind: str, switches, horizon: int, solver: str) -> str:
+    """The shipped MPC a helicopter flies, through its switches: "lti N=18 qpoases -> …"."""
+    return " -> ".join(f"{k} N={horizon} {solver}" for k in [kind, *(k for _, k in switches)])
+
+
 def _rounded(values: dict) -> dict:
     """A plant's values for the summary, to 6 significant digits."""
 
@@ -604,8 +609,9 @@ class HeliBed(FormationChanges, Bed):
                 continue
             f = self.scenario.formation
             spec = f.followers[c.index - 1]
-            kinds = [spec.kind, *(k for _, k in spec.switches)]
-            out[c.name]["controller"] = " -> ".join(f"{k} N={f.horizon}" for k in kinds)
+            out[c.name]["controller"] = _mpc_label(
+                spec.kind, spec.switches, f.horizon, self.scenario.controller.qp_solver
+            )
             if self.leader_of[c.index] in self.links:
                 out[c.name]["leader_lost"] = [
                     [round(a, 3), None if b is None else round(b, 3)] for a, b in c.lost
@@ -625,8 +631,7 @@ class HeliBed(FormationChanges, Bed):
         c = self.scenario.controller
         if c.user is not None:
             return f"user {c.user.python}"
-        kinds = [c.kind, *(k for _, k in c.switches)]
-        return " -> ".join(f"{k} N={c.horizon} {c.qp_solver}" for k in kinds)
+        return _mpc_label(c.kind, c.switches, c.horizon, c.qp_solver)
 
     def results(self) -> dict:
         s = self.scenario
