@@ -365,11 +365,7 @@ def main() -> None:
         cold = summary["compute"]  # what computing the runs cost, however often resumed
         files = plot_figure(fig, study, out, img)
         print(f"Fig. {fig.key}: {cold['seconds']:.0f} s for {cold['runs_computed']} runs")
-        label = {
-            "full": "full size",
-            "reduced": "reduced",
-            "largest": f"the largest run here: {study.runs} runs of the thesis' {thesis.runs}",
-        }[size]
+        label = LABEL.get(size) or LARGEST.format(study.runs, thesis.runs)
         steps = sum(
             row["runs"] * row["vehicles"] * Setting(study, spec).steps
             for spec in study.settings
@@ -424,7 +420,9 @@ def main() -> None:
     print(f"wrote {doc}")
 
 
-TITLE = re.compile(r"## Fig\. (\S+) — .*\((full size|reduced|the largest run here.*)\)$")
+LABEL = {"full": "full size", "reduced": "reduced"}  # a section's size, as its title says it
+LARGEST = "the largest run here: {} runs of the thesis' {}"
+TITLE = re.compile(r"## Fig\. (\S+) — .*\((.*)\)$")
 
 
 def read_sections(text: str) -> dict[str, tuple[str, list[str]]]:
@@ -436,7 +434,7 @@ def read_sections(text: str) -> dict[str, tuple[str, list[str]]]:
         title = TITLE.match(line)
         if title:
             key, label = title.groups()
-            size = {"full size": "full", "reduced": "reduced"}.get(label, "largest")
+            size = {v: k for k, v in LABEL.items()}.get(label, "largest")
             out[key] = (size, [])
         if key is not None:
             out[key][1].append(line)

@@ -36,7 +36,6 @@ class TileLayout:
     centres: np.ndarray  # (M−1, 2) Gaussian centres
     sigma_b: float
     spacing: float  # grid step of the centres
-    origin: np.ndarray  # (2,) of the centre grid
     grid_id: np.ndarray  # (nx, ny) global basis index of a grid node, −1 outside X
     grid_x: np.ndarray  # (nx,) x of a grid column: a column's centres share it to the bit
     grid_y: np.ndarray  # (ny,) y of a grid row
@@ -101,7 +100,6 @@ def tile_layout(
         centres,
         sigma_b,
         spacing,
-        origin,
         grid_id,
         grid_x,
         grid_y,
@@ -394,7 +392,7 @@ def predict(lay, mean, work, x, y):
 def confidence(lay, cov, work, noise, x, y):
     """E(x, y) = σ_η² + ΦᵀΣΦ from the tile whose core holds (x, y), (4.41); Σ symmetric,
     so each pair of bases once. A row's sum runs in four partial sums: one sum waits on
-    each addition's latency, and E is most of a virtual step."""
+    each addition's latency, and E is evaluated at every virtual step."""
     t, m = _core_bases(lay, work, x, y)
     lids, lvals = work[0], work[1]
     c = cov[t]
