@@ -83,7 +83,7 @@ def _virtual_runs(setting: Setting, runs: list[int], seed: int) -> list:
     """VMCMC runs, two at a time: the compiled loop releases the GIL."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from controllers.mcmc.engine import run_result
+    from controllers.mcmc.engine import cells_in, run_result
     from controllers.mcmc.local_regression import tile_layout
     from controllers.mcmc.regression import RBFBasis, grid_centres
     from controllers.mcmc.vmcmc import VirtualParams, simulate_vmcmc, simulate_vmcmc_fast
@@ -99,7 +99,7 @@ def _virtual_runs(setting: Setting, runs: list[int], seed: int) -> list:
         one = lambda r: simulate_vmcmc_fast(setting.sampler, layout, vp, fields, r, mission)  # noqa: E731
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         done = list(pool.map(one, runs))
-    out = []
+    out, cells = [], cells_in(setting.domain, st.bins)
     for r, res in zip(runs, done, strict=True):
         rr = run_result(
             r,
@@ -110,6 +110,7 @@ def _virtual_runs(setting: Setting, runs: list[int], seed: int) -> list:
             st.bins,
             setting.steps,
             setting.vehicles,
+            cells,
         )
         rr.sample_gain = res.sample_gain
         out.append(rr)

@@ -1,10 +1,12 @@
 """The per-robot planner and the vectorised engine draw the same numbers: same chains."""
 
 import numpy as np
+import pytest
 
 from controllers.mcmc.domains import Disc, Rectangle
 from controllers.mcmc.engine import Mission, simulate, simulate_per_vehicle
 from controllers.mcmc.fields import GaussianSources
+from controllers.mcmc.metrics import bin_index
 from controllers.mcmc.samplers import HeadingBias, MCMCParams, Sampler, SpeedProposal
 
 W = np.array([0.3, 0.7, 0.9])
@@ -62,3 +64,23 @@ def test_runs_do_not_depend_on_their_batch():
     batched = simulate(s, f, [2, 5, 9], mission)[1]
     assert alone.run == batched.run == 5
     assert np.array_equal(alone.final, batched.final)
+
+
+@pytest.mark.parametrize("share", [False, True])
+def test_histograms_count_the_visited_positions(share):
+    # Untraced, a checkpoint's interval is one kernel call whose cells are buffered and
+    # counted chunk by chunk; traced, calls are cut at 4096 steps. Both against the
+    # positions binned here, across chunk ends and checkpoints, vehicles alone (one at a
+    # time through a chunk) and grouped (stepping together).
+    dom = Disc(1000.0)
+    nh = HeadingBias(sigma=np.deg2rad(45.0))
+    sampler = Sampler(dom, AUV, bias=nh, share=True) if share else Sampler(dom, AUV)
+    mission = Mission(3, 9000, seed=2, sigma_sens=0.05, checkpoints=np.array([1000, 5000]))
+    traced = []
+    simulate(sampler, field_of(dom), [3], mission, trace=lambda k0, p: traced.append(p))
+    pos = np.concatenate(traced)
+    run = simulate(sampler, field_of(dom), [3, 8], mission)[0]
+    cells = bin_index(pos, tuple(dom.bounds), mission.bins)
+    for cp, hist in zip(run.checkpoints, run.histograms, strict=True):
+        want = np.bincount(cells[:cp].ravel(), minlength=hist.size)
+        assert hist.sum() == 3 * cp and np.array_equal(hist, want)

@@ -18,7 +18,7 @@ from controllers.mcmc.metrics import bin_index, grid_shape, kappa, tvd
 from controllers.mcmc.samplers import Sampler
 from controllers.mcmc.streams import ENV, PLANNER, run_generator, states
 
-TRACE_CHUNK = 4096  # steps per kernel call
+TRACE_CHUNK = 4096  # steps per kernel call when run 0 is traced
 FieldFactory = Callable[[np.random.Generator], GaussianSources | ExponentialSources]
 
 
@@ -78,6 +78,16 @@ class RunResult:
         return self.histograms[-1]
 
 
+def cells_in(dom, bins: int | tuple[int, int]) -> tuple[float, np.ndarray]:
+    """The histogram grid's cell area and which cells' centres lie in X (for κ)."""
+    bounds = dom.bounds
+    bx, by = grid_shape(bins)
+    cell = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) / (bx * by)
+    cx = bounds[0] + (np.arange(bx) + 0.5) / bx * (bounds[1] - bounds[0])
+    cy = bounds[2] + (np.arange(by) + 0.5) / by * (bounds[3] - bounds[2])
+    return cell, dom.contains(np.stack(np.meshgrid(cx, cy, indexing="ij"), -1).reshape(-1, 2))
+
+
 def run_result(
     run: int,
     maximiser: np.ndarray,
@@ -87,15 +97,12 @@ def run_result(
     bins: int | tuple[int, int],
     steps: int,
     vehicles: int,
+    cells: tuple[float, np.ndarray] | None = None,
 ) -> RunResult:
-    """A run's curves from its cumulative histograms (n_checkpoints, bx·by)."""
-    bounds = dom.bounds
-    bx, by = grid_shape(bins)
-    cell = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) / (bx * by)
-    cx = bounds[0] + (np.arange(bx) + 0.5) / bx * (bounds[1] - bounds[0])
-    cy = bounds[2] + (np.arange(by) + 0.5) / by * (bounds[3] - bounds[2])
-    in_x = dom.contains(np.stack(np.meshgrid(cx, cy, indexing="ij"), -1).reshape(-1, 2))
-    target = np.full(len(hists), bin_index(maximiser, tuple(bounds), bins))
+    """A run's curves from its cumulative histograms (n_checkpoints, bx·by); `cells` is
+    `cells_in(dom, bins)`, computed here unless a caller of many runs passes it."""
+    cell, in_x = cells or cells_in(dom, bins)
+    target = np.full(len(hists), bin_index(maximiser, tuple(dom.bounds), bins))
     return RunResult(
         run,
         maximiser,
@@ -172,8 +179,8 @@ def simulate(
     status = np.zeros(R * V, dtype=np.int64)
     done = 0
     for ci, cp in enumerate(cps):
-        while done < cp:  # in chunks, so a trace stays small
-            n = int(min(cp - done, TRACE_CHUNK))
+        while done < cp:  # traced in chunks, so a trace stays small
+            n = int(min(cp - done, TRACE_CHUNK)) if trace else int(cp - done)
             tr = np.zeros((n if trace else 0, V, 2))
             K.run_block(
                 sampler.P,
@@ -198,8 +205,10 @@ def simulate(
                 trace(done, tr)
             done += n
         hists[ci] = counts
+    cells = cells_in(dom, bins)
     return [
-        run_result(r, maxima[j], cps, hists[:, j], dom, bins, steps, V) for j, r in enumerate(runs)
+        run_result(r, maxima[j], cps, hists[:, j], dom, bins, steps, V, cells)
+        for j, r in enumerate(runs)
     ]
 
 

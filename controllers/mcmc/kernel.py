@@ -45,6 +45,7 @@ NO_OBSTACLES = np.zeros((0, 4))
 # the bias points out of Xn with a narrow σ, the valid headings lie many σ away.
 BIAS_DRAWS = 64
 GRID = 720  # headings of that grid (0.5°)
+CELL_CHUNK = 4096  # steps whose histogram cells a run buffers before counting them
 
 TWO_PI = 2.0 * math.pi
 FIELD_CUT = 100.0  # exponents beyond which a source's term is left out (field_value)
@@ -435,6 +436,97 @@ def step_disc(P, dpar, x, y, th, ct, st, meas, ps, i):
     return NO_VALID_PROPOSAL, x, y, th, ct, st
 
 
+@_jit
+def _measure(fld, r, sigma, es, i, x, y):
+    """ȳ = clip(C(x) + η, 0, 1) (3.22), (3.23): η from environment stream i."""
+    fkind, src, w, rates = fld
+    c = field_value(fkind, src[r], w, rates, x, y) + sigma * normal(es, i)
+    return min(max(c, 0.0), 1.0)
+
+
+@_jit
+def _advance(P, dom, plain, x, y, th, ct, st, sp, hx, hy, hc, meas, es, ps, i, gx, gy, gc):
+    """One vehicle's step (`step_disc` in its case, else `step`) and its process noise w,
+    uniform on the disc of radius r_D (3.12): (status, x, y, θ, cos θ, sin θ, v, x̄ (2
+    values), C̄) of the next state, the position the true one."""
+    if plain:
+        code, nx, ny, th, ct, st = step_disc(P, dom[1], x, y, th, ct, st, meas, ps, i)
+    else:
+        code, nx, ny, th, ct, st, sp, hx, hy, hc = step(
+            P, dom, x, y, th, ct, st, sp, hx, hy, hc, False, meas, ps, i, gx, gy, gc,
+            NO_OBSTACLES,
+        )  # fmt: skip
+    wx, wy = in_disc(es, i, P[RD])
+    return code, nx + wx, ny + wy, th, ct, st, sp, hx, hy, hc
+
+
+@_jit
+def _bin(bounds, grid, sx, sy, px, py):
+    """The histogram cell of (px, py), clamped to the grid; cells are x-major."""
+    ix = min(max(int((px - bounds[0]) * sx), 0), grid[0] - 1)
+    iy = min(max(int((py - bounds[2]) * sy), 0), grid[1] - 1)
+    return ix * grid[1] + iy
+
+
+@_jit
+def _chunk_alone(
+    P, dom, plain, fld, r, sigma, es, ps, i0, state, bounds, grid, cells, k0, n, status, trace
+):
+    """Steps k0 … k0 + n − 1 of a run whose vehicles are independent (no shared best,
+    Alg. 4.4): one vehicle at a time through the chunk, its state in registers (1.3x on
+    one core, 1.6x on two: the step's arithmetic no longer waits on stores to arrays).
+    Each vehicle draws from its own streams in the same order as in `_chunk_shared`, so
+    the numbers are the same."""
+    x, y, th, ct, st, sp, hx, hy, hc = state
+    sx = grid[0] / (bounds[1] - bounds[0])
+    sy = grid[1] / (bounds[3] - bounds[2])
+    for j in range(x.shape[0]):
+        i = i0 + j
+        a, b, t, c, s, v, p, q, m = x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j]
+        for k in range(n):
+            meas = _measure(fld, r, sigma, es, i, a, b)
+            code, a, b, t, c, s, v, p, q, m = _advance(
+                P, dom, plain, a, b, t, c, s, v, p, q, m, meas, es, ps, i, 0.0, 0.0, -1.0
+            )
+            if code != OK:
+                status[i] = code
+            cells[k, j] = _bin(bounds, grid, sx, sy, a, b)
+            if trace.shape[0] > 0:
+                trace[k0 + k, j, 0], trace[k0 + k, j, 1] = a, b
+        x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j] = a, b, t, c, s, v, p, q, m
+
+
+@_jit
+def _chunk_shared(
+    P, dom, plain, fld, r, sigma, es, ps, i0, state, bounds, grid, cells, k0, n, status, trace
+):
+    """`_chunk_alone` for a group that shares its best measurement (Alg. 4.4): all its
+    vehicles measure before any moves, step by step."""
+    x, y, th, ct, st, sp, hx, hy, hc = state
+    sx = grid[0] / (bounds[1] - bounds[0])
+    sy = grid[1] / (bounds[3] - bounds[2])
+    V = x.shape[0]
+    meas = np.empty(V)
+    for k in range(n):
+        gbest, gj = -1.0, 0
+        for j in range(V):
+            meas[j] = _measure(fld, r, sigma, es, i0 + j, x[j], y[j])
+            if meas[j] > gbest:
+                gbest, gj = meas[j], j
+        gx, gy = x[gj], y[gj]
+        for j in range(V):
+            i = i0 + j
+            code, x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j] = _advance(
+                P, dom, plain, x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j],
+                meas[j], es, ps, i, gx, gy, gbest,
+            )  # fmt: skip
+            if code != OK:
+                status[i] = code
+            cells[k, j] = _bin(bounds, grid, sx, sy, x[j], y[j])
+            if trace.shape[0] > 0:
+                trace[k0 + k, j, 0], trace[k0 + k, j, 1] = x[j], y[j]
+
+
 @nb.njit(cache=True, parallel=True, fastmath=_FAST, error_model="numpy")
 def run_block(
     P, dom, fld, sigma, chains, es, ps, bounds, grid, counts, vehicles, nsteps, status, trace
@@ -445,59 +537,38 @@ def run_block(
     Vehicles are run-major, `vehicles` per run; es, ps (N, 4) their environment and
     planner streams. `trace` (nsteps, V, 2) receives run 0's positions when it has rows.
     """
-    fkind, src, w, rates = fld  # field kind, per-run sources, weights, rates
     X, TH, SP, BX, BY, BC = chains  # positions, headings, speeds, best (x, y, value)
-    R = counts.shape[0]
-    bx, by = grid
-    sx = bx / (bounds[1] - bounds[0])
-    sy = by / (bounds[3] - bounds[2])
-    rd = P[RD]
     plain = dom[0] == DISC and P[VV] == 0.0 and P[NH] == 0.0  # step_disc's case
-    for r in nb.prange(R):
+    no_trace = trace[:0]
+    for r in nb.prange(counts.shape[0]):
         V = vehicles
         i0 = r * V
-        meas = np.empty(V)
-        src_r = src[r]
-        cr = counts[r]
-        # The run's state in local arrays, written back after the block: stores to the
-        # caller's arrays would make every later load wait on them.
+        # The run's state in local arrays, written back after the block, and its cells
+        # in a buffer counted after each chunk: stores to the caller's arrays would make
+        # every later load wait on them (the counts' stores had cost a third of a step).
+        # A chunk's buffer and the run's row of counts stay in cache through the block.
         run = slice(i0, i0 + V)
-        x, y, th, sp = X[run, 0].copy(), X[run, 1].copy(), TH[run].copy(), SP[run].copy()
-        hx, hy, hc = BX[run].copy(), BY[run].copy(), BC[run].copy()
-        ct = np.empty(V)
-        st = np.empty(V)
+        ct, st = np.empty(V), np.empty(V)
         for j in range(V):
-            ct[j], st[j] = cos_sin(th[j])
-        for k in range(nsteps):
-            gbest = -1.0
-            gj = 0
-            for j in range(V):
-                c = field_value(fkind, src_r, w, rates, x[j], y[j]) + sigma * normal(es, i0 + j)
-                c = min(max(c, 0.0), 1.0)
-                meas[j] = c
-                if c > gbest:
-                    gbest, gj = c, j
-            gx, gy = x[gj], y[gj]
-            for j in range(V):
-                i = i0 + j
-                if plain:
-                    code, nx, ny, th[j], ct[j], st[j] = step_disc(
-                        P, dom[1], x[j], y[j], th[j], ct[j], st[j], meas[j], ps, i
-                    )
-                else:
-                    code, nx, ny, th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j] = step(
-                        P, dom, x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j],
-                        False, meas[j], ps, i, gx, gy, gbest, NO_OBSTACLES,
-                    )  # fmt: skip
-                if code != OK:
-                    status[i] = code
-                wx, wy = in_disc(es, i, rd)  # w uniform on the disc of radius r_D (3.12)
-                px, py = nx + wx, ny + wy
-                x[j], y[j] = px, py
-                ix = min(max(int((px - bounds[0]) * sx), 0), bx - 1)
-                iy = min(max(int((py - bounds[2]) * sy), 0), by - 1)
-                cr[ix * by + iy] += 1
-                if r == 0 and trace.shape[0] > 0:
-                    trace[k, j, 0], trace[k, j, 1] = px, py
+            ct[j], st[j] = cos_sin(TH[i0 + j])
+        state = (
+            X[run, 0].copy(), X[run, 1].copy(), TH[run].copy(), ct, st, SP[run].copy(),
+            BX[run].copy(), BY[run].copy(), BC[run].copy(),
+        )  # fmt: skip
+        cells = np.empty((min(nsteps, CELL_CHUNK), V), dtype=np.int32)
+        cr = counts[r]
+        tr = trace if r == 0 else no_trace
+        for k0 in range(0, nsteps, CELL_CHUNK):
+            n = min(nsteps - k0, CELL_CHUNK)
+            if P[SHARE] == 0.0:
+                _chunk_alone(P, dom, plain, fld, r, sigma, es, ps, i0, state, bounds, grid,
+                             cells, k0, n, status, tr)  # fmt: skip
+            else:
+                _chunk_shared(P, dom, plain, fld, r, sigma, es, ps, i0, state, bounds, grid,
+                              cells, k0, n, status, tr)  # fmt: skip
+            for k in range(n):
+                for j in range(V):
+                    cr[cells[k, j]] += 1
+        x, y, th, _, _, sp, hx, hy, hc = state
         X[run, 0], X[run, 1], TH[run], SP[run] = x, y, th, sp
         BX[run], BY[run], BC[run] = hx, hy, hc
