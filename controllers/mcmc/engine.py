@@ -1,8 +1,9 @@
 """Vectorised Monte Carlo engine: many runs × vehicles of one sampler, with histograms.
 
 A run is independent of every other (its own streams, streams.py), so runs can be split
-over processes or machines and give the same numbers. A batch of runs advances block by
-block in the compiled kernel (kernel.run_block), runs in parallel over the cores.
+over processes or machines and give the same numbers. A batch of runs advances from
+checkpoint to checkpoint (4096 steps at a time when traced) in the compiled kernel
+(kernel.run_block), runs in parallel over the cores.
 """
 
 from __future__ import annotations

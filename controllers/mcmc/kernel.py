@@ -461,8 +461,9 @@ def _advance(P, dom, plain, x, y, th, ct, st, sp, hx, hy, hc, meas, es, ps, i, g
 
 
 @_jit
-def _bin(bounds, grid, sx, sy, px, py):
-    """The histogram cell of (px, py), clamped to the grid; cells are x-major."""
+def cell_of(bounds, grid, sx, sy, px, py):
+    """The histogram cell of (px, py), clamped to the grid (sx, sy: cells a metre); cells
+    are x-major, as `metrics.bin_index` numbers them."""
     ix = min(max(int((px - bounds[0]) * sx), 0), grid[0] - 1)
     iy = min(max(int((py - bounds[2]) * sy), 0), grid[1] - 1)
     return ix * grid[1] + iy
@@ -474,7 +475,7 @@ def _chunk_alone(
 ):
     """Steps k0 … k0 + n − 1 of a run whose vehicles are independent (no shared best,
     Alg. 4.4): one vehicle at a time through the chunk, its state in registers (1.3x on
-    one core, 1.6x on two: the step's arithmetic no longer waits on stores to arrays).
+    one core: the step's arithmetic no longer waits on stores to arrays).
     Each vehicle draws from its own streams in the same order as in `_chunk_shared`, so
     the numbers are the same."""
     x, y, th, ct, st, sp, hx, hy, hc = state
@@ -490,7 +491,7 @@ def _chunk_alone(
             )
             if code != OK:
                 status[i] = code
-            cells[k, j] = _bin(bounds, grid, sx, sy, a, b)
+            cells[k, j] = cell_of(bounds, grid, sx, sy, a, b)
             if trace.shape[0] > 0:
                 trace[k0 + k, j, 0], trace[k0 + k, j, 1] = a, b
         x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j] = a, b, t, c, s, v, p, q, m
@@ -522,7 +523,7 @@ def _chunk_shared(
             )  # fmt: skip
             if code != OK:
                 status[i] = code
-            cells[k, j] = _bin(bounds, grid, sx, sy, x[j], y[j])
+            cells[k, j] = cell_of(bounds, grid, sx, sy, x[j], y[j])
             if trace.shape[0] > 0:
                 trace[k0 + k, j, 0], trace[k0 + k, j, 1] = x[j], y[j]
 
@@ -545,7 +546,7 @@ def run_block(
         i0 = r * V
         # The run's state in local arrays, written back after the block, and its cells
         # in a buffer counted after each chunk: stores to the caller's arrays would make
-        # every later load wait on them (the counts' stores had cost a third of a step).
+        # every later load wait on them (the counts' stores had cost a sixth of a step).
         # A chunk's buffer and the run's row of counts stay in cache through the block.
         run = slice(i0, i0 + V)
         ct, st = np.empty(V), np.empty(V)

@@ -348,10 +348,8 @@ def _measure(fkind, src, w, rates, sigma, es, v, x, y):
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def _count(hist, x, y, bounds, grid):
-    bx, by = grid
-    ix = min(max(int((x - bounds[0]) * (bx / (bounds[1] - bounds[0]))), 0), bx - 1)
-    iy = min(max(int((y - bounds[2]) * (by / (bounds[3] - bounds[2]))), 0), by - 1)
-    hist[ix * by + iy] += 1
+    sx, sy = grid[0] / (bounds[1] - bounds[0]), grid[1] / (bounds[3] - bounds[2])
+    hist[K.cell_of(bounds, grid, sx, sy, x, y)] += 1
 
 
 def simulate_vmcmc_fast(
