@@ -84,3 +84,13 @@ def test_histograms_count_the_visited_positions(share):
     for cp, hist in zip(run.checkpoints, run.histograms, strict=True):
         want = np.bincount(cells[:cp].ravel(), minlength=hist.size)
         assert hist.sum() == 3 * cp and np.array_equal(hist, want)
+
+
+def test_a_vehicle_with_no_valid_heading_stops_the_run_with_its_name():
+    # A 10 m square eroded by 2 r_D = 6 m has an empty Xn (a broken domain: Assumption 3.6
+    # fails), so the first turn finds no heading: the run ends with an error naming the
+    # vehicle (the kernel stops the chunk there rather than draw on through the
+    # checkpoint's 100 000 steps; that part is time, not asserted).
+    dom = Rectangle(-5.0, 5.0, -5.0, 5.0)
+    with pytest.raises(RuntimeError, match=r"run 0, vehicle \d: no valid heading found"):
+        simulate(Sampler(dom, AUV), field_of(dom), [0], Mission(2, 100_000, 0, 0.05))

@@ -489,8 +489,9 @@ def _chunk_alone(
             code, a, b, t, c, s, v, p, q, m = _advance(
                 P, dom, plain, a, b, t, c, s, v, p, q, m, meas, es, ps, i, 0.0, 0.0, -1.0
             )
-            if code != OK:
+            if code != OK:  # stuck: the caller raises, so stop drawing
                 status[i] = code
+                return
             cells[k, j] = cell_of(bounds, grid, sx, sy, a, b)
             if trace.shape[0] > 0:
                 trace[k0 + k, j, 0], trace[k0 + k, j, 1] = a, b
@@ -523,6 +524,7 @@ def _chunk_shared(
             )  # fmt: skip
             if code != OK:
                 status[i] = code
+                return
             cells[k, j] = cell_of(bounds, grid, sx, sy, x[j], y[j])
             if trace.shape[0] > 0:
                 trace[k0 + k, j, 0], trace[k0 + k, j, 1] = x[j], y[j]
@@ -567,6 +569,8 @@ def run_block(
             else:
                 _chunk_shared(P, dom, plain, fld, r, sigma, es, ps, i0, state, bounds, grid,
                               cells, k0, n, status, tr)  # fmt: skip
+            if status[i0 : i0 + V].any():
+                break  # the chunk stopped where a vehicle found no valid heading
             for k in range(n):
                 for j in range(V):
                     cr[cells[k, j]] += 1
