@@ -8,7 +8,12 @@ import pytest
 from controllers.mcmc import kernel as K
 from controllers.mcmc.domains import Disc, Polygon, Rectangle
 from controllers.mcmc.engine import Mission, simulate
-from controllers.mcmc.fields import ExponentialSources, GaussianSources, GriddedField
+from controllers.mcmc.fields import (
+    ExponentialSources,
+    GaussianSources,
+    GriddedField,
+    maximisers,
+)
 from controllers.mcmc.metrics import bin_index, kappa, kappa_at, success_rate, tvd
 from controllers.mcmc.samplers import MCMCParams, Sampler
 
@@ -84,6 +89,25 @@ def test_fields():
     grid = GriddedField(np.array([[0.0, 1.0], [2.0, 3.0]]), (0.0, 0.0), (1.0, 1.0))
     assert grid(np.array([0.5, 0.5])) == pytest.approx(1.5)
     assert grid(np.array([[1.0, 0.0], [9.0, 9.0]])).tolist() == [2.0, 3.0]
+
+
+def test_the_maximisers_of_many_runs_are_each_runs_own():
+    rng = np.random.default_rng(2)
+    fields = []
+    for r in range(60):
+        p = Disc(1000.0).sample(rng, 3)
+        if r % 2:  # two sources 30 m apart: one peak between them, off both centres
+            p[1] = p[0] + rng.normal(0, 20, 2)
+        fields.append(GaussianSources(p, W, 0.001))
+    own = np.stack([f.maximiser() for f in fields])
+    assert np.array_equal(maximisers(fields), own)
+    assert np.array_equal(GaussianSources(np.stack([f.positions for f in fields]), W, 0.001)
+                          .maximiser(), own)  # fmt: skip
+    off = [np.min(np.linalg.norm(f.positions - m, axis=1)) > 1e-3 for f, m in
+           zip(fields, own, strict=True)]  # fmt: skip
+    assert sum(off) >= 5  # merged peaks, off every centre, are among them
+    mixed = [fields[0], ExponentialSources(FIXED, W, np.full(3, 0.01))]
+    assert np.array_equal(maximisers(mixed)[1], FIXED[2])
 
 
 def test_kappa_and_success_rate_of_a_constructed_histogram():

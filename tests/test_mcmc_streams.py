@@ -94,3 +94,20 @@ def test_the_turn_decided_by_bounds_is_the_exact_comparison():
     got = np.array([K.turns(s.P, y, la, v) for y, la, v in zip(m3, l3, u, strict=True)])
     assert np.array_equal(got, u < a3)
     assert got.any() and not got.all()
+
+
+def test_streams_are_seeded_as_numpy_seed_sequences_are():
+    rng = np.random.default_rng(3)
+    for seed in [0, 1, 12345, 2**32 - 1, 2**32, 2**70 + 3]:  # one, two and three words
+        pairs = [(0, 0), (1, 2), (499, 4)] + [
+            (int(r), int(v)) for r, v in rng.integers(0, 2**32, (40, 2))
+        ]
+        for kind in (0, 1):
+            want = [
+                np.random.SeedSequence(seed, spawn_key=(r, v, kind)).generate_state(4, np.uint64)
+                for r, v in pairs
+            ]
+            assert np.array_equal(states(seed, pairs, kind), np.array(want))
+    big = [(2**40, 1)]  # a key word beyond 32 bits: numpy's own path
+    want = np.random.SeedSequence(7, spawn_key=(2**40, 1, 0)).generate_state(4, np.uint64)
+    assert np.array_equal(states(7, big, 0), want[None])

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.mcmc import kernel as K
-from controllers.mcmc.fields import ExponentialSources, GaussianSources
+from controllers.mcmc.fields import ExponentialSources, GaussianSources, maximisers
 from controllers.mcmc.metrics import bin_index, grid_shape, kappa, tvd
 from controllers.mcmc.samplers import Sampler
 from controllers.mcmc.streams import ENV, PLANNER, run_generator, states
@@ -102,18 +102,47 @@ def run_result(
 ) -> RunResult:
     """A run's curves from its cumulative histograms (n_checkpoints, bx·by); `cells` is
     `cells_in(dom, bins)`, computed here unless a caller of many runs passes it."""
+    one = run_results([run], maximiser[None], checkpoints, hists[:, None], dom, bins, steps,
+                      vehicles, cells)  # fmt: skip
+    return one[0]
+
+
+# Histogram entries whose κ and TVD are taken in one pass: 4 MB a temporary, below glibc's
+# mmap threshold, so the passes reuse memory instead of faulting in fresh pages each.
+RESULT_CELLS = 500_000
+
+
+def run_results(
+    runs: list[int],
+    maxima: np.ndarray,
+    checkpoints: np.ndarray,
+    hists: np.ndarray,
+    dom,
+    bins: int | tuple[int, int],
+    steps: int,
+    vehicles: int,
+    cells: tuple[float, np.ndarray] | None = None,
+) -> list[RunResult]:
+    """Each run's `RunResult` from the cumulative histograms (n_checkpoints, R, bx·by) of
+    runs `runs`, whose maximisers are `maxima` (R, 2). κ and TVD are taken over many runs
+    a pass (each run's values are those of its own pass: every sum runs along one run's
+    row), since per run their numpy calls cost more than the arithmetic."""
     cell, in_x = cells or cells_in(dom, bins)
-    target = np.full(len(hists), bin_index(maximiser, tuple(dom.bounds), bins))
-    return RunResult(
-        run,
-        maximiser,
-        checkpoints,
-        hists,
-        kappa(hists, target, cell, dom.area, in_x),
-        tvd(hists, hists[-1][None]),
-        steps,
-        vehicles,
-    )
+    target = bin_index(np.asarray(maxima, dtype=float), tuple(dom.bounds), bins)
+    n_cp, R, B = hists.shape
+    batch = max(1, RESULT_CELLS // (n_cp * B))
+    out = []
+    for j0 in range(0, R, batch):
+        h = hists[:, j0 : j0 + batch]
+        t = np.broadcast_to(target[j0 : j0 + batch], h.shape[:2])
+        ks, ts = kappa(h, t, cell, dom.area, in_x), np.zeros(h.shape[:2])
+        if n_cp > 1:  # the last checkpoint's TVD to itself is 0: not computed
+            ts[:-1] = tvd(h[:-1], h[-1:])
+        for j in range(h.shape[1]):
+            run = runs[j0 + j]
+            out.append(RunResult(run, maxima[j0 + j], checkpoints, h[:, j], ks[:, j],
+                                 ts[:, j], steps, vehicles))  # fmt: skip
+    return out
 
 
 def encode_fields(fields: list) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
@@ -157,13 +186,13 @@ def simulate(
     vehicles, steps, seed, sigma_sens, bins = mission.settings
     cps = mission.checkpoint_steps()
     R, V = len(runs), vehicles
-    fields, maxima, starts = [], [], []
+    fields, starts = [], []
     for r in runs:
         rg = run_generator(seed, r)
         f = field_of_run(rg)
         fields.append(f)
-        maxima.append(np.asarray(f.maximiser(), dtype=float))
         starts.append(sampler.initial_state(rg, V, f))
+    maxima = maximisers(fields)
     fkind, src, w, rates = encode_fields(fields)
     X = np.concatenate([s.x for s in starts])
     TH = np.concatenate([s.theta for s in starts])
@@ -175,11 +204,15 @@ def simulate(
     es, ps = states(seed, pairs, ENV), states(seed, pairs, PLANNER)
     bounds = np.asarray(dom.bounds, dtype=float)
     grid = mission.grid
-    counts = np.zeros((R, grid[0] * grid[1]), dtype=np.int64)
-    hists = np.empty((len(cps), R, grid[0] * grid[1]), dtype=np.int64)
+    # Counting goes into the checkpoint's own slice, carried over to the next one: the last
+    # checkpoint's histograms are then never copied (fresh pages cost ~3 µs each here).
+    hists = np.zeros((len(cps), R, grid[0] * grid[1]), dtype=np.int64)
     status = np.zeros(R * V, dtype=np.int64)
     done = 0
     for ci, cp in enumerate(cps):
+        counts = hists[ci]
+        if ci:
+            counts[:] = hists[ci - 1]
         while done < cp:  # traced in chunks, so a trace stays small
             n = int(min(cp - done, TRACE_CHUNK)) if trace else int(cp - done)
             tr = np.zeros((n if trace else 0, V, 2))
@@ -205,12 +238,7 @@ def simulate(
             if trace:
                 trace(done, tr)
             done += n
-        hists[ci] = counts
-    cells = cells_in(dom, bins)
-    return [
-        run_result(r, maxima[j], cps, hists[:, j], dom, bins, steps, V, cells)
-        for j, r in enumerate(runs)
-    ]
+    return run_results(runs, maxima, cps, hists, dom, bins, steps, V)
 
 
 def simulate_per_vehicle(

@@ -36,19 +36,41 @@ class GaussianSources:
         a_i = w_i exp(−m ‖x − x_i‖²), reached from the source it belongs to; the best of
         those started at every source is the field's maximum."""
         s = np.asarray(self.positions, dtype=float)
-        if s.ndim == 3:
-            return np.stack([GaussianSources(p, self.weights, self.m).maximiser() for p in s])
+        one = s.ndim == 2
+        s = s[None] if one else s  # (R, S, 2): every run's climbs at once
         w = np.asarray(self.weights, dtype=float)
         x = s.copy()  # one climb from each source
+        climbing = np.ones(len(s), dtype=bool)  # a run stops where its climbs settled
+        tol = 1e-9 * (1.0 + np.abs(s).max(axis=(1, 2)))
         for _ in range(500):
-            d = x[:, None, :] - s[None]
+            d = x[:, :, None, :] - s[:, None]
             a = w * np.exp(-self.m * np.einsum("...i,...i->...", d, d))
-            new = a @ s / a.sum(axis=1, keepdims=True)
-            moved = np.max(np.abs(new - x))
-            x = new
-            if moved < 1e-9 * (1.0 + np.abs(s).max()):
+            new = a @ s / a.sum(axis=2, keepdims=True)
+            moved = np.max(np.abs(new - x), axis=(1, 2))
+            x[climbing] = new[climbing]
+            climbing &= moved >= tol
+            if not climbing.any():
                 break
-        return x[int(np.argmax(self(x)))]
+        top = np.argmax(GaussianSources(s, w, self.m)(x), axis=1)
+        best = x[np.arange(len(s)), top]
+        return best[0] if one else best
+
+
+def maximisers(fields: list) -> np.ndarray:
+    """The maximisers (R, 2) of one field per run: Gaussian sources of shared weights and
+    width climbed all at once (a climb costs numpy's per-call overhead, not arithmetic)."""
+    f0 = fields[0]
+    if all(
+        isinstance(f, GaussianSources)
+        and f.m == f0.m
+        and np.array_equal(f.weights, f0.weights)
+        and np.shape(f.positions) == np.shape(f0.positions)
+        and np.ndim(f.positions) == 2
+        for f in fields
+    ):
+        stacked = np.stack([np.asarray(f.positions, dtype=float) for f in fields])
+        return GaussianSources(stacked, f0.weights, f0.m).maximiser()
+    return np.stack([np.asarray(f.maximiser(), dtype=float) for f in fields])
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,13 @@ import math
 import numba as nb
 import numpy as np
 
-from controllers.mcmc.streams import in_disc, normal, uniform
+from controllers.mcmc.streams import (
+    draw_in_disc,
+    draw_normal,
+    draw_uniform,
+    load,
+    store,
+)
 
 # Indices into the parameter vector P.
 SPEED, PERIOD, RD, G1, G2, DELTA, BD1, BD2 = 0, 1, 2, 3, 4, 5, 6, 7
@@ -318,17 +324,18 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc, obs):
     `s` (slots S_*) becomes the next state, the position the nominal next one.
 
     `dom` is the encoded domain (kind, parameters, vertices). Draws come from planner
-    stream i of the state array `ps`; (gx, gy, gc) is the group's best current
-    measurement, for sharing (Alg. 4.4). `obs` (M, 4) are the other robots' segments over
-    the next period (§4.5.2; none for point vehicles): a heading whose next segment comes
-    within P[CLEAR] of one is not admissible, and keeping the heading then forces the
-    turn, as leaving Xn does (Assumption 3.3). Returns a status code; on
-    NO_VALID_PROPOSAL `s` is unchanged.
+    stream i of the state array `ps` (stored back whatever the status); (gx, gy, gc) is
+    the group's best current measurement, for sharing (Alg. 4.4). `obs` (M, 4) are the
+    other robots' segments over the next period (§4.5.2; none for point vehicles): a
+    heading whose next segment comes within P[CLEAR] of one is not admissible, and keeping
+    the heading then forces the turn, as leaving Xn does (Assumption 3.3). Returns a
+    status code; on NO_VALID_PROPOSAL `s` is unchanged.
     """
-    code, nx, ny, th, ct, st, v, bx, by, bc = step(
+    code, nx, ny, th, ct, st, v, bx, by, bc, g = step(
         P, dom, s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V], s[S_BX], s[S_BY],
-        s[S_BC], s[S_HOLD] > 0.0, meas, ps, i, gx, gy, gc, obs,
+        s[S_BC], s[S_HOLD] > 0.0, meas, load(ps, i), gx, gy, gc, obs,
     )  # fmt: skip
+    store(ps, i, g)
     if code == OK:
         s[S_X], s[S_Y], s[S_TH], s[S_COS], s[S_SIN], s[S_V] = nx, ny, th, ct, st, v
         s[S_BX], s[S_BY], s[S_BC] = bx, by, bc
@@ -337,10 +344,11 @@ def vehicle_step(P, dom, s, meas, ps, i, gx, gy, gc, obs):
 
 
 @_jit
-def step(P, dom, x, y, th, ct, st, v, bx, by, bc, hold, meas, ps, i, gx, gy, gc, obs):
-    """`vehicle_step` on the state's values: returns (status, x, y, θ, cos θ, sin θ, v,
-    position of x̄ (2 values), C̄) of the next state (the position the nominal next one):
-    the engine's loop passes its state as values, the robot's planner as a vector."""
+def step(P, dom, x, y, th, ct, st, v, bx, by, bc, hold, meas, g, gx, gy, gc, obs):
+    """`vehicle_step` on the state's values and the planner generator g held in values
+    (streams.draw): returns (status, x, y, θ, cos θ, sin θ, v, position of x̄ (2 values),
+    C̄) of the next state (the position the nominal next one), and the next g: the
+    engine's loop passes its state as values, the robot's planner as a vector."""
     kind, dpar, verts = dom
     step_max = P[SPEED] * P[PERIOD]
     margin = 2.0 * P[RD]
@@ -353,10 +361,12 @@ def step(P, dom, x, y, th, ct, st, v, bx, by, bc, hold, meas, ps, i, gx, gy, gc,
     if P[VV] > 0.0:  # Alg. 4.1: speed proposal first, truncated Gaussian, accepted with β
         mean = P[VMIN] + (P[SPEED] - P[VMIN]) * (1.0 - meas)
         for _ in range(MAX_DRAWS):
-            c = mean + P[SIGV] * normal(ps, i)
+            z, g = draw_normal(g)
+            c = mean + P[SIGV] * z
             if P[VMIN] <= c <= P[SPEED]:
                 break
-        if uniform(ps, i) < P[BETAV]:
+        u, g = draw_uniform(g)
+        if u < P[BETAV]:
             new_v = c
     # Turn decision from y(x_k) and λ(s_k) (3.40), before any proposal is drawn.
     length = new_v * P[PERIOD]
@@ -366,23 +376,27 @@ def step(P, dom, x, y, th, ct, st, v, bx, by, bc, hold, meas, ps, i, gx, gy, gc,
         keep = clear_of(obs, nx, ny, nx + length * ct, ny + length * st, clearance)
     lam = border(kind, dpar, x, y, th, step_max, P[RD], P[BD1], P[BD2], keep)
     new_th, nct, nst = th, ct, st
-    if turns(P, meas, lam, uniform(ps, i)):
+    u, g = draw_uniform(g)
+    if turns(P, meas, lam, u):
         found = False
         if P[NH] > 0.0:  # Alg. 4.2: N(θ_bias, σ²) truncated to the valid headings
             bias = math.atan2(by - y, bx - x)  # (4.22): towards x̄_k, from x_k
             for _ in range(BIAS_DRAWS):
-                c = bias + P[SIGB] * normal(ps, i)
+                z, g = draw_normal(g)
+                c = bias + P[SIGB] * z
                 if _valid(kind, dpar, verts, nx, ny, step_max, c, margin, obs, length, clearance):
                     found = True
                     break
             if not found:  # the valid headings lie far in the normal's tail: draw on a grid
+                u, g = draw_uniform(g)
                 found, c = _truncated_on_grid(
-                    kind, dpar, verts, nx, ny, step_max, margin, bias, P[SIGB], uniform(ps, i),
-                    obs, length, clearance,
+                    kind, dpar, verts, nx, ny, step_max, margin, bias, P[SIGB], u, obs,
+                    length, clearance,
                 )  # fmt: skip
         else:  # Alg. 3.1: uniform on the valid headings (3.14)
             for n in range(MAX_DRAWS):
-                c = -math.pi + TWO_PI * uniform(ps, i)
+                u, g = draw_uniform(g)
+                c = -math.pi + TWO_PI * u
                 if _valid(kind, dpar, verts, nx, ny, step_max, c, margin, obs, length, clearance):
                     found = True
                     break
@@ -391,7 +405,7 @@ def step(P, dom, x, y, th, ct, st, v, bx, by, bc, hold, meas, ps, i, gx, gy, gc,
                 ):
                     break
         if not found:
-            return NO_VALID_PROPOSAL, x, y, th, ct, st, v, bx, by, bc
+            return NO_VALID_PROPOSAL, x, y, th, ct, st, v, bx, by, bc, g
         new_th = (c + math.pi) % TWO_PI - math.pi
         nct, nst = cos_sin(new_th)
     nbx, nby, nbc = bx, by, bc
@@ -400,23 +414,24 @@ def step(P, dom, x, y, th, ct, st, v, bx, by, bc, hold, meas, ps, i, gx, gy, gc,
             cx, cy, cc = gx, gy, gc
         else:
             cx, cy, cc = x, y, meas
-        u = uniform(ps, i)
+        u, g = draw_uniform(g)
         z = P[HD2] * (cc - bc)
         take = _below(u, P[HEPS], P[HD1] - P[HEPS], z)
         if take < 0:
             take = u < (P[HD1] - P[HEPS]) * _sigmoid(z) + P[HEPS]
         if take:
             nbx, nby, nbc = cx, cy, cc
-    return OK, nx, ny, new_th, nct, nst, new_v, nbx, nby, nbc
+    return OK, nx, ny, new_th, nct, nst, new_v, nbx, nby, nbc, g
 
 
 @_jit
-def step_disc(P, dpar, x, y, th, ct, st, meas, ps, i):
+def step_disc(P, dpar, x, y, th, ct, st, meas, g):
     """`step` for the case most studies run: Algorithm 3.1 on a disc, a point vehicle at
     v̄ (no VV, NH, obstacles or wait). The same arithmetic in the same order, so the same
     bits (tests/test_mcmc_forms checks the engine against the robot's general step);
-    without the general step's branches the engine's loop runs ~12 % faster. Returns
-    (status, nominal next x, y, θ, cos θ, sin θ)."""
+    without the general step's branches the engine's loop runs ~12 % faster. Draws come
+    from the planner generator g held in values (streams.draw). Returns (status, nominal
+    next x, y, θ, cos θ, sin θ, the next g)."""
     step_max = P[SPEED] * P[PERIOD]
     nx, ny = x + step_max * ct, y + step_max * st
     r_in = dpar[0] - 2.0 * P[RD]  # Xn's radius (3.15)
@@ -427,36 +442,49 @@ def step_disc(P, dpar, x, y, th, ct, st, meas, ps, i):
         lam = 1.0
     else:
         lam = border(DISC, dpar, x, y, th, step_max, P[RD], P[BD1], P[BD2], keep)
-    if not turns(P, meas, lam, uniform(ps, i)):
-        return OK, nx, ny, th, ct, st
+    u, g = draw_uniform(g)
+    if not turns(P, meas, lam, u):
+        return OK, nx, ny, th, ct, st, g
     for _ in range(MAX_DRAWS):  # uniform on the valid headings (3.14)
-        c = -math.pi + TWO_PI * uniform(ps, i)
+        u, g = draw_uniform(g)
+        c = -math.pi + TWO_PI * u
         px, py = nx + step_max * math.cos(c), ny + step_max * math.sin(c)
         if px * px + py * py <= r_in * r_in:
             new_th = (c + math.pi) % TWO_PI - math.pi
             nct, nst = cos_sin(new_th)
-            return OK, nx, ny, new_th, nct, nst
-    return NO_VALID_PROPOSAL, x, y, th, ct, st
+            return OK, nx, ny, new_th, nct, nst, g
+    return NO_VALID_PROPOSAL, x, y, th, ct, st, g
+
+
+@_jit
+def _measure_g(fld, r, sigma, g, x, y):
+    """ȳ = clip(C(x) + η, 0, 1) (3.22), (3.23), η drawn from the environment generator g
+    held in values: (ȳ, the next g)."""
+    fkind, src, w, rates = fld
+    eta, g = draw_normal(g)
+    c = field_value(fkind, src[r], w, rates, x, y) + sigma * eta
+    return min(max(c, 0.0), 1.0), g
 
 
 @_jit
 def _measure(fld, r, sigma, es, i, x, y):
-    """ȳ = clip(C(x) + η, 0, 1) (3.22), (3.23): η from environment stream i."""
-    fkind, src, w, rates = fld
-    c = field_value(fkind, src[r], w, rates, x, y) + sigma * normal(es, i)
-    return min(max(c, 0.0), 1.0)
+    """`_measure_g` on environment stream i of the state array es."""
+    meas, g = _measure_g(fld, r, sigma, load(es, i), x, y)
+    store(es, i, g)
+    return meas
 
 
 @_jit
-def _advance(P, dom, x, y, th, ct, st, sp, hx, hy, hc, meas, es, ps, i, gx, gy, gc):
+def _advance(P, dom, x, y, th, ct, st, sp, hx, hy, hc, meas, ge, gp, gx, gy, gc):
     """One vehicle's step and its process noise w, uniform on the disc of radius r_D
-    (3.12): (status, x, y, θ, cos θ, sin θ, v, x̄ (2 values), C̄) of the next state, the
-    position the true one."""
-    code, nx, ny, th, ct, st, sp, hx, hy, hc = step(
-        P, dom, x, y, th, ct, st, sp, hx, hy, hc, False, meas, ps, i, gx, gy, gc, NO_OBSTACLES
+    (3.12), from its environment and planner generators ge, gp held in values: (status,
+    x, y, θ, cos θ, sin θ, v, x̄ (2 values), C̄) of the next state, the position the true
+    one, and the next ge, gp."""
+    code, nx, ny, th, ct, st, sp, hx, hy, hc, gp = step(
+        P, dom, x, y, th, ct, st, sp, hx, hy, hc, False, meas, gp, gx, gy, gc, NO_OBSTACLES
     )
-    wx, wy = in_disc(es, i, P[RD])
-    return code, nx + wx, ny + wy, th, ct, st, sp, hx, hy, hc
+    wx, wy, ge = draw_in_disc(ge, P[RD])
+    return code, nx + wx, ny + wy, th, ct, st, sp, hx, hy, hc, ge, gp
 
 
 @_jit
@@ -472,25 +500,35 @@ def cell_of(bounds, grid, sx, sy, px, py):
 def _chunk_plain(
     P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid, cells, k0, n, status, trace
 ):
-    """`_chunk_alone` in `step_disc`'s case, with its process noise."""
-    x, y, th, ct, st, sp, hx, hy, hc = state
+    """`_chunk_alone` in `step_disc`'s case, with its process noise. The vehicle's two
+    generators are held in values through the chunk and stored at its end: with the
+    stream arrays passed into each draw, the compiled loop took and released an atomic
+    reference count on them around the measurement and the step, and stored the state
+    after every draw (51.9 → 43.6 ns a step, one thread). Speed and best measurement do
+    not change in this case, so they are neither loaded nor stored."""
+    x, y, th, ct, st = state[0], state[1], state[2], state[3], state[4]
     sx = grid[0] / (bounds[1] - bounds[0])
     sy = grid[1] / (bounds[3] - bounds[2])
     for j in range(x.shape[0]):
         i = i0 + j
-        a, b, t, c, s, v, p, q, m = x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j]
+        a, b, t, c, s = x[j], y[j], th[j], ct[j], st[j]
+        ge, gp = load(es, i), load(ps, i)
         for k in range(n):
-            meas = _measure(fld, r, sigma, es, i, a, b)
-            code, a, b, t, c, s = step_disc(P, dom[1], a, b, t, c, s, meas, ps, i)
-            wx, wy = in_disc(es, i, P[RD])
+            meas, ge = _measure_g(fld, r, sigma, ge, a, b)
+            code, a, b, t, c, s, gp = step_disc(P, dom[1], a, b, t, c, s, meas, gp)
+            wx, wy, ge = draw_in_disc(ge, P[RD])
             a, b = a + wx, b + wy
             if code != OK:  # stuck: the caller raises, so stop drawing
                 status[i] = code
-                return
+                break
             cells[k, j] = cell_of(bounds, grid, sx, sy, a, b)
             if trace.shape[0] > 0:
                 trace[k0 + k, j, 0], trace[k0 + k, j, 1] = a, b
-        x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j] = a, b, t, c, s, v, p, q, m
+        store(es, i, ge)
+        store(ps, i, gp)
+        if status[i] != OK:
+            return
+        x[j], y[j], th[j], ct[j], st[j] = a, b, t, c, s
 
 
 @_chunk
@@ -498,27 +536,32 @@ def _chunk_alone(
     P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid, cells, k0, n, status, trace
 ):
     """Steps k0 … k0 + n − 1 of a run whose vehicles are independent (no shared best,
-    Alg. 4.4): one vehicle at a time through the chunk, its state in registers (1.3x on
-    one core: the step's arithmetic no longer waits on stores to arrays).
-    Each vehicle draws from its own streams in the same order as in `_chunk_shared`, so
-    the numbers are the same."""
+    Alg. 4.4): one vehicle at a time through the chunk, its state and its generators in
+    registers (1.3x on one core: the step's arithmetic no longer waits on stores to
+    arrays). Each vehicle draws from its own streams in the same order as in
+    `_chunk_shared`, so the numbers are the same."""
     x, y, th, ct, st, sp, hx, hy, hc = state
     sx = grid[0] / (bounds[1] - bounds[0])
     sy = grid[1] / (bounds[3] - bounds[2])
     for j in range(x.shape[0]):
         i = i0 + j
         a, b, t, c, s, v, p, q, m = x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j]
+        ge, gp = load(es, i), load(ps, i)
         for k in range(n):
-            meas = _measure(fld, r, sigma, es, i, a, b)
-            code, a, b, t, c, s, v, p, q, m = _advance(
-                P, dom, a, b, t, c, s, v, p, q, m, meas, es, ps, i, 0.0, 0.0, -1.0
+            meas, ge = _measure_g(fld, r, sigma, ge, a, b)
+            code, a, b, t, c, s, v, p, q, m, ge, gp = _advance(
+                P, dom, a, b, t, c, s, v, p, q, m, meas, ge, gp, 0.0, 0.0, -1.0
             )
             if code != OK:  # stuck: the caller raises, so stop drawing
                 status[i] = code
-                return
+                break
             cells[k, j] = cell_of(bounds, grid, sx, sy, a, b)
             if trace.shape[0] > 0:
                 trace[k0 + k, j, 0], trace[k0 + k, j, 1] = a, b
+        store(es, i, ge)
+        store(ps, i, gp)
+        if status[i] != OK:
+            return
         x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j] = a, b, t, c, s, v, p, q, m
 
 
@@ -542,10 +585,12 @@ def _chunk_shared(
         gx, gy = x[gj], y[gj]
         for j in range(V):
             i = i0 + j
-            code, x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j] = _advance(
+            code, x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j], ge, gp = _advance(
                 P, dom, x[j], y[j], th[j], ct[j], st[j], sp[j], hx[j], hy[j], hc[j],
-                meas[j], es, ps, i, gx, gy, gbest,
+                meas[j], load(es, i), load(ps, i), gx, gy, gbest,
             )  # fmt: skip
+            store(es, i, ge)
+            store(ps, i, gp)
             if code != OK:
                 status[i] = code
                 return
