@@ -83,7 +83,7 @@ def _virtual_runs(setting: Setting, runs: list[int], seed: int) -> list:
     """VMCMC runs, two at a time: the compiled loop releases the GIL."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from controllers.mcmc.engine import cells_in, run_result
+    from controllers.mcmc.engine import run_results
     from controllers.mcmc.local_regression import tile_layout
     from controllers.mcmc.regression import RBFBasis, grid_centres
     from controllers.mcmc.vmcmc import VirtualParams, simulate_vmcmc, simulate_vmcmc_fast
@@ -99,21 +99,18 @@ def _virtual_runs(setting: Setting, runs: list[int], seed: int) -> list:
         one = lambda r: simulate_vmcmc_fast(setting.sampler, layout, vp, fields, r, mission)  # noqa: E731
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         done = list(pool.map(one, runs))
-    out, cells = [], cells_in(setting.domain, st.bins)
-    for r, res in zip(runs, done, strict=True):
-        rr = run_result(
-            r,
-            res.maximiser,
-            res.checkpoints,
-            res.histograms,
-            setting.domain,
-            st.bins,
-            setting.steps,
-            setting.vehicles,
-            cells,
-        )
+    out = run_results(
+        runs,
+        np.stack([res.maximiser for res in done]),
+        done[0].checkpoints,
+        np.stack([res.histograms for res in done], axis=1),
+        setting.domain,
+        st.bins,
+        setting.steps,
+        setting.vehicles,
+    )
+    for rr, res in zip(out, done, strict=True):
         rr.sample_gain = res.sample_gain
-        out.append(rr)
     return out
 
 

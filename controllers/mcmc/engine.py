@@ -89,24 +89,6 @@ def cells_in(dom, bins: int | tuple[int, int]) -> tuple[float, np.ndarray]:
     return cell, dom.contains(np.stack(np.meshgrid(cx, cy, indexing="ij"), -1).reshape(-1, 2))
 
 
-def run_result(
-    run: int,
-    maximiser: np.ndarray,
-    checkpoints: np.ndarray,
-    hists: np.ndarray,
-    dom,
-    bins: int | tuple[int, int],
-    steps: int,
-    vehicles: int,
-    cells: tuple[float, np.ndarray] | None = None,
-) -> RunResult:
-    """A run's curves from its cumulative histograms (n_checkpoints, bx·by); `cells` is
-    `cells_in(dom, bins)`, computed here unless a caller of many runs passes it."""
-    one = run_results([run], maximiser[None], checkpoints, hists[:, None], dom, bins, steps,
-                      vehicles, cells)  # fmt: skip
-    return one[0]
-
-
 # Histogram entries whose κ and TVD are taken in one pass: 4 MB a temporary, below glibc's
 # mmap threshold, so the passes reuse memory instead of faulting in fresh pages each.
 RESULT_CELLS = 500_000

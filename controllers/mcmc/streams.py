@@ -216,13 +216,6 @@ def draw_in_disc(g, radius):
 
 
 @_jit
-def next_u64(s, i):
-    u, g = draw(load(s, i))
-    store(s, i, g)
-    return u
-
-
-@_jit
 def uniform(s, i):
     u, g = draw_uniform(load(s, i))
     store(s, i, g)

@@ -30,7 +30,16 @@ from controllers.mcmc.local_regression import assimilate, confidence, predict
 from controllers.mcmc.metrics import bin_index
 from controllers.mcmc.regression import RBFBasis
 from controllers.mcmc.samplers import Sampler
-from controllers.mcmc.streams import ENV, PLANNER, in_disc, normal, run_generator, states
+from controllers.mcmc.streams import (
+    ENV,
+    PLANNER,
+    in_disc,
+    load,
+    normal,
+    run_generator,
+    states,
+    store,
+)
 
 
 @dataclass(frozen=True)
@@ -247,7 +256,6 @@ def _vmcmc_loop(
     fkind, src, w, rates = fld
     X, TH, SP, BX, BY, BC = chains
     V = X.shape[0]
-    sv = np.zeros(K.N_STATE)  # S_HOLD stays 0: point vehicles never wait
     hist = np.zeros(bins[0] * bins[1], np.int64)
     t_start = np.zeros((V, 2))
     t_delta = np.zeros((V, 2))
@@ -288,18 +296,16 @@ def _vmcmc_loop(
         for v in range(V):
             if not free[v]:
                 continue
-            sv[K.S_X], sv[K.S_Y], sv[K.S_TH], sv[K.S_V] = X[v, 0], X[v, 1], TH[v], SP[v]
-            sv[K.S_COS], sv[K.S_SIN] = K.cos_sin(TH[v])
-            sv[K.S_BX], sv[K.S_BY], sv[K.S_BC] = BX[v], BY[v], BC[v]
-            code = K.vehicle_step(
-                P, dom, sv, y[v], ps, v, here[best, 0], here[best, 1], y[best], K.NO_OBSTACLES
-            )
+            ct, st = K.cos_sin(TH[v])  # hold False below: point vehicles never wait
+            code, nx, ny, TH[v], _, _, SP[v], BX[v], BY[v], BC[v], g = K.step(
+                P, dom, X[v, 0], X[v, 1], TH[v], ct, st, SP[v], BX[v], BY[v], BC[v], False,
+                y[v], load(ps, v), here[best, 0], here[best, 1], y[best], K.NO_OBSTACLES,
+            )  # fmt: skip
+            store(ps, v, g)
             if code != K.OK:
                 return -1
-            TH[v], SP[v] = sv[K.S_TH], sv[K.S_V]
-            BX[v], BY[v], BC[v] = sv[K.S_BX], sv[K.S_BY], sv[K.S_BC]
             wx, wy = in_disc(es, v, P[K.RD])
-            X[v, 0], X[v, 1] = sv[K.S_X] + wx, sv[K.S_Y] + wy
+            X[v, 0], X[v, 1] = nx + wx, ny + wy
             counts[0] += 1
             _count(hist, X[v, 0], X[v, 1], bounds, bins)
             ct, st = K.cos_sin(TH[v])
@@ -307,7 +313,7 @@ def _vmcmc_loop(
             if e >= e_conf:
                 continue
             code, xv0, xv1, tv, vv = _virtual_chain(
-                P, dom, sv, ps, v, X[v, 0], X[v, 1], TH[v], SP[v], ct, st, BX[v], BY[v], BC[v],
+                P, dom, ps, v, X[v, 0], X[v, 1], TH[v], SP[v], ct, st, BX[v], BY[v], BC[v],
                 step_max, noise, e_conf, l_max, lay, mean, cov, work, bounds, bins, hist, counts,
             )  # fmt: skip
             if code != K.OK:
@@ -328,35 +334,36 @@ def _vmcmc_loop(
 
 @nb.njit(cache=True, nogil=True)
 def _virtual_chain(
-    P, dom, sv, ps, v, xv0, xv1, tv, vv, ct, st, bx, by, bc, step_max, noise, e_conf, l_max,
+    P, dom, ps, v, xv0, xv1, tv, vv, ct, st, bx, by, bc, step_max, noise, e_conf, l_max,
     lay, mean, cov, work, bounds, bins, hist, counts,
 ):  # fmt: skip
     """One virtual chain of Alg. 4.3 from (xv0, xv1, θ = tv, v = vv), on Ĉ, without process
     noise, for at most l_max steps while E stays below e_conf at the next-next position;
-    (ct, st) are cos/sin of tv, whose E admitted the chain. Counts its states into `hist`
-    and `counts[1]`; returns (status, x, y, θ, v) of its end. Compiled on its own, not
-    inlined into `_vmcmc_loop`, so that each holds one copy of the sampler's step: a cold
-    compile of the loop 139 → 110 s, the chains the same to the bit."""
+    (ct, st) are cos/sin of tv, whose E admitted the chain, and every step proposes to
+    the real chain's memory (bx, by, bc). Counts its states into `hist` and `counts[1]`;
+    returns (status, x, y, θ, v) of its end. Compiled on its own, not inlined into
+    `_vmcmc_loop`, so that each holds one copy of the sampler's step (a cold compile of
+    the loop 139 → 110 s); the state and planner generator v held in values through the
+    chain (`K.step`), stored once at its end."""
+    g = load(ps, v)
+    code = K.OK
     for i in range(l_max):
         if i > 0:  # the chain's first E is the one that admitted it
-            ct, st = sv[K.S_COS], sv[K.S_SIN]  # the step's, cos_sin(tv) to the bit
             e = confidence(lay, cov, work, noise, xv0 + step_max * ct, xv1 + step_max * st)
             if e >= e_conf:
                 break
         chat = predict(lay, mean, work, xv0, xv1)
-        sv[K.S_X], sv[K.S_Y], sv[K.S_TH], sv[K.S_V] = xv0, xv1, tv, vv
-        sv[K.S_COS], sv[K.S_SIN] = ct, st
-        sv[K.S_BX], sv[K.S_BY], sv[K.S_BC] = bx, by, bc
-        code = K.vehicle_step(
-            P, dom, sv, min(max(chat, 0.0), 1.0), ps, v, xv0, xv1, chat, K.NO_OBSTACLES
-        )
+        code, nx, ny, th, nct, nst, sp, _, _, _, g = K.step(
+            P, dom, xv0, xv1, tv, ct, st, vv, bx, by, bc, False, min(max(chat, 0.0), 1.0),
+            g, xv0, xv1, chat, K.NO_OBSTACLES,
+        )  # fmt: skip
         if code != K.OK:
-            return code, xv0, xv1, tv, vv
-        tv, vv = sv[K.S_TH], sv[K.S_V]
-        xv0, xv1 = sv[K.S_X], sv[K.S_Y]
+            break
+        xv0, xv1, tv, ct, st, vv = nx, ny, th, nct, nst, sp
         counts[1] += 1
         _count(hist, xv0, xv1, bounds, bins)
-    return K.OK, xv0, xv1, tv, vv
+    store(ps, v, g)
+    return code, xv0, xv1, tv, vv
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
