@@ -89,8 +89,9 @@ def cells_in(dom, bins: int | tuple[int, int]) -> tuple[float, np.ndarray]:
     return cell, dom.contains(np.stack(np.meshgrid(cx, cy, indexing="ij"), -1).reshape(-1, 2))
 
 
-# Histogram entries whose κ and TVD are taken in one pass: 4 MB a temporary, below glibc's
-# mmap threshold, so the passes reuse memory instead of faulting in fresh pages each.
+# Histogram entries whose κ and TVD are taken in one pass: 4 MB a temporary, below the
+# 32 MB up to which glibc's mmap threshold rises after a free, so later passes reuse the
+# memory instead of faulting in fresh pages (0.11 s of the bench's set-up with 40 MB ones).
 RESULT_CELLS = 500_000
 
 
@@ -187,7 +188,7 @@ def simulate(
     bounds = np.asarray(dom.bounds, dtype=float)
     grid = mission.grid
     # Counting goes into the checkpoint's own slice, carried over to the next one: the last
-    # checkpoint's histograms are then never copied (fresh pages cost ~3 µs each here).
+    # checkpoint's histograms are then never copied (a copy faults in fresh pages).
     hists = np.zeros((len(cps), R, grid[0] * grid[1]), dtype=np.int64)
     status = np.zeros(R * V, dtype=np.int64)
     done = 0

@@ -297,7 +297,7 @@ def _vmcmc_loop(
             if not free[v]:
                 continue
             ct, st = K.cos_sin(TH[v])  # hold False below: point vehicles never wait
-            code, nx, ny, TH[v], _, _, SP[v], BX[v], BY[v], BC[v], g = K.step(
+            code, nx, ny, TH[v], ct, st, SP[v], BX[v], BY[v], BC[v], g = K.step(
                 P, dom, X[v, 0], X[v, 1], TH[v], ct, st, SP[v], BX[v], BY[v], BC[v], False,
                 y[v], load(ps, v), here[best, 0], here[best, 1], y[best], K.NO_OBSTACLES,
             )  # fmt: skip
@@ -307,8 +307,7 @@ def _vmcmc_loop(
             wx, wy = in_disc(es, v, P[K.RD])
             X[v, 0], X[v, 1] = nx + wx, ny + wy
             counts[0] += 1
-            _count(hist, X[v, 0], X[v, 1], bounds, bins)
-            ct, st = K.cos_sin(TH[v])
+            _count(hist, X[v, 0], X[v, 1], bounds, bins)  # (ct, st): the step's, cos_sin(θ)
             e = confidence(lay, cov, work, noise, X[v, 0] + step_max * ct, X[v, 1] + step_max * st)
             if e >= e_conf:
                 continue
@@ -343,8 +342,8 @@ def _virtual_chain(
     the real chain's memory (bx, by, bc). Counts its states into `hist` and `counts[1]`;
     returns (status, x, y, θ, v) of its end. Compiled on its own, not inlined into
     `_vmcmc_loop`, so that each holds one copy of the sampler's step (a cold compile of
-    the loop 139 → 110 s); the state and planner generator v held in values through the
-    chain (`K.step`), stored once at its end."""
+    the loop 139 → 110 s); the state and vehicle v's planner generator are held in values
+    through the chain (`K.step`), the generator stored once at its end."""
     g = load(ps, v)
     code = K.OK
     for i in range(l_max):
