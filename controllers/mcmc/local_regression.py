@@ -253,7 +253,9 @@ def workspace(layout: TileLayout) -> tuple:
     """Scratch arrays for `assimilate`, `predict` and `confidence`."""
     lines = int(8.0 * layout.sigma_b / layout.spacing) + 3  # grid columns (rows) in reach
     return (
-        np.empty(lines * lines + 1, np.int64),  # a point's active bases in its core tile
+        # A point's active bases in its core tile, unsigned: indexing with a signed integer
+        # adds a test for a negative index to each of E's gathers.
+        np.empty(lines * lines + 1, np.uint64),
         np.empty(lines * lines + 1),  # and their values
         np.empty(lines),  # a column's factor
         np.empty(lines),  # a row's factor
@@ -283,7 +285,7 @@ def block_workspace(layout: TileLayout, size: int) -> tuple:
 @_inline
 def _sigma_phi(c, ids, vals, m, u, nt):
     """u = Σφ over φ's m nonzero entries (ids, vals), from Σ's rows (contiguous; Σ is
-    symmetric): four rows a pass, each entry still summed in the order of the bases."""
+    symmetric): up to four rows a pass, each entry still summed in the order of the bases."""
     u[:nt] = 0.0
     b = 0
     while b + 4 <= m:
@@ -292,20 +294,30 @@ def _sigma_phi(c, ids, vals, m, u, nt):
         for r in range(nt):
             u[r] = (((u[r] + c0[r] * f0) + c1[r] * f1) + c2[r] * f2) + c3[r] * f3
         b += 4
-    while b < m:
-        cb, fb = c[ids[b]], vals[b]
+    if m - b == 3:
+        c0, c1, c2 = c[ids[b]], c[ids[b + 1]], c[ids[b + 2]]
+        f0, f1, f2 = vals[b], vals[b + 1], vals[b + 2]
         for r in range(nt):
-            u[r] += cb[r] * fb
-        b += 1
+            u[r] = ((u[r] + c0[r] * f0) + c1[r] * f1) + c2[r] * f2
+    elif m - b == 2:
+        c0, c1, f0, f1 = c[ids[b]], c[ids[b + 1]], vals[b], vals[b + 1]
+        for r in range(nt):
+            u[r] = (u[r] + c0[r] * f0) + c1[r] * f1
+    elif m - b == 1:
+        c0, f0 = c[ids[b]], vals[b]
+        for r in range(nt):
+            u[r] += c0[r] * f0
 
 
 @_inline
 def _downdate(c, W, n, nt):
-    """Σ −= WᵀW for the n rows of W: four rows a pass over Σ, each entry still taking
+    """Σ −= WᵀW for the n rows of W: up to four rows a pass over Σ, each entry still taking
     its products in the rows' order (so the same bits, and Σ symmetric to the bit). A pass
     a row loaded and stored all of a tile's Σ once per measurement; grouped, with
     `_sigma_phi` likewise, VMCMC-NH-VV's run 0 went from 5.5–5.8 s to 4.9 s, its chain
-    unchanged to the bit (2026-12-17)."""
+    unchanged to the bit (2026-12-17). The last one to three rows are one pass too, where
+    they had been a pass each: in that run 76 % of a tile's updates take one to three
+    measurements, and the passes over Σ fell by 23 %."""
     for r in range(nt):
         cr = c[r]
         a = 0
@@ -315,12 +327,21 @@ def _downdate(c, W, n, nt):
             for q in range(nt):
                 cr[q] = (((cr[q] - s0 * w0[q]) - s1 * w1[q]) - s2 * w2[q]) - s3 * w3[q]
             a += 4
-        while a < n:
-            wa = W[a]
-            s = wa[r]
+        if n - a == 3:
+            w0, w1, w2 = W[a], W[a + 1], W[a + 2]
+            s0, s1, s2 = w0[r], w1[r], w2[r]
             for q in range(nt):
-                cr[q] -= s * wa[q]
-            a += 1
+                cr[q] = ((cr[q] - s0 * w0[q]) - s1 * w1[q]) - s2 * w2[q]
+        elif n - a == 2:
+            w0, w1 = W[a], W[a + 1]
+            s0, s1 = w0[r], w1[r]
+            for q in range(nt):
+                cr[q] = (cr[q] - s0 * w0[q]) - s1 * w1[q]
+        elif n - a == 1:
+            w0 = W[a]
+            s0 = w0[r]
+            for q in range(nt):
+                cr[q] -= s0 * w0[q]
 
 
 @_inline
