@@ -497,49 +497,22 @@ def cell_of(bounds, grid, sx, sy, px, py):
 
 
 @_chunk
-def _chunk_plain(
-    P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid, cells, k0, n, status, trace
-):
-    """`_chunk_alone` in `step_disc`'s case, with its process noise. The vehicle's two
-    generators are held in values through the chunk and stored at its end: with the
-    stream arrays passed into each draw, the compiled loop took and released an atomic
-    reference count on them around the measurement and the step, and stored the state
-    after every draw (51.9 → 43.6 ns a step, one thread). Speed and best measurement do
-    not change in this case, so they are neither loaded nor stored."""
-    x, y, th, ct, st = state[0], state[1], state[2], state[3], state[4]
-    sx = grid[0] / (bounds[1] - bounds[0])
-    sy = grid[1] / (bounds[3] - bounds[2])
-    for j in range(x.shape[0]):
-        i = i0 + j
-        a, b, t, c, s = x[j], y[j], th[j], ct[j], st[j]
-        ge, gp = load(es, i), load(ps, i)
-        for k in range(n):
-            meas, ge = _measure_g(fld, r, sigma, ge, a, b)
-            code, a, b, t, c, s, gp = step_disc(P, dom[1], a, b, t, c, s, meas, gp)
-            wx, wy, ge = draw_in_disc(ge, P[RD])
-            a, b = a + wx, b + wy
-            if code != OK:  # stuck: the caller raises, so stop drawing
-                status[i] = code
-                break
-            cells[k, j] = cell_of(bounds, grid, sx, sy, a, b)
-            if trace.shape[0] > 0:
-                trace[k0 + k, j, 0], trace[k0 + k, j, 1] = a, b
-        store(es, i, ge)
-        store(ps, i, gp)
-        if status[i] != OK:
-            return
-        x[j], y[j], th[j], ct[j], st[j] = a, b, t, c, s
-
-
-@_chunk
 def _chunk_alone(
-    P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid, cells, k0, n, status, trace
+    plain, P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid, cells, k0, n, status, trace
 ):
     """Steps k0 … k0 + n − 1 of a run whose vehicles are independent (no shared best,
     Alg. 4.4): one vehicle at a time through the chunk, its state and its generators in
     registers (1.3x on one core: the step's arithmetic no longer waits on stores to
     arrays). Each vehicle draws from its own streams in the same order as in
-    `_chunk_shared`, so the numbers are the same."""
+    `_chunk_shared`, so the numbers are the same.
+
+    `plain` (a literal: each value compiles on its own, the other branch pruned) takes
+    `step_disc`'s case, where speed and best measurement do not change. The generators are
+    held in values through the chunk and stored at its end: with the stream arrays passed
+    into each draw, the compiled loop took and released an atomic reference count on them
+    around the measurement and the step, and stored the state after every draw (51.9 →
+    43.6 ns a step in `step_disc`'s case, one thread)."""
+    nb.literally(plain)
     x, y, th, ct, st, sp, hx, hy, hc = state
     sx = grid[0] / (bounds[1] - bounds[0])
     sy = grid[1] / (bounds[3] - bounds[2])
@@ -549,9 +522,14 @@ def _chunk_alone(
         ge, gp = load(es, i), load(ps, i)
         for k in range(n):
             meas, ge = _measure_g(fld, r, sigma, ge, a, b)
-            code, a, b, t, c, s, v, p, q, m, ge, gp = _advance(
-                P, dom, a, b, t, c, s, v, p, q, m, meas, ge, gp, 0.0, 0.0, -1.0
-            )
+            if plain:
+                code, a, b, t, c, s, gp = step_disc(P, dom[1], a, b, t, c, s, meas, gp)
+                wx, wy, ge = draw_in_disc(ge, P[RD])
+                a, b = a + wx, b + wy
+            else:
+                code, a, b, t, c, s, v, p, q, m, ge, gp = _advance(
+                    P, dom, a, b, t, c, s, v, p, q, m, meas, ge, gp, 0.0, 0.0, -1.0
+                )
             if code != OK:  # stuck: the caller raises, so stop drawing
                 status[i] = code
                 break
@@ -636,10 +614,10 @@ def run_block(
                 _chunk_shared(P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid,
                               cells, k0, n, status, tr)  # fmt: skip
             elif plain:
-                _chunk_plain(P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid,
+                _chunk_alone(True, P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid,
                              cells, k0, n, status, tr)  # fmt: skip
             else:
-                _chunk_alone(P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid,
+                _chunk_alone(False, P, dom, fld, r, sigma, es, ps, i0, state, bounds, grid,
                              cells, k0, n, status, tr)  # fmt: skip
             if status[i0 : i0 + V].any():
                 break  # the chunk stopped where a vehicle found no valid heading

@@ -149,7 +149,7 @@ def store(s, i, g):
 @_jit
 def draw(g):
     """xoshiro256** step of a generator g held as four words: (64 bits, the next g).
-    A loop that keeps its streams in values (kernel._chunk_plain, whose docstring gives
+    A loop that keeps its streams in values (kernel._chunk_alone, whose docstring gives
     what that measured) stores them once a chunk, not after every draw."""
     s0, s1, s2, s3 = g
     result = _rotl(s1 * np.uint64(5), 7) * np.uint64(9)
