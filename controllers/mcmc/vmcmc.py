@@ -329,8 +329,8 @@ def _vmcmc_loop(
             t_i[v] = 0
             TH[v], SP[v] = tv, vv
         if ci < cps.shape[0] and k == cps[ci]:
-            for c in range(hist.shape[0]):
-                hists[ci, c] = hist[c]
+            for cell in range(hist.shape[0]):  # element by element: a slice copy allocates
+                hists[ci, cell] = hist[cell]
             ci += 1
     return 0
 
