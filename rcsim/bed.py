@@ -8,7 +8,11 @@ one of three ways, each with a summary and a recording that opens:
 - `interrupted`: Ctrl-C (SIGINT) or SIGTERM — what `timeout`, a CI cancel, `docker stop`
   and Slurm send — with `error` naming the signal;
 - `failed`: an exception (a robot off the table, a crash, a NaN state), `error` naming
-  it; the exception propagates after the summary is complete.
+  it; the exception propagates after the summary is complete;
+- `failsafe`: the duration ran out, but a failsafe fired on the way (a controller's
+  results stopped coming for its `compute.failsafe_periods`, rcsim/devices/lab_pc.py),
+  `error` naming the first; what the lab would have seen as a stopped robot, a held
+  camera or a helicopter that lost its commands.
 """
 
 from __future__ import annotations
@@ -101,6 +105,10 @@ class Bed:
         # Controllers built by rcsim/user_code.py (shipped or the user's): their compute
         # time per call against their period goes to the summary's timing.
         self.timed: list = []
+        # Each role's thread on the lab PC (rcsim/devices/lab_pc.py): when its results
+        # take effect, their staleness, the failsafe.
+        self.threads: list = []
+        self.warmup_s = 0.0
 
     def track(self, timed) -> None:
         """Report a timed controller (rcsim/user_code.py) in the summary, and record its
@@ -108,6 +116,34 @@ class Bed:
         self.timed.append(timed)
         if self.recorder is not None:
             timed.record(self.recorder, lambda: self.loop.time if self.loop else 0.0)
+
+    def thread(self, thread):
+        """Report a role's lab-PC thread (rcsim/devices/lab_pc.py) in the summary, and its
+        late results and failsafes in the recording."""
+        self.threads.append(thread)
+        return thread
+
+    def close_links(self) -> None:
+        """Say bye to every controller in a process of its own (rcsim/remote_client.py)."""
+        from rcsim.remote_client import RemoteController
+
+        for timed in self.timed:
+            if isinstance(timed._obj, RemoteController):
+                timed._obj.close()
+
+    def failsafes(self) -> list[str]:
+        """Every failsafe that fired, as a reader names it (a bed adds its own)."""
+        return [f"{th.label} at t = {a:.2f} s" for th in self.threads for a, _ in th.events]
+
+    def warm_up(self) -> None:
+        """Compile and load before the simulated clock starts: each role's `warm_up()`,
+        where it has one (a numba kernel's compile, a solver's set-up), untimed."""
+        start = time.perf_counter()
+        for timed in self.timed:
+            fn = getattr(timed, "warm_up", None)
+            if callable(fn):
+                fn()
+        self.warmup_s = time.perf_counter() - start
 
     # -- what a bed supplies ------------------------------------------------------------
     def results(self) -> dict:
@@ -140,12 +176,18 @@ class Bed:
         """Run the scenario; returns the summary (also when interrupted, with a status).
         A failure propagates after status and error are set."""
         duration = self.scenario.duration if duration is None else duration
-        start = time.perf_counter()
         self.status, self.error = "completed", None
+        start = time.perf_counter()
         try:
             with sigterm_as_interrupt():
+                self.warm_up()
+                start = time.perf_counter()  # the clock starts after the warm-up
                 self.log_static()
                 self.advance(duration, progress)
+            fired = self.failsafes()
+            if fired:
+                self.status = "failsafe"
+                self.error = f"failsafe fired {len(fired)}x, first: {fired[0]}"
         except KeyboardInterrupt as e:
             self.status, self.error = "interrupted", interruption(e)
         except Exception as e:
@@ -158,8 +200,38 @@ class Bed:
             self.wall_time = time.perf_counter() - start
             for timed in self.timed:
                 timed.flush()
+            self._log_threads()
             self.close()
-        return self.summary()
+        try:
+            return self.summary()
+        finally:
+            self.close_links()  # after the summary: it reads what the controllers report
+
+    def _log_threads(self) -> None:
+        """The threads' late results and failsafes on the recording's timeline."""
+        if self.recorder is None or self.recorder._closed:
+            return
+        import rerun as rr
+
+        for th in self.threads:
+            entity = f"controllers/{th.role}" + (f"/{th.name}" if th.name else "") + "/events"
+            for t, level, text in th.log:
+                self.recorder.set_time(t)
+                self.recorder.log(entity, rr.TextLog(text, level=level))
+            th.log.clear()
+
+    def compute_results(self) -> dict | None:
+        """Each role's thread: calls, skipped requests, late and superseded results,
+        stale frames, the longest staleness, failsafes (deterministic but under
+        `compute: measured`)."""
+        if not self.threads:
+            return None
+        c = getattr(self.scenario, "compute", None)
+        return {
+            "model": getattr(c, "model", "ideal"),
+            "failsafe_periods": getattr(c, "failsafe_periods", None),
+            "roles": [th.report() for th in self.threads],
+        }
 
     def summary(self) -> dict:
         s, sim = self.scenario, self.sim_time
@@ -168,15 +240,33 @@ class Bed:
             "runs of the same seed",
             "wall_time_s": round(self.wall_time, 3),
             "real_time_factor": round(sim / self.wall_time, 2) if self.wall_time else None,
+            "warmup_s": round(self.warmup_s, 3),
             **self.timing(),
             **({"controllers": [c.times.report() for c in self.timed]} if self.timed else {}),
         }
-        return {**header(s, self.status, self.error, sim), **self.results(), "timing": timing}
+        compute = self.compute_results()
+        return {
+            **header(s, self.status, self.error, sim),
+            **self.results(),
+            **({"compute": compute} if compute else {}),
+            "timing": timing,
+        }
 
     def headline(self) -> str:
         s = self.summary()
         rtf = s["timing"]["real_time_factor"]
         head = f"{s['scenario']}: {s['status']}, {s['sim_time_s']:.0f} s simulated"
+        if s["status"] == "failsafe":
+            head += f" ({s['error']})"
         head += f", real-time factor {rtf}" if rtf is not None else ""
         figures = self.headline_figures(s)
-        return f"{head}; {figures}" if figures else head
+        head = f"{head}; {figures}" if figures else head
+        model = getattr(getattr(self.scenario, "compute", None), "model", "ideal")
+        slow = {c.times.cls: c.times for c in self.timed if c.times.misses}
+        if slow and model != "measured":  # what the modelled time hides
+            head += "; " + ", ".join(
+                f"{cls} slower than its {t.deadline_ms:.0f}-ms period here in {t.misses} "
+                f"calls, not felt under compute: {model} (try compute: measured)"
+                for cls, t in slow.items()
+            )
+        return head

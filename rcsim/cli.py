@@ -106,6 +106,9 @@ def _run(args: argparse.Namespace) -> int:
             summary = bed.run(progress=None if not args.quiet else False)
             if summary["status"] == "interrupted":
                 code = EXIT_SIGTERM if summary["error"] == "SIGTERM" else EXIT_SIGINT
+            elif summary["status"] == "failsafe":  # ran out its time, but not as the lab would
+                print(f"rcsim: {summary['error']}", file=sys.stderr)
+                code = EXIT_FAILED
         except KeyboardInterrupt as e:  # while the bed was being built
             print(f"rcsim: interrupted ({interruption(e)}) before the run", file=sys.stderr)
             code = EXIT_SIGTERM if isinstance(e, Terminated) else EXIT_SIGINT
@@ -118,10 +121,11 @@ def _run(args: argparse.Namespace) -> int:
             recorder.close()
             if bed is not None:
                 print(f"summary:   {write_summary(out, bed.summary())}")
+                bed.close_links()
             else:  # stopped before the bed existed: the header says so
                 print(f"summary:   {write_summary(out, header(scenario, *early, 0.0))}")
             print(f"recording: {recorder.rrd_path}")
-    if bed is not None and code == 0:
+    if bed is not None and (code == 0 or bed.status == "failsafe"):
         print(bed.headline())
     return code
 
@@ -388,7 +392,37 @@ def parser() -> argparse.ArgumentParser:
     init.add_argument("role", choices=sorted(TEMPLATE_USE), help="the role the class fills")
     init.add_argument("--out", help="the file to write (default: ./<role>.py; never overwritten)")
     init.set_defaults(func=_init_controller)
+
+    ctl = sub.add_parser("controller", help="a role's controller in its own process")
+    csub = ctl.add_subparsers(dest="action", required=True)
+    serve = csub.add_parser(
+        "serve",
+        help="serve a class in a role over Zenoh, for a scenario whose remote: names the link",
+        description="Import CLASS (module:Class or file.py:Class), check it against the role, "
+        "and answer the simulator's calls over Zenoh until the run's end (docs/controllers.md, "
+        "'A controller in its own process').",
+    )
+    serve.add_argument("spec", metavar="CLASS", help="module:Class or ./file.py:Class")
+    serve.add_argument("--role", required=True, choices=("planner", "flight_controller"))
+    serve.add_argument(
+        "--listen", default="tcp/127.0.0.1:7447", help="the Zenoh locator to listen on"
+    )
+    serve.add_argument("--key", help="the key to answer on (default rcsim/controller)")
+    serve.add_argument("--keep", action="store_true", help="serve run after run, not one")
+    serve.set_defaults(func=_serve)
     return p
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from rcsim.remote import endpoint_ok
+    from rcsim.remote_server import serve
+
+    if not endpoint_ok(args.listen):
+        return _fail(f"--listen: {args.listen!r} is no Zenoh locator: write tcp/<host>:<port>")
+    try:
+        return serve(args.spec, args.role, args.listen, args.key, args.keep)
+    except ScenarioError as e:
+        return _fail(str(e))
 
 
 def main(argv: list[str] | None = None) -> int:

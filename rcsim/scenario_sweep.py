@@ -162,6 +162,7 @@ def sweep_scenario(
         table[name] = {
             "runs": len(summaries),
             "failed": statuses.count("failed"),
+            "failsafe": statuses.count("failsafe"),
             "figures": spread([s for s in summaries if s["status"] == "completed"]),
         }
     summary = {
@@ -181,7 +182,8 @@ def write_table(summary: dict, path: Path) -> None:
     lines = [f"# {summary['scenario']}: seeds {summary['seeds'][0]}–{summary['seeds'][1]}", ""]
     for name, row in summary["settings"].items():
         lines += [
-            f"## {name} ({row['runs']} runs, {row['failed']} failed)",
+            f"## {name} ({row['runs']} runs, {row['failed']} failed, "
+            f"{row.get('failsafe', 0)} failsafe)",
             "",
             "| figure | mean | std | min | max |",
             "|---|---|---|---|---|",

@@ -261,11 +261,12 @@ class Timed:
     def __init__(self, obj: Any, role_name: str, period: float, name: str | None = None):
         role = ROLES[role_name]
         object.__setattr__(self, "_obj", obj)
-        object.__setattr__(
-            self, "times", CallTimes(role_name, type(obj).__qualname__, 1e3 * period, name)
-        )
+        cls = getattr(obj, "served_class", None)  # a controller in its own process
+        cls = f"remote {cls}" if cls else type(obj).__qualname__
+        object.__setattr__(self, "times", CallTimes(role_name, cls, 1e3 * period, name))
         object.__setattr__(self, "_rec", None)
         object.__setattr__(self, "_pending", ([], []))  # sim times, ms not yet sent
+        object.__setattr__(self, "last_s", 0.0)  # wall time of the last timed call, s
         for name in role.methods:
             object.__setattr__(self, name, self._wrap(getattr(obj, name), name))
 
@@ -290,7 +291,9 @@ class Timed:
                 raise UserCodeError(
                     f"{cls}.{name} raised {type(e).__name__}: {e}\n" + "".join(tb[1:])
                 ) from None
-            ms = 1e3 * (time.perf_counter() - t0)
+            wall = time.perf_counter() - t0
+            object.__setattr__(self, "last_s", wall)
+            ms = 1e3 * wall
             times.calls += 1
             times.times.append(ms)
             if ms > times.deadline_ms:
@@ -352,10 +355,28 @@ class Timed:
 
 
 def build(
-    spec: UserClass, role_name: str, where: str, context, period: float, name: str | None = None
+    spec: UserClass,
+    role_name: str,
+    where: str,
+    context,
+    period: float,
+    name: str | None = None,
+    link=None,
 ) -> Timed:
     """The object for a role (shipped or the user's), built with its config and the role's
-    context, timed; `name` tells apart several in one role (a formation's helicopters)."""
+    context, timed; `name` tells apart several in one role (a formation's helicopters);
+    `link` (a RemoteLink): the class runs in its own process (rcsim/remote_client.py),
+    built there from the same params and context."""
+    if link is not None:
+        from rcsim.remote import LinkError
+        from rcsim.remote_client import RemoteController
+
+        try:
+            obj = RemoteController(link, role_name, spec.params, context, f"remote.{role_name}")
+        except LinkError as e:
+            raise UserCodeError(str(e)) from None
+        check_attributes(obj, ROLES[role_name], f"remote.{role_name}")
+        return Timed(obj, role_name, period, name)
     cls, config = load(spec, role_name, where)
     try:
         obj = cls(config, context)

@@ -165,13 +165,13 @@ def test_the_geofence_clips_a_reference_that_leaves_it_and_remembers_when():
 
 def test_the_lab_profile_flies_the_lab_s_imperfections_beneath_the_scenario():
     lab = load_scenario("heli_hover_lti", {"realism": "lab", "duration": 10.0})
-    assert lab.vicon.dropout_probability > 0 and lab.lab_pc.compute == "modelled"
+    assert lab.vicon.dropout_probability > 0 and lab.compute.model == "lab"
     assert lab.plant.ground_effect == 1 and lab.plant.randomise.gains > 0
-    mine = load_scenario("heli_hover_lti", {"realism": "lab", "lab_pc": {"compute": "instant"}})
-    assert mine.lab_pc.compute == "instant" and mine.vicon.dropout_probability > 0
+    mine = load_scenario("heli_hover_lti", {"realism": "lab", "compute": {"model": "ideal"}})
+    assert mine.compute.model == "ideal" and mine.vicon.dropout_probability > 0
     from rcsim.beds import build_bed
 
     s = build_bed(lab).run(progress=False)
-    assert s["status"] == "completed" and s["lab_pc"]["compute_ms"]["mean"] > 1.0
+    assert s["status"] == "completed" and s["compute"]["roles"][0]["compute_ms"]["mean"] > 1.0
     assert s["plant"]["mcx2"]["gain_bx"] != 17.7  # this airframe's draw
     assert max(s["rms_cm"].values()) < 3.0

@@ -155,42 +155,22 @@ def test_the_plant_spread_is_drawn_per_seed_and_per_helicopter():
     assert all(0.8 * 0.028 < x < 1.2 * 0.028 for x in masses) and len(set(masses)) == 3
 
 
-def test_a_command_leaves_when_its_solve_ends_and_a_late_one_is_replaced_by_the_plan():
-    import numpy as np
-
-    from rcsim.devices.lab_pc import ComputeConfig, LabPC
-
-    plan = np.arange(20.0).reshape(5, 4)  # the MPC's inputs from now on, row 0 = u
-    pc = LabPC(ComputeConfig("modelled", mean_ms=30.0, deadline_ms=20.0), np.random.default_rng(0))
-    last = np.full(4, -1.0)
-    assert pc.free(0.010)
-    pc.solved(0.010, plan[0], plan, 0.0)  # 30 ms > 20 ms: cut off at the deadline
-    assert pc.misses == 1 and not pc.pending
-    assert pc.frame(0.012, last) is last  # no plan applied yet: the last command held
-    assert not pc.free(0.025) and pc.skipped == 1  # still busy until 30 ms
-    on_time = LabPC(
-        ComputeConfig("modelled", mean_ms=18.0, deadline_ms=20.0), np.random.default_rng(0)
-    )
-    on_time.solved(0.010, plan[0], plan, 0.0)  # ready at 28 ms
-    assert np.array_equal(on_time.frame(0.012, last), last)  # not ready for the 12-ms frame
-    assert np.array_equal(on_time.frame(0.032, last), plan[0])  # the next frame carries it
-    assert np.array_equal(on_time.frame(0.052, plan[0]), plan[1])  # then the plan's next
-    assert np.array_equal(on_time.frame(0.072, plan[1]), plan[2])
-    assert on_time.from_plan == 3 and on_time.compute_ms == [pytest.approx(18.0)]
-
-
 def test_the_thesis_18_ms_at_n_110_delays_each_command_a_frame():
     from rcsim.beds import build_bed
     from rcsim.config import load_scenario
 
-    pc = {"compute": "modelled", "mean_ms": 18.0}
-    s = build_bed(load_scenario("heli_hover_lti", {"duration": 12.0, "lab_pc": pc})).run(
+    pc = {"model": "lab", "lab": {"flight_controller": {"mean_ms": 18.0}}}
+    s = build_bed(load_scenario("heli_hover_lti", {"duration": 12.0, "compute": pc})).run(
         progress=False
     )
-    lab = s["lab_pc"]
-    assert lab["deadline_misses"] == 0 and lab["poses_skipped"] == 0
+    (lab,) = s["compute"]["roles"]
+    assert lab["late_results"] == 0 and lab["skipped_requests"] == 0
     assert lab["frames_from_plan"] == 1  # the first frame only: every later one is a solve's
     assert lab["compute_ms"]["mean"] == pytest.approx(18.0)
+    # A pose in at 10 ms, its command ready at 28 ms, on the 32-ms frame: 22 ms old, more
+    # than a period, on every frame but the first (12 ms, the run's start)
+    assert lab["longest_staleness_ms"] == pytest.approx(22.0, abs=0.01)
+    assert lab["stale_frames"] == lab["frames"] - 1 and lab["failsafe_events"] == 0
     assert s["rms_cm"]["x"] < 2.0 and s["status"] == "completed"
 
 

@@ -3,6 +3,11 @@ plugged in (the shipped classes satisfy them; `isinstance` checks them at run ti
 
 Units are SI throughout; angles in radians, counter-clockwise from +x; poses in the
 world frame of the bed (the platform's centre, z up; the flight room's centre on the floor).
+
+Any role's class may also offer `warm_up()`: the bed calls it once before its simulated
+clock starts, untimed, for what would otherwise land in the first timed call (a JIT
+compile, a solver's set-up, a cache's load). It must leave the controller's state as
+it found it.
 """
 
 from __future__ import annotations

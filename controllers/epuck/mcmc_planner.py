@@ -288,8 +288,20 @@ class MCMCPlanner:
         self.sampler = bed_sampler(config, context.period, context.search_bounds)
         self.clearance = config.step if config.clearance is None else config.clearance
         self.seed = context.seed
+        self.starts = np.asarray(context.starts, dtype=float)
         self.group: MCMCGroupPlanner | None = None
         self._removed: set[int] = set()  # taken off before the chains began
+
+    def warm_up(self) -> None:
+        """Compile (or load from numba's cache) the chains' kernels before the bed's clock
+        starts: a few steps of a throwaway group from the operator's start poses, on its
+        own streams, so the first timed call is the lab's, not the compiler's."""
+        starts = self.starts.copy()
+        group = MCMCGroupPlanner(self.sampler, starts, np.full(len(starts), 0.5),
+                                 self.seed + 1, self.clearance, run=1)  # fmt: skip
+        for k in range(2):
+            y = np.full(len(starts), 0.4 + 0.2 * k)
+            starts = group.plan(starts, y, self.config.share_best)
 
     def remove(self, i: int) -> None:
         """Robot i was taken off the table (GroupPlanner's optional `remove`)."""

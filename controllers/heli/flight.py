@@ -70,6 +70,11 @@ class FlightController:
         self.switched_at = -math.inf
         self.switches = 0
 
+    @property
+    def solver_fallbacks(self) -> int:
+        """Solves of its MPCs that fell back (controllers/common/qp.py), all told."""
+        return sum(m.failures for m in [*self.lti.values(), *([self.ltv] if self.ltv else [])])
+
     @staticmethod
     def _yaw_key(yaw):
         """A heading on the grid of YAW_GRID headings the LTI models are built at (≤ 2.8° off)."""

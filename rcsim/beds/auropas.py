@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 
 import mujoco
 import numpy as np
@@ -25,10 +26,11 @@ from controllers.perception.blobs import colour_blobs
 from controllers.ptz.detect import count_markers
 from controllers.ptz.mpc import PanTiltMPC, PanTiltMPCConfig
 from rcsim.beds.auropas_maps import PatrolMaps, calibrated, patrol_grid
-from rcsim.beds.robot import RobotBed
+from rcsim.beds.robot import LINK_POLL, RobotBed
 from rcsim.config.auropas import AuropasScenario, RigSection
 from rcsim.config.base import UserClass
 from rcsim.devices.camera import RenderedCamera
+from rcsim.devices.lab_pc import ComputeModel, LabThread
 from rcsim.record import Recorder, stats
 from rcsim.runner import Task
 from rcsim.user_code import build
@@ -103,6 +105,7 @@ class Rig:
         self.reading: np.ndarray | None = None  # the last read-out, on its way to the PC
         self.z: np.ndarray | None = None  # what the PC knows
         self.strategy = None
+        self.pc: LabThread | None = None  # its thread on the surveillance PC
         self.events = 0
         self.visible = 0
         self.frames = 0
@@ -135,11 +138,18 @@ class AuropasBed(RobotBed):
             rig.z = start.copy()
         mujoco.mj_forward(self.world.model, self.world.data)
         T = s.encoder.period
+        for i, rig in enumerate(self.rigs):  # the surveillance PC: patrol, then MPC (5.5)
+            rig.pc = self.thread(LabThread(
+                "ptz", T, ComputeModel.of(s.compute, "patrol", "ptz_mpc"),
+                np.random.default_rng([s.seed, 33, i]), name=rig.name, grid=self.dt,
+            ))  # fmt: skip
         self.loop.tasks += [
             Task("ptz_read", T, self._read_task),
             Task("ptz_control", T, self._ptz_task, offset=s.encoder.latency),
             Task("ptz_camera", 1.0 / s.ptz_image.fps, self._ptz_camera_task),
         ]
+        if not self.rigs[0].pc.instant:  # commands that are ready after their request
+            self.loop.tasks.append(Task("ptz_command", LINK_POLL, self._command_task))
 
     # -- the world and the evaders ------------------------------------------------------
     def _extra_parts(self) -> tuple:
@@ -226,6 +236,11 @@ class AuropasBed(RobotBed):
         """The surveillance PC: the delivered read-out, the strategy, one MPC solve."""
         for rig in self.rigs:
             rig.z = rig.reading
+            rig.pc.frame(t)  # a frame of the rig's commands: their age, the failsafe
+            if rig.pc.failsafe:
+                self.world.data.ctrl[rig.act] = 0.0  # the rig holds where it is
+            if not rig.pc.free(t):  # still computing the last read-out
+                continue
             window = np.asarray(rig.strategy.references(rig.mpc.plan_z), dtype=float)
             if window.shape != (self.scenario.mpc.horizon, 2) or not np.all(np.isfinite(window)):
                 raise ValueError(
@@ -233,13 +248,25 @@ class AuropasBed(RobotBed):
                     f"{rig.name}: it must be (N = {self.scenario.mpc.horizon}, 2) finite pan, "
                     "tilt (rad)"
                 )
+            t0 = time.perf_counter()
             u = rig.mpc.solve(rig.z, window)
-            self.world.data.ctrl[rig.act] = u
+            rig.pc.submit(t, u, rig.strategy.last_s + time.perf_counter() - t0)
+            self._command(rig, t)
             err = rig.z - window[0]
             err[0] = wrap(err[0])
             rig.ref_err_deg.append(float(np.degrees(np.hypot(*err))))
             if hasattr(rig.strategy, "now"):  # a path to follow: Table 5.2's errors
                 self._score_track(rig, t)
+
+    def _command(self, rig: Rig, t: float) -> None:
+        """The rig's pan-tilt command, once it is ready (at once on the ideal PC)."""
+        u = rig.pc.frame(t, count=False)
+        if u is not None:
+            self.world.data.ctrl[rig.act] = u
+
+    def _command_task(self, t: float) -> None:
+        for rig in self.rigs:
+            self._command(rig, t)
 
     def _score_track(self, rig: Rig, t: float) -> None:
         """Table 5.2's errors: the encoders against the pan-tilt that centres the path's

@@ -31,7 +31,7 @@ from rcsim.config import as_config
 from rcsim.config.heli import HeliScenario
 from rcsim.devices.downwash import downwash_forces
 from rcsim.devices.helicopter import Gusts, HelicopterPlant
-from rcsim.devices.lab_pc import ComputeConfig, LabPC
+from rcsim.devices.lab_pc import ComputeModel, LabPC
 from rcsim.devices.links import DelayConfig, DelayLink, Dsm2Config, Dsm2Link, Vicon, ViconConfig
 from rcsim.paths import scenarios_dir
 from rcsim.record import (
@@ -135,12 +135,11 @@ class HeliBed(FormationChanges, Bed):
             self.craft.append(
                 Craft(name, i, plant, self.scene, start, link, vicon, hover, parked[i])
             )
-            pc = s.lab_pc
-            deadline = pc.deadline_ms if pc.deadline_ms is not None else 1e3 / s.vicon.rate
-            self.craft[-1].pc = LabPC(
-                ComputeConfig(pc.compute, pc.mean_ms, pc.std_ms, pc.scale, deadline),
-                np.random.default_rng([s.seed, 30, i]),
-            )
+            self.craft[-1].pc = self.thread(LabPC(
+                1.0 / s.vicon.rate, ComputeModel.of(s.compute, "flight_controller"),
+                np.random.default_rng([s.seed, 30, i]), name if s.formation else None,
+                float(self.model.opt.timestep),
+            ))  # fmt: skip
         mujoco.mj_forward(self.model, self.data)
         c = s.controller
         period = 1.0 / s.vicon.rate
@@ -155,7 +154,7 @@ class HeliBed(FormationChanges, Bed):
         lead.controller = build(
             flight_spec(s), "flight_controller", "controller.user" if c.user else "controller",
             self._context(params, period, lead.transit, s.start), period,
-            name="h1" if s.formation else None,
+            name="h1" if s.formation else None, link=s.remote.flight_controller,
         )  # fmt: skip
         self.track(lead.controller)
         # A leader's plan reaches its followers over the lab's network (a shipped leader;
@@ -297,9 +296,13 @@ class HeliBed(FormationChanges, Bed):
             if craft.parked or craft.transit.phase(t) == "landed":
                 craft.parked = True  # rotors off: on its pad, or down on it
                 craft.u = np.zeros(4)
+                craft.pc.idle(t)  # its controller is off: nothing is late
+                sent = craft.u
             else:
-                craft.u = craft.pc.frame(t, craft.u)
-            craft.received = craft.link.send(craft.u)
+                sent = craft.pc.command(t, craft.u)  # None: the PC's watchdog stopped it
+                if sent is not None:
+                    craft.u = sent
+            craft.received = craft.link.send(sent)
 
     def _health_task(self, t: float) -> None:
         """A non-finite state or a touch of the floor, a wall or another helicopter ends
@@ -312,7 +315,28 @@ class HeliBed(FormationChanges, Bed):
             if a < 0 and g1 == self._floor and craft.transit.phase(t) != "flying":
                 continue  # on its pad, taking off or landing
             other = self.model.geom(g1).name or "another helicopter"
-            raise HelicopterCrashed(f"{craft.name} touched {other} at t = {t:.2f} s")
+            raise HelicopterCrashed(
+                f"{craft.name} touched {other} at t = {t:.2f} s{self._failsafe_note(craft)}"
+            )
+
+    def _failsafe_note(self, craft: Craft) -> str:
+        """Why a helicopter came down, where a failsafe did it."""
+        notes = [f"its controller's commands stopped (the lab PC's watchdog at t = {a:.2f} s)"
+                 for a, b in craft.pc.events if b is None]  # fmt: skip
+        rate = self.scenario.dsm2.rate
+        if craft.link.failsafe:
+            at = (craft.link.failsafes[-1] - 1) / rate + self.scenario.dsm2.phase
+            notes.append(f"the DSM2 receiver's failsafe cut the throttle at t = {at:.2f} s")
+        return f" after {' and '.join(notes)}" if notes else ""
+
+    def failsafes(self) -> list[str]:
+        """The lab PC's watchdogs, and each receiver's failsafe (throttle to low)."""
+        rate, phase = self.scenario.dsm2.rate, self.scenario.dsm2.phase
+        return super().failsafes() + [
+            f"{c.name}'s DSM2 receiver (throttle cut) at t = {(f - 1) / rate + phase:.2f} s"
+            for c in self.craft
+            for f in c.link.failsafes
+        ]
 
     def references(self, t: float, truths: list[np.ndarray]) -> list[np.ndarray]:
         """Each helicopter's reference pose now: the lead's its trajectory (at its offset,
@@ -547,12 +571,12 @@ class HeliBed(FormationChanges, Bed):
             "rms_yaw_rad": None if rms[3] is None else round(float(rms[3]), 5),
             "max_error_cm": {a: _cm(v) for a, v in zip("xyz", mx[:3], strict=True)},
             "constraint_violations": craft.violations,
-            "solver_fallbacks": sum(m.failures for m in self.mpcs(i)),
+            "solver_fallbacks": getattr(craft.controller, "solver_fallbacks", 0),
             "controller_switches": getattr(craft.controller, "switches", []),
             "max_input_step": [round(float(j), 5) for j in jump],
             "dsm2_dropped_frames": craft.link.dropped,
+            "receiver_failsafes": len(craft.link.failsafes),
             "geofence_clips": craft.fenced.clips,
-            "lab_pc": craft.pc.report(),
             "vicon": craft.vicon.report(),
             "poses_rejected": getattr(getattr(craft.controller, "kf", None), "rejected", None),
             "offset_estimate": self._offset_estimate(craft, u),

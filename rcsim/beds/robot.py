@@ -30,6 +30,7 @@ from rcsim.config.robot import RobotScenario
 from rcsim.devices.camera import RenderedCamera
 from rcsim.devices.frame_process import FramePipeline, FrameResult, FrameSetup, poses_of
 from rcsim.devices.imaging import Sensor, SensorConfig
+from rcsim.devices.lab_pc import ComputeModel, LabThread
 from rcsim.devices.links import DelayConfig, DelayLink
 from rcsim.devices.stepper import STEPS_PER_CYCLE, StepperConfig, StepperWheels, out_of_step
 from rcsim.record import (
@@ -155,11 +156,23 @@ class RobotBed(Bed):
         self.tracker = build(estimator_spec(s), "estimator", "estimator", self.context(),
                              1.0 / s.camera.fps)  # fmt: skip
         self.track(self.tracker)
+        frame = 1.0 / s.camera.fps
+        self.estimator_pc = LabThread(
+            "estimator", frame, ComputeModel.of(s.compute, "estimator"),
+            np.random.default_rng([s.seed, 31]), supersedes=False, grid=self.dt,
+        )  # fmt: skip
+        self._estimate = np.array(self.tracker.poses, dtype=float)  # before its first result
+        if s.perception:
+            self.thread(self.estimator_pc)
         self.group = None
         if not self.planners:
             self.group = build(planner_spec(s), "planner", "planner", self.context(),
-                               s.navigation.T_nav)  # fmt: skip
+                               s.navigation.T_nav, link=s.remote.planner)  # fmt: skip
             self.track(self.group)
+            self.planner_pc = self.thread(LabThread(
+                "planner", s.navigation.T_nav, ComputeModel.of(s.compute, "planner"),
+                np.random.default_rng([s.seed, 32]), grid=self.dt,
+            ))  # fmt: skip
         self.camera: RenderedCamera | None = None
         c = s.camera
         self.frames_link = DelayLink(delay_of(c), np.random.default_rng([s.seed, 5]))
@@ -228,6 +241,8 @@ class RobotBed(Bed):
             self.loop.tasks.append(Task("pc_frames", LINK_POLL, self._frames_task))
         if not self.bluetooth[0].ideal:
             self.loop.tasks.append(Task("bluetooth", LINK_POLL, self._bluetooth_task))
+        if self.group is not None and not self.planner_pc.instant:
+            self.loop.tasks.append(Task("plan_out", LINK_POLL, self._plan_task))
 
     def context(self) -> RobotBedContext:
         """What a planner or estimator of the user's is built with: the bed as the lab PC
@@ -259,9 +274,16 @@ class RobotBed(Bed):
         return []
 
     # -- tasks -------------------------------------------------------------------------
-    def _measured_poses(self) -> np.ndarray:
-        """What the PC knows of the robots: the tracker's, or ground truth without camera."""
-        return self.tracker.poses.copy() if self.camera else self.world.poses()
+    def _measured_poses(self, t: float, count: bool = False) -> np.ndarray:
+        """What the PC knows of the robots at t: the estimator's newest result ready by
+        then (its thread, `count`: a frame of its consumer), or ground truth without
+        camera."""
+        if not self.camera:
+            return self.world.poses()
+        got = self.estimator_pc.frame(t, count)
+        if got is not None:
+            self._estimate = got
+        return self._estimate.copy()
 
     # The PC's work on its estimate (predict, fuse a frame, log the estimate) runs in sim
     # order, but behind the physics while it waits for a frame still in a frame worker:
@@ -293,13 +315,19 @@ class RobotBed(Bed):
     def _predict_task(self, t: float) -> None:
         self._on_pc(self._predict, t, self.commands.copy())
 
-    def _predict(self, t: float, commands: np.ndarray) -> None:
-        """Propagate the EKF to t with the wheel speeds commanded since the last call."""
+    def _predict(self, t: float, commands: np.ndarray, timed: bool = True) -> float:
+        """Propagate the estimate to t with the wheel speeds commanded since the last call
+        (skipped while the estimator's thread is busy: the next one spans the gap); its
+        result to the estimator's thread (`timed`), else its wall time returned."""
         dt = t - self._predicted_to
-        if dt > 0:
-            u1, u2 = self.geometry.to_unicycle(commands[:, 0], commands[:, 1])
-            self.tracker.predict(u1, u2, dt)
-            self._predicted_to = t
+        if dt <= 0 or (timed and not self.estimator_pc.free(t)):
+            return 0.0
+        u1, u2 = self.geometry.to_unicycle(commands[:, 0], commands[:, 1])
+        self.tracker.predict(u1, u2, dt)
+        self._predicted_to = t
+        if timed:
+            self.estimator_pc.submit(t, self.tracker.poses.copy(), self.tracker.last_s)
+        return self.tracker.last_s
 
     def _true_wheels(self, rng: np.random.Generator) -> np.ndarray | None:
         """Each robot's true wheel radii and half spacing (n, 3), m; None: the nominal."""
@@ -375,9 +403,13 @@ class RobotBed(Bed):
     def _update(self, t: float, detections: list, truth: np.ndarray, taken: float,
                 commands: np.ndarray, truth_now: np.ndarray) -> None:  # fmt: skip
         """One frame's detections (taken at `taken`, when the truth was `truth`) fused at t
-        (the commands and the truth then)."""
-        self._predict(t, commands)
+        (the commands and the truth then): a frame that finds the estimator's thread busy
+        is not fused."""
+        if not self.estimator_pc.free(t):
+            return
+        wall = self._predict(t, commands, timed=False)
         used = self.tracker.update(detections)
+        self.estimator_pc.submit(t, self.tracker.poses.copy(), wall + self.tracker.last_s)
         self.metrics.frame(detections, used, self.tracker.poses, truth, truth_now)
         if self.recorder is not None:
             self._record_detections(taken, detections, used)
@@ -387,11 +419,37 @@ class RobotBed(Bed):
 
     def _planner_task(self, t: float) -> None:
         self._catch_up()  # the planner plans on the estimate as of now
-        measured = self._measured_poses()
+        measured = self._measured_poses(t, count=True)
         if not np.isnan(self.references).any():
             errors = self.metrics.references(self.references, measured, self.world.poses())
             self._record_reference_errors(t, *errors)
+        if self.planners:  # each evader's own (AuRoPaS): not a role the lab's PC times
+            self._dispatch(t, measured, self._plan(t, measured))
+            return
+        if not self.planner_pc.free(t):  # still planning the last step
+            return
         refs = self._plan(t, measured)
+        self.planner_pc.submit(t, (measured, refs), self.group.last_s)
+        self._deliver_plan(t)  # ready now on the ideal PC
+
+    def _deliver_plan(self, t: float, count: bool = False) -> None:
+        """The planner's result onto its way once it is ready (the PC sends it at once:
+        looked for every 5 ms, and at each wheel-control tick, which counts the frame)."""
+        got = self.planner_pc.frame(t, count)
+        if got is not None:
+            self._dispatch(t, *got)
+
+    def _plan_task(self, t: float) -> None:
+        self._deliver_plan(t)
+
+    def _halted(self) -> bool:
+        """The robot bed's failsafe: while the planner's or the estimator's results have
+        stopped coming, every robot's wheels stop (its follower resumes its path after)."""
+        planner = self.group is not None and self.planner_pc.failsafe
+        return planner or (self.camera is not None and self.estimator_pc.failsafe)
+
+    def _dispatch(self, t: float, measured: np.ndarray, refs: np.ndarray) -> None:
+        """The planner's references (planned on `measured`) onto their way at t."""
         period = self.scenario.navigation.T_nav
         paths = []
         for i in range(self.n):
@@ -427,10 +485,14 @@ class RobotBed(Bed):
             )
 
     def _control_task(self, t: float) -> None:
+        if self.group is not None:  # a frame of the planner's: its age, the failsafe
+            self._deliver_plan(t, count=True)
         executed = self.steppers.executed.tolist()
         dt = self._control_dt
         steps = [f.step(e, dt) for f, e in zip(self.followers, executed, strict=True)]
-        if not self.active.all():
+        if self._halted():
+            steps = [(0, 0)] * self.n
+        elif not self.active.all():
             steps = [s if on else (0, 0) for s, on in zip(steps, self.active, strict=True)]
         self.steppers.command(steps)
         self.commands = self.steppers.commanded.copy()
@@ -504,7 +566,7 @@ class RobotBed(Bed):
     def _record_estimates(self, t: float, truth: np.ndarray) -> None:
         rec = self.recorder
         rec.set_time(t)
-        est = self._measured_poses()
+        est = self._measured_poses(t)
         err = np.hypot(*(est[:, :2] - truth[:, :2]).T)
         z = self.robot.marker_height
         self._series("truth", planar_transform_columns()).add(t, truth)  # the model drawn

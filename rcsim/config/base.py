@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from rcsim.paths import scenarios_dir
 
@@ -170,6 +170,27 @@ class UserClass(Strict):
     params: dict = {}
 
 
+class RemoteLink(Strict):
+    """A role's controller in its own process (rcsim/remote.py): the Zenoh locator its
+    `rcsim controller serve` listens on, its key, the clock, the wait for a reply."""
+
+    connect: str  # tcp/<host>:<port>
+    key: Annotated[str, Field(pattern=r"^[A-Za-z0-9_\-]+(/[A-Za-z0-9_\-]+)*$")] | None = None
+    # lockstep: the simulated clock waits for every reply (deterministic with a modelled
+    # compute time); realtime is not built yet
+    clock: Literal["lockstep"] = "lockstep"
+    timeout_s: PositiveFloat = 10.0  # s of wall time for a reply; then the run fails
+
+    @field_validator("connect")
+    @classmethod
+    def _locator(cls, v: str) -> str:
+        from rcsim.remote import endpoint_ok
+
+        if not endpoint_ok(v):
+            raise ValueError(f"{v!r} is no Zenoh locator: write tcp/<host>:<port>")
+        return v
+
+
 def check_user_classes(source: str, roles: list[tuple[object, str, str]]) -> None:
     """Import and check every (value, role, field) whose value names a user's class, at
     load time (rcsim/user_code.py): a missing module, class or method, or a refused param,
@@ -179,3 +200,46 @@ def check_user_classes(source: str, roles: list[tuple[object, str, str]]) -> Non
     for value, role, field in roles:
         if isinstance(value, UserClass):
             load(value, role, f"{source}: {field}")
+
+
+class RoleTime(Strict):
+    """A role's compute time a call on the lab's PC: a lognormal of this mean and standard
+    deviation (ms); a zero mean is no time."""
+
+    mean_ms: NonNegFloat
+    std_ms: NonNegFloat = 0.0
+
+
+class LabTimes(Strict):
+    """The lab PCs' compute time per role (`compute: {model: lab}`), each from a stated
+    source or a stated guess: docs/controllers.md, "A controller's time"."""
+
+    # The robot bed's planner, in C++ on an i5-2400 (§4.5.1): one MCMC step a robot and
+    # the clearance checks, no figure given: ~1 ms, a guess.
+    planner: RoleTime = RoleTime(mean_ms=1.0, std_ms=0.5)
+    # The robots' association and EKF, C++, a camera frame: well under a ms, a guess (the
+    # blob detection's time is the camera's latency, camera.latency_s).
+    estimator: RoleTime = RoleTime(mean_ms=0.5, std_ms=0.25)
+    # AuRoPaS' strategy (an SLP step, an RLP target) on the i5-760 (§5.3.1): a guess.
+    patrol: RoleTime = RoleTime(mean_ms=1.0, std_ms=0.5)
+    # The pan-tilt MPC (5.5): "on average, 11 ms are required to solve" (§5.3.2); the
+    # spread is a guess.
+    ptz_mpc: RoleTime = RoleTime(mean_ms=11.0, std_ms=3.0)
+    # The helicopter's LTI MPC at N = 18 on Coaga's i5-760: Fig. 6.7 shows a few ms there
+    # (18 ms at N = 110, §6.5.4): 3 ± 1.5 ms, a guess between.
+    flight_controller: RoleTime = RoleTime(mean_ms=3.0, std_ms=1.5)
+
+
+class ComputeSection(Strict):
+    """How long a controller's call takes in the simulated world (rcsim/devices/lab_pc.py):
+    `ideal` no time (the clean bed), `lab` the lab PC's per-role times (`lab`, seeded),
+    `measured` this machine's wall time of the call × `speed_ratio` (not reproducible run
+    to run). A result takes effect at its consumer's first frame after request + compute
+    time; `failsafe_periods` periods without a fresh one fire the bed's failsafe."""
+
+    model: Literal["ideal", "lab", "measured"] = "ideal"
+    # Lab-PC seconds per second of this machine's wall time: single-thread scores of an
+    # i5-760 (2010) against a current server core are ~1 : 2–3; 2.5, a stated estimate.
+    speed_ratio: PositiveFloat = 2.5
+    failsafe_periods: Annotated[int, Field(ge=1, le=1000)] = 3
+    lab: LabTimes = LabTimes()

@@ -12,10 +12,12 @@ from controllers.heli.flight import MPCFlightConfig
 from controllers.heli.ltv import LTV_Q, LTV_R
 from controllers.heli.mpc import LTI_Q, LTI_R, SLACK_LINEAR, SLACK_QUADRATIC
 from rcsim.config.base import (
+    ComputeSection,
     NonNegFloat,
     PhysicsConfig,
     PositiveFloat,
     RecordingSection,
+    RemoteLink,
     ScenarioBase,
     Strict,
     UserClass,
@@ -56,6 +58,11 @@ class LinkSection(Strict):
     # s after a Vicon exposure that a DSM2 frame leaves: after the pose's latency (10 ms)
     # and the solve (~1 ms), so each frame carries the newest command.
     phase: NonNegFloat = 0.012
+    # The receiver's failsafe (Spektrum SmartSafe): after a hold, frames lost for this
+    # long, the throttle goes to its bind position (low) while roll, pitch and yaw hold
+    # their last command; a frame that gets through ends it. Spektrum's receivers declare
+    # a hold after about a second without frames (a stated value; 0.5–1.5 s plausible).
+    failsafe_hold: Annotated[float, Field(gt=0, le=10)] = 1.0  # s
 
 
 class ViconSection(Strict):
@@ -319,17 +326,6 @@ class PlantSection(Strict):
         return {k: v for k, v in self.model_dump(exclude={"randomise"}).items() if v is not None}
 
 
-class LabPCSection(Strict):
-    """The lab PC's time to compute a command (rcsim/devices/lab_pc.py): instant (the clean
-    bed), the solve's measured wall time here × `scale`, or a modelled lognormal."""
-
-    compute: Literal["instant", "measured", "modelled"] = "instant"
-    mean_ms: NonNegFloat = 0.0  # modelled: the thesis' code needed ~18 ms at N = 110
-    std_ms: NonNegFloat = 0.0
-    scale: PositiveFloat = 1.0  # measured: the lab PC's time per unit of this machine's
-    deadline_ms: PositiveFloat | None = None  # after the pose arrives; None: a Vicon period
-
-
 class RoomSection(Strict):
     """The flight room as a safety envelope (controllers/heli/geofence.py): references
     keep the mCX2's reach plus `margin` from the flyable volume's faces."""
@@ -341,6 +337,12 @@ class SweepSection(Strict):
     """Run the scenario once per horizon N (thesis Fig. 6.7)."""
 
     horizons: list[Annotated[int, Field(ge=1, le=200)]] = Field(min_length=1)
+
+
+class HeliRemote(Strict):
+    """RCopterX's roles that run in a process of their own (rcsim/remote.py)."""
+
+    flight_controller: RemoteLink | None = None
 
 
 class HeliScenario(ScenarioBase):
@@ -361,7 +363,8 @@ class HeliScenario(ScenarioBase):
     recording: RecordingSection = RecordingSection(pose_period=0.02)
     room: RoomSection = RoomSection()
     plant: PlantSection = PlantSection()
-    lab_pc: LabPCSection = LabPCSection()
+    compute: ComputeSection = ComputeSection()
+    remote: HeliRemote = HeliRemote()  # a flight controller in its own process
     sweep: SweepSection | None = None
     formation: FormationSection | None = None
 
@@ -379,6 +382,8 @@ class HeliScenario(ScenarioBase):
                 "controller.user: a horizon sweep varies the shipped MPC's N; a user's "
                 "flight controller has none"
             )
+        if self.remote.flight_controller is not None and self.formation is not None:
+            raise ValueError("remote.flight_controller: one helicopter's, not a formation's")
         if self.controller.user is not None and self.controller.switches:
             raise ValueError("controller.switches: a user's flight controller does not switch")
         return self

@@ -8,10 +8,12 @@ from typing import Annotated, Literal
 from pydantic import Field, model_validator
 
 from rcsim.config.base import (
+    ComputeSection,
     NonNegFloat,
     PhysicsConfig,
     PositiveFloat,
     RecordingSection,
+    RemoteLink,
     ScenarioBase,
     ScenarioError,
     Strict,
@@ -226,6 +228,12 @@ class RobotsSection(Strict):
     start: Literal["random"] | list[tuple[float, float, float]] = "random"
 
 
+class RobotRemote(Strict):
+    """The robot bed's roles that run in a process of their own (rcsim/remote.py)."""
+
+    planner: RemoteLink | None = None
+
+
 class RobotScenario(ScenarioBase):
     """The robot test bed (thesis §4.5): e-pucks, global eye, perception, navigation.
 
@@ -239,6 +247,8 @@ class RobotScenario(ScenarioBase):
     # scenarios/profiles/ (`lab`: calibrated against the thesis' hardware), beneath the
     # scenario's own values: any field the scenario sets overrides the profile's.
     realism: Literal["ideal", "lab"] = "ideal"
+    compute: ComputeSection = ComputeSection()  # the roles' time on the lab PC
+    remote: RobotRemote = RobotRemote()  # roles whose controller runs in its own process
     # A shipped high level, or a user's class (rcsim/user_code.py, role GroupPlanner).
     planner: Literal["random_walk", "mcmc"] | UserClass = "random_walk"
     # The PC's pose estimator: the shipped EKF tracker, or a user's (role PoseEstimator).

@@ -1,86 +1,222 @@
-"""The lab PC's computation in the loop: a command reaches the helicopter when its solve ends.
+"""The lab PC's computation in the loop, for every role on every bed.
 
-One thread per helicopter, as on the lab PC: a pose that arrives while the last solve still
-runs is skipped. A solve takes `instant` no time (the clean bed), its `measured` wall time
-here times `scale` (the lab PC's speed against this machine; not reproducible run to run),
-or a `modelled` seeded lognormal of a stated mean and spread (the thesis' 18 ms at
-N = 110, §6.5.4). Each DSM2 frame carries the newest command that is ready; until a new
-one is, the frames carry the last applied plan's next inputs (the MPC's predicted
-sequence), or hold the last command when there is none. A solve past the deadline is cut
-off there, its command never sent, and counted as a miss.
+A role's call (the robot planner's plan, the estimator's predict and update, a PTZ rig's
+patrol and pan-tilt MPC, a helicopter's flight controller) is a *request* at simulated
+time t. The simulator computes it at once, on the inputs of t, and holds its result
+back: it takes effect at its consumer's first frame at or after t + c (the robots' wheel
+control, a rig's motor command, a DSM2 frame), c the call's compute time:
+
+- `ideal`: c = 0, the clean bed;
+- `lab`: a seeded lognormal of the role's lab-PC mean and spread
+  (rcsim/config/base.py LabTimes, each with its source): deterministic;
+- `measured`: this machine's wall time of the call × `speed_ratio`: not reproducible run
+  to run (the host's speed moves).
+
+Each role has one thread, as on the lab's PCs, whose loops are clocked by their inputs
+(a camera frame, a Vicon pose, an encoder read-out; thesis §6.3): a request that comes
+while the thread still computes waits for it (its input as it came), one that would wait
+more than a period is **skipped**, and a result later than its period is **used when
+ready** (counted late). Until a new result is ready the last one
+holds. At each consumer frame the result in force has an *age* (the frame's time less
+its request's); a frame is **stale** when the age exceeds one period. When a request has
+gone unanswered for more than `failsafe_periods` periods (the controller owes a result;
+an input that never came, a lost Vicon frame, owes none) the bed's **failsafe** fires
+(robots: wheels stopped; a PTZ rig: held; a helicopter: the PC stops its DSM2 stream and
+the receiver's own failsafe acts, rcsim/devices/links.py); a new result clears it.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from rcsim.record import stats
 
+_EPS = 1e-9  # s: the step grid's rounding
+
 
 @dataclass(frozen=True)
-class ComputeConfig:
-    model: str = "instant"  # instant | measured | modelled
-    mean_ms: float = 0.0  # modelled
-    std_ms: float = 0.0  # modelled
-    scale: float = 1.0  # measured: lab PC time per second here
-    deadline_ms: float = 20.0  # from the pose's arrival
+class ComputeModel:
+    """One role's compute-time model (values: the scenario's `compute` section)."""
+
+    model: str = "ideal"  # ideal | lab | measured
+    mean_ms: float = 0.0  # lab: this role's
+    std_ms: float = 0.0
+    speed_ratio: float = 1.0  # measured: lab-PC seconds per second here
+    failsafe_periods: int = 3
+
+    @classmethod
+    def of(cls, section, *roles: str) -> ComputeModel:
+        """The model for a pipeline of `roles` run one after the other on one thread
+        (a PTZ rig's patrol then its MPC): their lab means add, their variances too."""
+        times = [getattr(section.lab, r) for r in roles]
+        return cls(
+            section.model,
+            sum(t.mean_ms for t in times),
+            math.sqrt(sum(t.std_ms**2 for t in times)),
+            section.speed_ratio,
+            section.failsafe_periods,
+        )
 
 
-class LabPC:
-    """One helicopter's controller thread on the lab PC: when each command is ready."""
+class LabThread:
+    """One role's thread on the lab PC: when each result is ready, which one is in force
+    at a frame, how old it is, and the failsafe."""
 
-    def __init__(self, config: ComputeConfig, rng: np.random.Generator):
-        self.c, self.rng = config, rng
-        if config.model == "modelled" and config.mean_ms > 0:
-            # A lognormal of mean m and standard deviation s.
-            var = math.log1p((config.std_ms / config.mean_ms) ** 2)
-            self._mu, self._sigma = math.log(config.mean_ms) - var / 2, math.sqrt(var)
+    def __init__(self, role: str, period: float, model: ComputeModel, rng: np.random.Generator,
+                 name: str | None = None, supersedes: bool = True, grid: float = 0.0):  # fmt: skip
+        self.role, self.name, self.period, self.m, self.rng = role, name, period, model, rng
+        # s: the loop's step, to which frame times round where the period is no whole
+        # number of steps (250 ms on a 4-ms step is 248 or 252 ms): an age within a step
+        # of the period is then on time
+        steps = period / grid if grid > 0 else 0.0
+        self.grid = grid if abs(steps - round(steps)) > 1e-6 else 0.0
+        # Whether a result superseded before any frame used it counts as lost work (not
+        # for an estimator: its consumer reads the newest of many predictions).
+        self.supersedes = supersedes
+        if model.model == "lab" and model.mean_ms > 0:  # a lognormal of mean m, sd s
+            var = math.log1p((model.std_ms / model.mean_ms) ** 2)
+            self._mu, self._sigma = math.log(model.mean_ms) - var / 2, math.sqrt(var)
         self.busy_until = -math.inf
-        # Commands solved and not yet sent: (ready at, u, plan), oldest first.
-        self.pending: list[tuple[float, np.ndarray, np.ndarray | None]] = []
-        self.plan: np.ndarray | None = None  # inputs of the last applied plan, from its first
-        self.plan_step = 0
+        self.pending: deque[tuple[float, float, Any]] = deque()  # (ready, requested, result)
+        self.requested = 0.0  # the request time of the result in force (the run's start)
+        self.owed: float | None = None  # the oldest request not answered yet
         self.compute_ms: list[float] = []
-        self.misses = self.skipped = self.from_plan = 0
+        self.calls = self.skipped = self.late = self.superseded = 0
+        self.frames = self.stale = 0
+        self.longest_s = 0.0
+        self.failsafe = False
+        self.events: list[list[float | None]] = []  # [fired, cleared] of each failsafe
+        self.log: list[tuple[float, str, str]] = []  # (t, level, text) for the recording
 
     @property
     def instant(self) -> bool:
-        return self.c.model == "instant"
+        return self.m.model == "ideal"
+
+    @property
+    def label(self) -> str:
+        return self.role + (f" {self.name}" if self.name else "")
 
     def free(self, t: float) -> bool:
-        """Whether a pose arriving at t can be solved now (else it is skipped)."""
-        if t + 1e-9 < self.busy_until:
+        """Whether a request at t is taken (it starts when the thread is free, within a
+        period); else it is skipped and counted."""
+        if self.busy_until - t > self.period + _EPS:
             self.skipped += 1
+            self.owed = t if self.owed is None else self.owed
             return False
         return True
 
+    def compute_s(self, wall_s: float) -> float:
+        """The simulated compute time of a call that took `wall_s` here."""
+        m = self.m
+        if m.model == "ideal":
+            return 0.0
+        if m.model == "measured":
+            return wall_s * m.speed_ratio
+        return 0.0 if m.mean_ms == 0 else 1e-3 * float(self.rng.lognormal(self._mu, self._sigma))
+
+    def submit(self, t: float, result: Any, wall_s: float = 0.0) -> float:
+        """A request at t gave `result`: it is ready when the thread is free and its
+        compute time has passed (returned)."""
+        c = self.compute_s(wall_s)
+        self.calls += 1
+        self.compute_ms.append(1e3 * c)
+        ready = max(t, self.busy_until) + c
+        if ready - t > self.period + _EPS:
+            self.late += 1
+            text = (f"{self.label}: result {1e3 * (ready - t):.1f} ms after its request, past "
+                    f"its {1e3 * self.period:.0f}-ms period")  # fmt: skip
+            self.log.append((t, "WARN", text))
+        self.busy_until = ready
+        self.pending.append((ready, t, result))
+        self.owed = t if self.owed is None else self.owed
+        return ready
+
+    def frame(self, t: float, count: bool = True) -> Any | None:
+        """The consumer's frame at t: the newest result ready by then (None: no new one;
+        older ready ones it supersedes are never used); the age, staleness and failsafe
+        counted (`count` False: a look without counting it as a frame)."""
+        got = None
+        while self.pending and self.pending[0][0] <= t + _EPS:
+            if got is not None and count and self.supersedes:
+                self.superseded += 1
+            _, self.requested, got = self.pending.popleft()
+            got = (got,)
+        if got is not None:  # answered: what is owed now is the oldest still computing
+            self.owed = self.pending[0][1] if self.pending else None
+        if not count:
+            return None if got is None else got[0]
+        age = t - self.requested
+        self.frames += 1
+        self.longest_s = max(self.longest_s, age)
+        if age > self.period + self.grid + _EPS:
+            self.stale += 1
+        owed = 0.0 if self.owed is None else t - self.owed  # s a request has waited
+        if not self.failsafe and owed > self.m.failsafe_periods * self.period + self.grid + _EPS:
+            self.failsafe = True
+            self.events.append([t, None])
+            text = (f"{self.label}: failsafe, a request unanswered for {1e3 * owed:.0f} ms "
+                    f"({self.m.failsafe_periods} periods)")  # fmt: skip
+            self.log.append((t, "ERROR", text))
+        elif self.failsafe and got is not None:
+            self.failsafe = False
+            self.events[-1][1] = t
+            self.log.append((t, "INFO", f"{self.label}: a new result, failsafe cleared"))
+        return None if got is None else got[0]
+
+    def idle(self, t: float) -> None:
+        """The role is off at t (a helicopter on its pad): nothing is stale."""
+        self.requested = t
+
+    def report(self) -> dict:
+        return {
+            "role": self.role,
+            **({"name": self.name} if self.name else {}),
+            "compute": self.m.model,
+            "period_ms": round(1e3 * self.period, 3),
+            "compute_ms": stats(self.compute_ms),
+            "calls": self.calls,
+            "skipped_requests": self.skipped,
+            "late_results": self.late,
+            **({"superseded_results": self.superseded} if self.supersedes else {}),
+            "frames": self.frames,
+            "stale_frames": self.stale,
+            "longest_staleness_ms": round(1e3 * self.longest_s, 3),
+            "failsafe_events": len(self.events),
+            "failsafe": [[round(a, 4), None if b is None else round(b, 4)] for a, b in self.events],
+        }
+
+
+class LabPC(LabThread):
+    """A helicopter's controller thread on Coaga's PC: a DSM2 frame carries the newest
+    command ready; until a new one is, the frames carry the last applied plan's next
+    inputs (the MPC's predicted sequence), or hold the last command when there is none.
+    In failsafe the PC sends no frames (None): the receiver's own failsafe follows."""
+
+    def __init__(self, period: float, model: ComputeModel, rng: np.random.Generator,
+                 name: str | None = None, grid: float = 0.0):  # fmt: skip
+        super().__init__("flight_controller", period, model, rng, name, grid=grid)
+        self.plan: np.ndarray | None = None  # inputs of the last applied plan, from its first
+        self.plan_step = 0
+        self.from_plan = 0
+
     def solved(self, t: float, u: np.ndarray, plan: np.ndarray | None, wall_s: float) -> None:
         """A solve began at t (the pose's arrival) and gave u, with the plan behind it."""
-        c = self.c
-        if c.model == "instant":
-            ms = 0.0
-        elif c.model == "measured":
-            ms = 1e3 * wall_s * c.scale
-        else:
-            ms = 0.0 if c.mean_ms == 0 else float(self.rng.lognormal(self._mu, self._sigma))
-        self.compute_ms.append(ms)
-        if ms > c.deadline_ms:
-            self.misses += 1
-            self.busy_until = t + 1e-3 * c.deadline_ms
-            return
-        self.busy_until = t + 1e-3 * ms
-        self.pending.append((t + 1e-3 * ms, np.asarray(u, dtype=float),
-                             None if plan is None else np.array(plan, dtype=float)))  # fmt: skip
+        plan = None if plan is None else np.array(plan, dtype=float)
+        self.submit(t, (np.asarray(u, dtype=float), plan), wall_s)
 
-    def frame(self, t: float, last: np.ndarray) -> np.ndarray:
-        """The command a DSM2 frame leaving at t carries (`last`: the one it carried last)."""
-        ready = [p for p in self.pending if p[0] <= t + 1e-9]
-        if ready:  # the newest ready one; older ones it supersedes are never sent
-            _, u, self.plan = ready[-1]
-            self.pending = [p for p in self.pending if p[0] > t + 1e-9]
+    def command(self, t: float, last: np.ndarray) -> np.ndarray | None:
+        """What the DSM2 frame leaving at t carries (`last`: what it carried last); None
+        in failsafe: no frame."""
+        got = self.frame(t)
+        if self.failsafe:
+            return None
+        if got is not None:
+            u, self.plan = got
             self.plan_step = 0
             return u
         if self.instant:
@@ -92,11 +228,4 @@ class LabPC:
         return last
 
     def report(self) -> dict:
-        return {
-            "compute": self.c.model,
-            "deadline_ms": self.c.deadline_ms,
-            "compute_ms": stats(self.compute_ms),
-            "deadline_misses": self.misses,
-            "poses_skipped": self.skipped,
-            "frames_from_plan": self.from_plan,
-        }
+        return {**super().report(), "frames_from_plan": self.from_plan}

@@ -17,10 +17,21 @@ class Dsm2Config:
     rate: float  # Hz: a frame every 20 ms (thesis §6.2)
     resolution: int  # steps per channel over its range (DSM2: 10 bit)
     drop_probability: float  # frames lost; the receiver holds the last one
+    failsafe_hold: float = 1.0  # s without a frame before the receiver's failsafe
+
+
+THROTTLE_BIND = INPUT_LOW[2]  # the throttle's failsafe position, set at binding: low
 
 
 class Dsm2Link:
-    """Stick values as the receiver gets them: quantised, at the frame rate, maybe lost."""
+    """Stick values as the receiver gets them: quantised, at the frame rate, maybe lost.
+
+    The mCX2's Spektrum receiver holds the last frame through lost ones; after
+    `failsafe_hold` s without a frame (a *hold*) its SmartSafe failsafe moves the throttle
+    to its bind position (low) and holds the other channels at their last command, until
+    a frame gets through again (Spektrum, "SmartSafe": "if the signal is lost, the
+    throttle will go to its preset failsafe position (low throttle), while all other
+    channels will hold their last command")."""
 
     def __init__(self, config: Dsm2Config, rng: np.random.Generator):
         if not 0.0 <= config.drop_probability < 1.0:
@@ -28,6 +39,10 @@ class Dsm2Link:
         self.config, self.rng = config, rng
         self.received = np.array([0.0, 0.0, 0.0, 0.0])
         self.dropped = 0
+        self.silent = 0  # frames in a row that did not arrive
+        self.failsafe = False
+        self.failsafes: list[float] = []  # frames (counted from the link's first) it began at
+        self.frames = 0
 
     def quantise(self, u: np.ndarray) -> np.ndarray:
         span = INPUT_HIGH - INPUT_LOW
@@ -35,12 +50,23 @@ class Dsm2Link:
         u = np.clip(np.asarray(u, dtype=float), INPUT_LOW, INPUT_HIGH)
         return INPUT_LOW + np.round((u - INPUT_LOW) / span * steps) / steps * span
 
-    def send(self, u: np.ndarray) -> np.ndarray:
-        """Transmit one frame; returns what the receiver now holds."""
-        if self.rng.random() < self.config.drop_probability:
+    def send(self, u: np.ndarray | None) -> np.ndarray:
+        """Transmit one frame (None: the PC sends none this period); returns what the
+        receiver now holds."""
+        self.frames += 1
+        if u is not None and self.rng.random() < self.config.drop_probability:
             self.dropped += 1
-        else:
+            u = None
+        if u is not None:
+            self.silent, self.failsafe = 0, False
             self.received = self.quantise(u)
+            return self.received
+        self.silent += 1
+        if not self.failsafe and self.silent / self.config.rate >= self.config.failsafe_hold - 1e-9:
+            self.failsafe = True
+            self.failsafes.append(self.frames)
+            self.received = self.received.copy()
+            self.received[2] = THROTTLE_BIND
         return self.received
 
 

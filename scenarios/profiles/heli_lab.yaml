@@ -12,12 +12,10 @@ vicon:
   outlier_m: 0.03
 dsm2:
   drop_probability: 0.01  # a 2.4-GHz link in a room of Wi-Fi: a frame in a hundred (a guess)
-lab_pc:
-  # The thesis gives 18 ms at N = 110 (§6.5.4); at N = 18 its Fig. 6.7 shows a few ms:
-  # 3 ± 1.5 ms, a guess between, on the lab's PC (not this machine's ~1 ms).
-  compute: modelled
-  mean_ms: 3.0
-  std_ms: 1.5
+compute:
+  # Coaga's PC: each flight controller's solve takes the lab PC's time (compute.lab:
+  # 3 ± 1.5 ms at N = 18, rcsim/config/base.py), its command the first DSM2 frame after.
+  model: lab
 disturbance:
   # The room's air, stirred by the helicopter's own wake: its induced power T v_i (0.27 N
   # at v_i = 2.0 m/s by momentum theory: 0.56 W) dissipated in the curtained 3 × 3 × 2.5 m

@@ -74,3 +74,7 @@ random_walk:
   # deviation, 7 + 2 x 4.5 = 16 cm. With the ideal bed's 12 cm, 20 robots touched 6 times
   # in 30 min (seeds 0 and 1); with 16 cm, none (seed 0).
   clearance: 0.16
+compute:
+  # The lab PCs' time for each role (compute.lab, rcsim/config/base.py, with its source):
+  # a result takes effect at its consumer's first frame after it is ready.
+  model: lab

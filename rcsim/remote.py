@@ -1,0 +1,348 @@
+"""A controller in its own process, over Zenoh: the lab PC's interface to external code
+(thesis §6.3, Fig. 6.4: Coaga "incorporates an interface to external code written in
+other languages").
+
+The simulator and the controller talk by Zenoh queries (request, reply) on loopback or
+the lab's network; every message is one JSON object (UTF-8), so a program in any
+language with a Zenoh binding (C, C++, Rust, Python, or ROS 2 through rmw_zenoh) can
+play a role without rcsim's code. docs/controllers.md, "A controller in its own
+process", gives every message.
+
+- `<key>` (the controller's queryable): `hello` (the role, the message version, the
+  params and the role's context), then `call` per method call (its arguments, the
+  result back with the attributes the bed reads of the role), `attr` (one attribute the
+  bed reads at the end), `bye`.
+- `<key>/context` (the simulator's queryable): a context's fields that are not plain
+  data (a helicopter's reference trajectory, a camera's pan-tilt map) are served from
+  the simulator: `attr` and `call` on them.
+- `<key>/alive` (the controller's liveliness token): the simulator sees the process go.
+
+Values: numbers, strings, lists; an array is {"$nd": nested list, "dtype": "float64",
+"shape": [...]}; one of the project's records (a helicopter's identified parameters, a
+blob detection) {"$dc": name, "f": {field: value}}.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import threading
+import time
+from typing import Any
+
+import numpy as np
+
+VERSION = 1
+DEFAULT_KEY = "rcsim/controller"  # where a controller answers, unless its link names a key
+
+# The records a message may carry, by name (only these are built from a message).
+RECORDS: dict[str, type] = {}
+
+
+def _records() -> dict[str, type]:
+    if not RECORDS:
+        from controllers.common import roles
+        from controllers.heli.model import HeliParams
+        from controllers.perception.blobs import BlobDetection
+
+        for cls in (HeliParams, BlobDetection, roles.RobotBedContext, roles.HeliContext,
+                    roles.PatrolContext):  # fmt: skip
+            RECORDS[cls.__name__] = cls
+    return RECORDS
+
+
+class Opaque(TypeError):
+    """A value a message cannot carry (an object with methods): served by reference."""
+
+
+class LinkError(RuntimeError):
+    """The link to a controller's process failed: the message names the role and why."""
+
+
+def encode(v: Any) -> Any:
+    """`v` as JSON-ready data (arrays and the project's records tagged); Opaque for an
+    object that is not plain data."""
+    if v is None or isinstance(v, bool | int | float | str):
+        return v
+    if isinstance(v, np.ndarray):
+        if v.dtype == object:
+            raise Opaque(type(v).__name__)
+        return {"$nd": v.tolist(), "dtype": str(v.dtype), "shape": list(v.shape)}
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, list | tuple):
+        return [encode(x) for x in v]
+    if isinstance(v, dict):
+        return {str(k): encode(x) for k, x in v.items()}
+    if dataclasses.is_dataclass(v) and type(v).__name__ in _records():
+        fields = {f.name: encode(getattr(v, f.name)) for f in dataclasses.fields(v)}
+        return {"$dc": type(v).__name__, "f": fields}
+    raise Opaque(type(v).__name__)
+
+
+def decode(v: Any, where: str = "message") -> Any:
+    """`encode`'s inverse; a malformed value raises LinkError naming its place."""
+    if isinstance(v, list):
+        return [decode(x, f"{where}[{i}]") for i, x in enumerate(v)]
+    if not isinstance(v, dict):
+        return v
+    if "$nd" in v:
+        try:
+            return np.array(v["$nd"], dtype=v.get("dtype", "float64")).reshape(v["shape"])
+        except (KeyError, TypeError, ValueError) as e:
+            raise LinkError(f"{where}: not an array ({e})") from None
+    if "$dc" in v:
+        cls = _records().get(v["$dc"])
+        if cls is None or not isinstance(v.get("f"), dict):
+            raise LinkError(f"{where}: {v.get('$dc')!r} is not a record a message carries")
+        return cls(**{k: decode(x, f"{where}.{k}") for k, x in v["f"].items()})
+    return {k: decode(x, f"{where}.{k}") for k, x in v.items()}
+
+
+def dumps(message: dict) -> bytes:
+    return json.dumps(message, separators=(",", ":")).encode()
+
+
+def loads(data: bytes, where: str) -> dict:
+    """A message, checked to be a JSON object of this version."""
+    try:
+        m = json.loads(data)
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise LinkError(f"{where}: not a JSON message ({e})") from None
+    if not isinstance(m, dict):
+        raise LinkError(f"{where}: a message is a JSON object, got {type(m).__name__}")
+    if m.get("v") != VERSION:
+        raise LinkError(
+            f"{where}: message version {m.get('v')!r}, this side speaks version {VERSION}"
+        )
+    return m
+
+
+def endpoint_ok(address: str) -> bool:
+    """Whether a Zenoh locator parses: tcp/<host>:<port> or udp/<host>:<port>."""
+    proto, _, rest = address.partition("/")
+    host, _, port = rest.rpartition(":")
+    return proto in ("tcp", "udp") and bool(host) and port.isdigit() and 0 < int(port) < 65536
+
+
+def session(listen: str | None = None, connect: str | None = None):
+    """A Zenoh session: a peer listening at `listen` (the controller), or a client of
+    `connect` (the simulator); no multicast scouting (a lab's network, or loopback)."""
+    import zenoh
+
+    conf = zenoh.Config()
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    conf.insert_json5("transport/link/tx/queue/batching/enabled", "false")
+    conf.insert_json5("transport/unicast/lowlatency", "true")
+    conf.insert_json5("transport/unicast/qos/enabled", "false")
+    if listen:
+        conf.insert_json5("listen/endpoints", json.dumps([listen]))
+    if connect:
+        conf.insert_json5("mode", '"client"')
+        conf.insert_json5("connect/endpoints", json.dumps([connect]))
+    return zenoh.open(conf)
+
+
+def query(sess, key: str, message: dict, timeout: float, where: str) -> dict:
+    """One request on `key`, its one reply (a LinkError when none comes in `timeout` s,
+    or the other side answered an error). The reply lands by callback on Zenoh's thread;
+    this thread waits for it in short waits that free the GIL (a context query of the
+    controller's is answered on Zenoh's thread meanwhile) and let Ctrl-C and SIGTERM
+    through."""
+    import zenoh
+
+    got: list = []
+    done = threading.Event()
+
+    def on_reply(reply) -> None:
+        got.append(reply)
+        done.set()
+
+    handler = zenoh.handlers.Callback(on_reply, done.set, indirect=False)
+    sess.get(key, handler, payload=dumps(message), timeout=timeout)
+    wait_for(done, timeout + 1.0)
+    if not got:
+        raise LinkError(f"{where}: no reply on {key!r} within {timeout:g} s")
+    reply = got[0]
+    if reply.ok is None:
+        raise LinkError(f"{where}: {reply.err.payload.to_string()} (no reply within {timeout:g} s)")
+    m = loads(reply.ok.payload.to_bytes(), where)
+    if not m.get("ok", False):
+        raise LinkError(f"{where}: {m.get('error', 'the controller refused the call')}")
+    return m
+
+
+class ContextProxy:
+    """A context field served from the other side: attributes and method calls by query."""
+
+    def __init__(self, sess, key: str, path: str, timeout: float):
+        self._s, self._key, self._path, self._timeout = sess, key, path, timeout
+        self._callables: dict[str, bool] = {}
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        path = f"{self._path}.{name}"
+        if self._callables.get(name):
+            return lambda *a: self._call(path, a)
+        m = query(self._s, self._key, {"v": VERSION, "kind": "attr", "path": path},
+                  self._timeout, f"context {path}")  # fmt: skip
+        if m.get("callable"):
+            self._callables[name] = True
+            return lambda *a: self._call(path, a)
+        if m.get("missing"):
+            raise AttributeError(name)
+        return decode(m["value"], path)
+
+    def _call(self, path: str, args: tuple):
+        m = query(self._s, self._key,
+                  {"v": VERSION, "kind": "call", "path": path, "args": encode(list(args))},
+                  self._timeout, f"context {path}")  # fmt: skip
+        return decode(m["value"], path)
+
+
+def resolve(obj: Any, path: str) -> Any:
+    """`obj`'s attribute at a dotted path."""
+    for part in path.split("."):
+        if part.startswith("_"):
+            raise AttributeError(part)
+        obj = getattr(obj, part)
+    return obj
+
+
+def answer(obj: Any, m: dict) -> dict:
+    """A reply to an `attr` or `call` query on `obj` (what a served context or controller
+    gives of itself)."""
+    path = m.get("path")
+    if not isinstance(path, str):
+        raise LinkError("path: missing")
+    try:
+        target = resolve(obj, path)
+    except AttributeError:
+        return {"v": VERSION, "ok": True, "missing": True}
+    if m["kind"] == "attr":
+        if callable(target):
+            return {"v": VERSION, "ok": True, "callable": True}
+        try:
+            return {"v": VERSION, "ok": True, "value": encode(target)}
+        except Opaque:  # an object: read through its own attributes, by path
+            return {"v": VERSION, "ok": True, "object": True}
+    args = decode(m.get("args", []), "args")
+    return {"v": VERSION, "ok": True, "value": encode(target(*args))}
+
+
+class ContextServer:
+    """The simulator's side of a role's context: its opaque fields served on
+    `<key>/context`, on Zenoh's thread while the simulator waits for its controller."""
+
+    def __init__(self, sess, key: str, context: Any):
+        self.context = context
+        import zenoh
+
+        self._q = sess.declare_queryable(
+            f"{key}/context", zenoh.handlers.Callback(self._on_query, indirect=False)
+        )
+
+    def _on_query(self, q) -> None:
+        try:
+            m = loads(q.payload.to_bytes(), "context query")
+            reply = answer(self.context, m)
+        except Exception as e:  # the controller's bad query is answered, never raised here
+            reply = {"v": VERSION, "ok": False, "error": f"{type(e).__name__}: {e}"}
+        q.reply(q.key_expr, dumps(reply))
+
+    def close(self) -> None:
+        self._q.undeclare()
+
+
+def context_message(context: Any) -> dict:
+    """The hello's context: its class, and each field as data or as a served reference."""
+    fields = {}
+    for f in dataclasses.fields(context):
+        try:
+            fields[f.name] = encode(getattr(context, f.name))
+        except Opaque:
+            fields[f.name] = {"$served": f.name}
+    return {"class": type(context).__name__, "fields": fields}
+
+
+def build_context(message: dict, sess, key: str, timeout: float):
+    """The role's context on the controller's side: plain fields as sent, served ones as
+    ContextProxy."""
+    cls = _records().get(message.get("class"))
+    if cls is None:
+        raise LinkError(f"hello.context.class: {message.get('class')!r} is no role's context")
+    values = {}
+    for name, v in message.get("fields", {}).items():
+        if isinstance(v, dict) and "$served" in v:
+            values[name] = ContextProxy(sess, f"{key}/context", name, timeout)
+        else:
+            values[name] = decode(v, f"hello.context.{name}")
+    return cls(**values)
+
+
+class Liveliness:
+    """Whether the controller's process is there: the liveliness tokens on
+    `<key>/alive/<pid>`, watched; once the hello's reply names the process, its token's
+    end is the process' end (a killed process' token outlives it by Zenoh's lease, ~10 s,
+    so an earlier one's end on the same key is told apart)."""
+
+    def __init__(self, sess, key: str):
+        self.seen = threading.Event()
+        self.gone = threading.Event()
+        self.pid: str | None = None
+        self._ended: set[str] = set()
+        self._sub = sess.liveliness().declare_subscriber(f"{key}/alive/*", self._on,
+                                                         history=True)  # fmt: skip
+
+    def _on(self, sample) -> None:
+        import zenoh
+
+        pid = str(sample.key_expr).rsplit("/", 1)[-1]
+        if sample.kind == zenoh.SampleKind.PUT:
+            self._ended.discard(pid)
+            self.seen.set()
+            return
+        self._ended.add(pid)
+        if pid == self.pid:
+            self.gone.set()
+
+    def watch(self, pid) -> None:
+        """The process that answered the hello."""
+        self.pid = str(pid)
+        if self.pid in self._ended:
+            self.gone.set()
+
+    def wait(self, timeout: float) -> bool:
+        return wait_for(self.seen, timeout)
+
+    def close(self) -> None:
+        self._sub.undeclare()
+
+
+def wait_for(event: threading.Event, timeout: float, step: float = 0.02) -> bool:
+    """`event.wait` in short steps, so a signal's KeyboardInterrupt gets through."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if event.wait(step):
+            return True
+    return event.is_set()
+
+
+# The attributes a bed reads of each role between calls, sent with every call's reply
+# (the state after the call, as the bed would read it of an object in its own process).
+PUBLISHED: dict[str, tuple[str, ...]] = {
+    "planner": (),
+    "flight_controller": ("kind", "last_x", "mpc.plan_u", "mpc.plan_x"),
+}
+
+
+def published(obj: Any, role: str) -> dict:
+    """The role's published attributes of `obj` (those it has)."""
+    out = {}
+    for path in PUBLISHED.get(role, ()):
+        try:
+            out[path] = encode(resolve(obj, path))
+        except (AttributeError, Opaque):
+            continue
+    return out

@@ -1,0 +1,156 @@
+"""A role's controller in another process, as the bed sees it (rcsim/remote.py): the
+role's methods and attributes forwarded over Zenoh, in lockstep with the simulated clock.
+
+The simulator waits for each reply up to the link's `timeout_s` of wall time; with a
+modelled compute time (`compute: ideal` or `lab`) a run is then deterministic and its
+summary is the in-process run's. A process that ends, a reply that does not come, a
+garbled or wrong-version message: the run fails, naming the role and why.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from types import SimpleNamespace
+
+from rcsim.remote import (
+    DEFAULT_KEY,
+    PUBLISHED,
+    VERSION,
+    ContextServer,
+    LinkError,
+    Liveliness,
+    context_message,
+    decode,
+    encode,
+    query,
+    session,
+)
+
+
+class RemoteController:
+    """The controller of `role` at `link.connect` (its queryable `link.key`)."""
+
+    def __init__(self, link, role: str, params: dict, context, where: str):
+        self.role, self.link, self.where = role, link, where
+        self.key = link.key or DEFAULT_KEY
+        self._s = self._open(link, role, where)
+        self._ctx = ContextServer(self._s, self.key, context)
+        self._alive = Liveliness(self._s, self.key)
+        self._token = self._s.liveliness().declare_token(f"{self.key}/sim/{os.getpid()}")
+        self.closed = False
+        self._attrs: dict = {}
+        self._callables: dict[str, bool] = {}
+        if not self._alive.wait(link.timeout_s):
+            self.close(bye=False)
+            raise LinkError(
+                f"{where}: no controller process for the role {role!r} at {link.connect} "
+                f"(key {self.key!r}) within {link.timeout_s:g} s: start one with `rcsim "
+                f"controller serve FILE.py:Class --role {role} --listen {link.connect}`"
+            )
+        hello = {"v": VERSION, "kind": "hello", "role": role, "params": encode(params),
+                 "context": context_message(context)}  # fmt: skip
+        try:
+            m = self._ask(hello)
+        except LinkError:
+            self.close(bye=False)
+            raise
+        self.served_class = m.get("class", "?")
+        self._alive.watch(m.get("pid"))
+        self._attrs = m.get("attrs", {})
+
+    @staticmethod
+    def _open(link, role: str, where: str):
+        """A session with the controller's process, waiting up to the link's timeout for
+        it to listen."""
+        import zenoh
+
+        end = time.monotonic() + link.timeout_s
+        while True:
+            try:
+                return session(connect=link.connect)
+            except zenoh.ZError:
+                if time.monotonic() > end:
+                    raise LinkError(
+                        f"{where}: no controller process for the role {role!r} listens at "
+                        f"{link.connect} (waited {link.timeout_s:g} s): start one with "
+                        f"`rcsim controller serve FILE.py:Class --role {role} --listen "
+                        f"{link.connect}`"
+                    ) from None
+                time.sleep(0.2)
+
+    def _ask(self, message: dict) -> dict:
+        if self._alive.gone.is_set():
+            raise LinkError(f"{self.where}: the {self.role} controller's process ended")
+        try:
+            return query(self._s, self.key, message, self.link.timeout_s,
+                         f"{self.where} ({self.role} at {self.link.connect})")  # fmt: skip
+        except LinkError as e:
+            if self._alive.gone.is_set():
+                raise LinkError(
+                    f"{self.where}: the {self.role} controller's process ended ({e})"
+                ) from None
+            raise
+
+    def _call(self, path: str, args: tuple):
+        m = self._ask({"v": VERSION, "kind": "call", "path": path, "args": encode(list(args))})
+        self._attrs = m.get("attrs", {})
+        return decode(m.get("value"), f"{self.where}: {path}() result")
+
+    def __getattr__(self, name: str):
+        if name.startswith("_") or self.__dict__.get("closed", True):
+            raise AttributeError(name)
+        roots = {p.split(".")[0]: p for p in PUBLISHED.get(self.role, ())}
+        if name in roots:  # the state after the last call, sent with its reply
+            if "." in roots[name]:
+                sub = {p.split(".", 1)[1]: decode(v, p) for p, v in self._attrs.items()
+                       if p.startswith(name + ".")}  # fmt: skip
+                if not sub:
+                    raise AttributeError(name)
+                return SimpleNamespace(**sub)
+            if name not in self._attrs:
+                raise AttributeError(name)
+            return decode(self._attrs[name], name)
+        return self._attr(name)
+
+    def _attr(self, path: str):
+        """The controller's attribute at `path`: a value, a method to call, or an object
+        read in turn through its attributes."""
+        if self._callables.get(path):
+            return lambda *a: self._call(path, a)
+        m = self._ask({"v": VERSION, "kind": "attr", "path": path})
+        if m.get("missing"):
+            raise AttributeError(path)
+        if m.get("callable"):
+            self._callables[path] = True
+            return lambda *a: self._call(path, a)
+        if m.get("object"):
+            return _Member(self, path)
+        return decode(m.get("value"), path)
+
+    def close(self, bye: bool = True) -> None:
+        """The end of the run: `bye` to the controller (it exits), the link closed."""
+        if self.closed:
+            return
+        self.closed = True
+        if bye and not self._alive.gone.is_set():
+            try:
+                query(self._s, self.key, {"v": VERSION, "kind": "bye"}, 2.0, self.where)
+            except LinkError:
+                pass
+        self._ctx.close()
+        self._token.undeclare()
+        self._alive.close()
+        self._s.close()
+
+
+class _Member:
+    """An object attribute of a controller in another process, read by path."""
+
+    def __init__(self, owner: RemoteController, path: str):
+        self._owner, self._path = owner, path
+
+    def __getattr__(self, name: str):
+        if name.startswith("_") or self._owner.closed:
+            raise AttributeError(name)
+        return self._owner._attr(f"{self._path}.{name}")

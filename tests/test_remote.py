@@ -1,0 +1,111 @@
+"""A controller in its own process over Zenoh (rcsim/remote.py): lockstep runs equal the
+in-process ones, and a process that dies, or serves another role, fails the run by name."""
+
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from rcsim.beds import build_bed
+from rcsim.config import ScenarioError, load_scenario
+from rcsim.user_code import UserCodeError
+
+MCMC = "controllers.epuck.mcmc_planner:MCMCPlanner"
+
+
+def _serve(spec: str, role: str, port: int) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "rcsim.cli", "controller", "serve", spec, "--role", role,
+         "--listen", f"tcp/127.0.0.1:{port}"],
+        stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+
+
+def _remote(port: int, timeout: float = 30.0) -> dict:
+    return {"connect": f"tcp/127.0.0.1:{port}", "timeout_s": timeout}
+
+
+def test_a_planner_in_its_own_process_flies_the_in_process_run_in_lockstep():
+    base = {"duration": 20.0, "perception": False, "compute": {"model": "lab"}}
+    here = build_bed(load_scenario("epuck_mcmc", base)).run(progress=False)
+    server = _serve(MCMC, "planner", 7471)
+    try:
+        over = {**base, "remote": {"planner": _remote(7471)}}
+        there = build_bed(load_scenario("epuck_mcmc", over)).run(progress=False)
+        assert server.wait(timeout=20) == 0  # the run's bye ends it
+    finally:
+        server.kill()
+    here.pop("timing")
+    t_there = there.pop("timing")
+    assert there == here and there["status"] == "completed"
+    assert [c["class"] for c in t_there["controllers"]][-1] == "remote MCMCPlanner"
+    assert there["mcmc"]["robot_steps"] > 0  # the planner's own figures, over the link too
+
+
+def test_a_controller_process_that_dies_fails_the_run_naming_the_role():
+    server = _serve(MCMC, "planner", 7472)
+    over = {"duration": 900.0, "perception": False, "remote": {"planner": _remote(7472)}}
+    bed = build_bed(load_scenario("epuck_mcmc", over))
+    kill = f"import os, time; time.sleep(4); os.kill({server.pid}, 9)"
+    killer = subprocess.Popen([sys.executable, "-c", kill])
+    try:
+        with pytest.raises(UserCodeError, match="planner controller's process ended"):
+            bed.run(progress=False)
+    finally:
+        killer.wait()
+        server.kill()
+    assert bed.status == "failed" and bed.sim_time < 900.0
+
+
+def test_a_process_serving_another_role_is_refused_naming_both():
+    server = _serve(MCMC, "planner", 7473)
+    try:
+        over = {"duration": 5.0, "remote": {"flight_controller": _remote(7473)}}
+        with pytest.raises(UserCodeError, match=r"serves the role 'planner'.*'flight_controller'"):
+            build_bed(load_scenario("heli_hover_lti", over))
+    finally:
+        server.send_signal(signal.SIGTERM)
+        assert server.wait(timeout=20) in (0, 143)
+
+
+def test_no_process_at_the_link_is_a_clear_error_after_its_timeout():
+    over = {"duration": 5.0, "perception": False, "remote": {"planner": _remote(7479, 0.5)}}
+    start = time.monotonic()
+    with pytest.raises(UserCodeError, match="no controller process for the role 'planner'"):
+        build_bed(load_scenario("epuck_mcmc", over))
+    assert time.monotonic() - start < 10.0
+
+
+@pytest.mark.parametrize(
+    "link, field",
+    [
+        ({"connect": "127.0.0.1:7447"}, "remote.planner.connect"),
+        ({"connect": "tcp/localhost:99999"}, "remote.planner.connect"),
+        ({"connect": "tcp/127.0.0.1:7447", "clock": "fast"}, "remote.planner.clock"),
+        ({"connect": "tcp/127.0.0.1:7447", "timeout_s": 0.0}, "remote.planner.timeout_s"),
+        ({"connect": "tcp/127.0.0.1:7447", "key": "a b"}, "remote.planner.key"),
+    ],
+)
+def test_a_link_that_does_not_parse_is_refused_at_load_naming_the_field(link, field):
+    with pytest.raises(ScenarioError, match=field.replace(".", r"\.")):
+        load_scenario("epuck_mcmc", {"remote": {"planner": link}})
+
+
+def test_messages_round_trip_arrays_and_records_and_refuse_garbage():
+    import numpy as np
+
+    from controllers.heli.model import HeliParams
+    from rcsim.remote import LinkError, decode, dumps, encode, loads
+
+    p = HeliParams(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0)
+    value = {"a": np.arange(6.0).reshape(2, 3), "p": p, "t": (1, 2.5)}
+    back = decode(loads(dumps({"v": 1, "x": encode(value)}), "m")["x"])
+    assert np.array_equal(back["a"], value["a"]) and back["p"] == p and back["t"] == [1, 2.5]
+    with pytest.raises(LinkError, match="not a JSON message"):
+        loads(b"{nope", "m")
+    with pytest.raises(LinkError, match="message version 7, this side speaks version 1"):
+        loads(b'{"v": 7}', "m")
+    with pytest.raises(LinkError, match="'os' is not a record"):
+        decode({"$dc": "os", "f": {}})
