@@ -50,11 +50,16 @@ class RemoteController:
             )
         hello = {"v": VERSION, "kind": "hello", "role": role, "params": encode(params),
                  "context": context_message(context)}  # fmt: skip
-        try:
-            m = self._ask(hello)
-        except LinkError:
-            self.close(bye=False)
-            raise
+        end = time.monotonic() + link.timeout_s
+        while True:  # a process just started may not answer on its key yet
+            try:
+                m = self._ask(hello)
+                break
+            except LinkError as e:
+                if "no reply on" not in str(e) or time.monotonic() > end:
+                    self.close(bye=False)
+                    raise
+                time.sleep(0.1)
         self.served_class = m.get("class", "?")
         self._alive.watch(m.get("pid"))
         self._attrs = m.get("attrs", {})

@@ -151,37 +151,53 @@ def out_of_process(duration: float) -> None:
               f"{tt['real_time_factor']} |")  # fmt: skip
 
 
+ECHO = """
+import sys, time, queue, zenoh
+from rcsim.remote import VERSION, dumps, session
+s = session(listen=sys.argv[1])
+inbox = queue.Queue()
+q = s.declare_queryable("rcsim/echo", inbox.put)
+token = s.liveliness().declare_token("rcsim/echo/alive/1")
+end = time.monotonic() + float(sys.argv[2])
+while time.monotonic() < end:
+    try:
+        query = inbox.get(timeout=0.1)
+    except queue.Empty:
+        continue
+    query.reply(query.key_expr, dumps({"v": VERSION, "ok": True, "value": None}))
+    del query
+"""
+
+
 def round_trip(calls: int = 2000) -> None:
-    """A bare call's round trip on loopback: an echo controller's, median and p99."""
-    import threading
+    """A bare call's round trip on loopback to an echo in another process (the server's
+    loop of `rcsim controller serve`, no controller behind it): median and p99."""
+    from rcsim.remote import VERSION, Liveliness, query, session
 
-    from rcsim.remote import VERSION, dumps, query, session
-
-    server = session(listen="tcp/127.0.0.1:7499")
-
-    def echo(q):
-        q.reply(q.key_expr, dumps({"v": VERSION, "ok": True, "value": None}))
-
-    import zenoh
-
-    qb = server.declare_queryable("rcsim/echo", zenoh.handlers.Callback(echo, indirect=False))
-    client = session(connect="tcp/127.0.0.1:7499")
-    threading.Event().wait(0.5)
-    msg = {"v": VERSION, "kind": "call", "path": "step", "args": [[0.1, 0.2, 1.0, 0.0], 1.0]}
-    times = []
-    for _ in range(calls):
-        t0 = time.perf_counter()
-        query(client, "rcsim/echo", msg, 5.0, "echo")
-        times.append(1e3 * (time.perf_counter() - t0))
+    where = "tcp/127.0.0.1:7499"
+    echo = subprocess.Popen([sys.executable, "-c", ECHO, where, "120"])
+    try:
+        client = None
+        for _ in range(100):  # until it listens
+            try:
+                client = session(connect=where)
+                break
+            except Exception:
+                time.sleep(0.2)
+        Liveliness(client, "rcsim/echo").wait(30.0)
+        msg = {"v": VERSION, "kind": "call", "path": "step", "args": [[0.1, 0.2, 1.0, 0.0], 1.0]}
+        times = []
+        for _ in range(calls):
+            t0 = time.perf_counter()
+            query(client, "rcsim/echo", msg, 5.0, "echo")
+            times.append(1e3 * (time.perf_counter() - t0))
+        client.close()
+    finally:
+        echo.kill()
     times.sort()
     median, p99 = times[calls // 2], times[int(0.99 * calls)]
-    print(
-        f"\nround trip of a bare call on loopback ({calls} calls, both sessions in this "
-        f"process): median {median:.3f} ms, p99 {p99:.3f} ms"
-    )
-    qb.undeclare()
-    client.close()
-    server.close()
+    print(f"\nround trip of a bare call on loopback, two processes ({calls} calls): "
+          f"median {median:.3f} ms, p99 {p99:.3f} ms")  # fmt: skip
 
 
 def main() -> None:
