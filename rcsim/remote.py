@@ -143,14 +143,33 @@ def session(listen: str | None = None, connect: str | None = None):
     return zenoh.open(conf)
 
 
-def query(sess, key: str, message: dict, timeout: float, where: str) -> dict:
+def query(sess, key: str, message: dict, timeout: float, where: str, spin: bool = False) -> dict:
     """One request on `key`, its one reply (a LinkError when none comes in `timeout` s,
-    or the other side answered an error). The reply lands by callback on Zenoh's thread;
-    this thread waits for it in short waits that free the GIL (a context query of the
-    controller's is answered on Zenoh's thread meanwhile) and let Ctrl-C and SIGTERM
-    through."""
+    or the other side answered an error).
+
+    `spin`: the reply is polled for in Zenoh's channel (which needs no GIL) with sleeps of
+    0 then 50 µs: the fastest, for a process that serves nothing meanwhile. Otherwise it
+    lands by callback and this thread waits in short waits that free the GIL, so a
+    context query of the controller's is answered on Zenoh's thread at once (a polling
+    thread holds the GIL up to the interpreter's 5-ms switch interval). Both let Ctrl-C
+    and SIGTERM through."""
     import zenoh
 
+    if spin:
+        replies = sess.get(key, payload=dumps(message), timeout=timeout)
+        start = time.perf_counter()
+        while True:
+            try:
+                reply = replies.try_recv()
+            except zenoh.ZError:  # closed without a reply: nobody answered on `key`
+                raise LinkError(f"{where}: no reply on {key!r} within {timeout:g} s") from None
+            if reply is not None:
+                break
+            waited = time.perf_counter() - start
+            if waited > timeout + 1.0:
+                raise LinkError(f"{where}: no reply on {key!r} within {timeout:g} s")
+            time.sleep(0.0 if waited < 0.002 else 0.00005)
+        return _reply(reply, timeout, where)
     got: list = []
     done = threading.Event()
 
@@ -163,7 +182,10 @@ def query(sess, key: str, message: dict, timeout: float, where: str) -> dict:
     wait_for(done, timeout + 1.0)
     if not got:
         raise LinkError(f"{where}: no reply on {key!r} within {timeout:g} s")
-    reply = got[0]
+    return _reply(got[0], timeout, where)
+
+
+def _reply(reply, timeout: float, where: str) -> dict:
     if reply.ok is None:
         raise LinkError(f"{where}: {reply.err.payload.to_string()} (no reply within {timeout:g} s)")
     m = loads(reply.ok.payload.to_bytes(), where)
@@ -186,7 +208,7 @@ class ContextProxy:
         if self._callables.get(name):
             return lambda *a: self._call(path, a)
         m = query(self._s, self._key, {"v": VERSION, "kind": "attr", "path": path},
-                  self._timeout, f"context {path}")  # fmt: skip
+                  self._timeout, f"context {path}", spin=True)  # fmt: skip
         if m.get("callable"):
             self._callables[name] = True
             return lambda *a: self._call(path, a)
@@ -197,7 +219,7 @@ class ContextProxy:
     def _call(self, path: str, args: tuple):
         m = query(self._s, self._key,
                   {"v": VERSION, "kind": "call", "path": path, "args": encode(list(args))},
-                  self._timeout, f"context {path}")  # fmt: skip
+                  self._timeout, f"context {path}", spin=True)  # fmt: skip
         return decode(m["value"], path)
 
 
@@ -237,6 +259,9 @@ class ContextServer:
 
     def __init__(self, sess, key: str, context: Any):
         self.context = context
+        # whether any field is served (then the simulator must leave Zenoh's thread the GIL)
+        fields = context_message(context)["fields"].values()
+        self.serves = any(isinstance(v, dict) and "$served" in v for v in fields)
         import zenoh
 
         self._q = sess.declare_queryable(

@@ -89,7 +89,8 @@ class RemoteController:
             raise LinkError(f"{self.where}: the {self.role} controller's process ended")
         try:
             return query(self._s, self.key, message, self.link.timeout_s,
-                         f"{self.where} ({self.role} at {self.link.connect})")  # fmt: skip
+                         f"{self.where} ({self.role} at {self.link.connect})",
+                         spin=not self._ctx.serves)  # fmt: skip
         except LinkError as e:
             if self._alive.gone.is_set():
                 raise LinkError(

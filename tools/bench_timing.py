@@ -189,7 +189,7 @@ def round_trip(calls: int = 2000) -> None:
         times = []
         for _ in range(calls):
             t0 = time.perf_counter()
-            query(client, "rcsim/echo", msg, 5.0, "echo")
+            query(client, "rcsim/echo", msg, 5.0, "echo", spin=True)
             times.append(1e3 * (time.perf_counter() - t0))
         client.close()
     finally:
