@@ -213,6 +213,15 @@ def make_config(cls, params: dict, where: str):
         raise ScenarioError(f"{where}.params: {e}") from None
 
 
+def check_user_classes(source: str, roles: list[tuple[object, str, str]]) -> None:
+    """Import and check every (value, role, field) whose value names a user's class, at
+    load time: a missing module, class or method, or a refused param, is an error naming
+    the field."""
+    for value, role, where in roles:
+        if isinstance(value, UserClass):
+            load(value, role, f"{source}: {where}")
+
+
 def load(spec: UserClass, role_name: str, where: str):
     """Import, check and configure a role's class: (class, config). Raises ScenarioError
     naming `where` for a missing module, class, method or a refused param."""

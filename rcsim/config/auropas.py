@@ -19,9 +19,9 @@ from rcsim.config.base import (
     ScenarioError,
     Strict,
     UserClass,
-    check_user_classes,
 )
 from rcsim.config.robot import RandomWalkSection, RobotScenario
+from rcsim.user_code import check_user_classes
 
 Unit = Annotated[float, Field(ge=0, le=1)]
 

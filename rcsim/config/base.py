@@ -191,17 +191,6 @@ class RemoteLink(Strict):
         return v
 
 
-def check_user_classes(source: str, roles: list[tuple[object, str, str]]) -> None:
-    """Import and check every (value, role, field) whose value names a user's class, at
-    load time (rcsim/user_code.py): a missing module, class or method, or a refused param,
-    is an error naming the field."""
-    from rcsim.user_code import load
-
-    for value, role, field in roles:
-        if isinstance(value, UserClass):
-            load(value, role, f"{source}: {field}")
-
-
 class RoleTime(Strict):
     """A role's compute time a call on the lab's PC: a lognormal of this mean and standard
     deviation (ms); a zero mean is no time."""

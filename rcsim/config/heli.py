@@ -21,8 +21,8 @@ from rcsim.config.base import (
     ScenarioBase,
     Strict,
     UserClass,
-    check_user_classes,
 )
+from rcsim.user_code import check_user_classes
 
 Vec4 = tuple[float, float, float, float]
 Weights11 = tuple[

@@ -18,8 +18,8 @@ from rcsim.config.base import (
     ScenarioError,
     Strict,
     UserClass,
-    check_user_classes,
 )
+from rcsim.user_code import check_user_classes
 
 RGB = tuple[
     Annotated[int, Field(ge=0, le=255)],
