@@ -195,3 +195,18 @@ def test_impossible_compute_settings_are_refused_naming_the_field(compute, field
 
     with pytest.raises(ScenarioError, match=field.replace(".", r"\.")):
         load_scenario("heli_hover_lti", {"compute": compute})
+
+
+def test_a_ptz_rig_whose_commands_stop_coming_holds_and_the_run_says_so():
+    from rcsim.beds import build_bed
+    from rcsim.config import load_scenario
+
+    compute = {"model": "lab", "lab": {"ptz_mpc": {"mean_ms": 900.0}}}
+    over = {"duration": 8.0, "compute": compute, "ptz_image": {"fps": 1.0}}
+    bed = build_bed(load_scenario("ptz_patrol_rlp", over))
+    s = bed.run(progress=False)
+    rigs = [r for r in s["compute"]["roles"] if r["role"] == "ptz"]
+    assert s["status"] == "failsafe" and "ptz" in s["error"] and len(rigs) == 2
+    for r in rigs:  # a 0.9-s solve in a 0.25-s period: late, read-outs skipped, held
+        assert r["late_results"] == r["calls"] > 0 and r["skipped_requests"] > 0
+        assert r["failsafe_events"] >= 1

@@ -43,6 +43,15 @@ class HeliHorizonSweep(Bed):
                 tabs = [bed.layout(f"N = {n}") for n, bed in self.runs.items()]
                 self.recorder.send_blueprint(rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=True))
 
+    def failsafes(self) -> list[str]:
+        """Every flight's failsafes, by its N."""
+        return [f"N = {n}: {f}" for n, bed in self.runs.items() for f in bed.failsafes()]
+
+    def compute_results(self) -> dict | None:
+        """Each flight's lab-PC threads (rcsim/devices/lab_pc.py), by its N."""
+        per_n = {str(n): bed.compute_results() for n, bed in self.runs.items()}
+        return per_n or None
+
     def results(self) -> dict:
         per_n = {}
         for n, bed in self.runs.items():

@@ -169,8 +169,10 @@ class LabThread:
         return None if got is None else got[0]
 
     def idle(self, t: float) -> None:
-        """The role is off at t (a helicopter on its pad): nothing is stale."""
-        self.requested = t
+        """The role is off at t (a helicopter on its pad): nothing is stale or owed, and
+        nothing computed before it went off is applied when it comes on again."""
+        self.requested, self.owed = t, None
+        self.pending.clear()
 
     def report(self) -> dict:
         return {
