@@ -360,6 +360,21 @@ def flyable_volume() -> tuple[np.ndarray, np.ndarray]:
 
 
 @functools.cache
+def room_interior() -> tuple[np.ndarray, np.ndarray]:
+    """The flight room's inside (lower, upper corners, m): the floor, the walls' and the
+    ceiling's inner faces, from its model's geoms."""
+    m = mujoco.MjModel.from_xml_path(str(model_file(ROOM_XML)))
+    face = {n: (m.geom(n).pos, m.geom(n).size) for n in
+            ("wall_east", "wall_west", "wall_north", "wall_south", "ceiling")}  # fmt: skip
+    lower = np.array([face["wall_west"][0][0] + face["wall_west"][1][0],
+                      face["wall_south"][0][1] + face["wall_south"][1][1], 0.0])  # fmt: skip
+    upper = np.array([face["wall_east"][0][0] - face["wall_east"][1][0],
+                      face["wall_north"][0][1] - face["wall_north"][1][1],
+                      face["ceiling"][0][2] - face["ceiling"][1][2]])  # fmt: skip
+    return lower, upper
+
+
+@functools.cache
 def heli_reach() -> float:
     """How far (m) any part of the mCX2 reaches from its frame's origin (its geoms'
     bounding spheres): what a reference must keep from the room's faces."""

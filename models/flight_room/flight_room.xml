@@ -23,6 +23,8 @@
     <geom name="wall_south" class="wall" size="1.5 0.01 1.25" pos="0 -1.51 1.25"/>
     <geom name="wall_east" class="wall" size="0.01 1.5 1.25" pos="1.51 0 1.25"/>
     <geom name="wall_west" class="wall" size="0.01 1.5 1.25" pos="-1.51 0 1.25"/>
+    <!-- The ceiling over the walls' tops (the room's 2.5 m, §6.2): it collides too. -->
+    <geom name="ceiling" class="wall" size="1.5 1.5 0.01" pos="0 0 2.51"/>
     <!-- The flyable volume: 2 x 2 m on the floor, 2.5 m high; its floor outline marked. -->
     <site name="flyable_volume" type="box" size="1 1 1.25" pos="0 0 1.25" group="5"
           rgba="0.1 0.6 0.1 0.05"/>

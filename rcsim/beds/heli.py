@@ -47,7 +47,7 @@ from rcsim.record import (
 from rcsim.record_shapes import log_part_shapes
 from rcsim.runner import MultiRateLoop, Task
 from rcsim.user_code import build
-from rcsim.world import flight_room
+from rcsim.world import flight_room, flyable_volume, room_interior
 
 # The sticks as the recording names them: roll, pitch and yaw in [-1, 1], thrust in [0, 1].
 INPUTS = ("roll u_x (-1..1)", "pitch u_y (-1..1)", "thrust u_z (0..1)", "yaw u_psi (-1..1)")
@@ -55,8 +55,21 @@ AXES = ("x", "y", "z")
 
 
 class HelicopterCrashed(RuntimeError):
-    """A helicopter touched the floor, a wall or another helicopter: the run stops there
-    (summary `status: failed`, the recording kept)."""
+    """A helicopter touched the floor, a wall, the ceiling or another helicopter, or left
+    the room: the run stops there (summary `status: failed`, the recording kept)."""
+
+
+class FenceSpell:
+    """A helicopter outside the fence (the Vicon-covered flyable volume): when it went
+    out and came back, and its deepest point."""
+
+    def __init__(self, t: float, depth: float, at: np.ndarray):
+        self.start, self.end, self.depth, self.at = t, None, depth, at.copy()
+
+    def report(self) -> list:
+        end = None if self.end is None else round(self.end, 4)
+        return [round(self.start, 4), end, round(self.depth, 4),
+                [round(float(v), 4) for v in self.at]]  # fmt: skip
 
 
 def _mpc_label(kind: str, switches, horizon: int, solver: str) -> str:
@@ -193,6 +206,11 @@ class HeliBed(FormationChanges, Bed):
             else None
         )
         self._hub_adr = self.scene.qpos_adr[: len(self.craft), None] + np.arange(3)
+        lo, hi = flyable_volume()
+        self._fence_box = (tuple(map(float, lo)), tuple(map(float, hi)))
+        self._room_box = room_interior()
+        self._hub_qpos = [int(a) for a in self.scene.qpos_adr[: len(self.craft)]]
+        self._open_spells: list[int] = []  # helicopters outside the fence now
         self._at: tuple | None = None
         v = s.vicon
         self.loop = MultiRateLoop(
@@ -230,12 +248,54 @@ class HeliBed(FormationChanges, Bed):
 
     # -- the loop ----------------------------------------------------------------------
     def _physics(self, n: int) -> None:
-        for _ in range(n):  # the plants act every physics step (motor lag, flybar)
+        for k in range(n):  # the plants act every physics step (motor lag, flybar)
             for craft in self.craft:
                 craft.plant.apply(self.data, craft.received, self.dt)
             if self._downwash is not None:
                 self._push_down()
             mujoco.mj_step(self.model, self.data)
+            self._envelope((self.loop.steps + k + 1) * self.dt)
+
+    def _envelope(self, t: float) -> None:
+        """The room as a safety envelope, every physics step: a frame outside the fence is
+        a spell (its deepest point kept); a touch of the floor, a wall, the ceiling or
+        another helicopter, or a frame outside the room, ends the run. (Plain floats: on
+        these few numbers numpy's calls cost three physics steps.)"""
+        q = self.data.qpos
+        (x0, y0, z0), (x1, y1, z1) = self._fence_box
+        for i, a in enumerate(self._hub_qpos):
+            x, y, z = q[a], q[a + 1], q[a + 2]
+            if not (x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1) or i in self._open_spells:
+                self._fence(t, i, np.array([x, y, z]))
+        if self.data.ncon:
+            self._touches(t)
+
+    def _fence(self, t: float, i: int, p: np.ndarray) -> None:
+        """Helicopter i at p, outside the fence or just back inside it."""
+        lo, hi = (np.asarray(b) for b in self._fence_box)
+        craft = self.craft[i]
+        depth = float(np.linalg.norm(np.maximum(lo - p, 0.0) + np.maximum(p - hi, 0.0)))
+        room_lo, room_hi = self._room_box
+        if np.any(p < room_lo - 1e-9) or np.any(p > room_hi + 1e-9):
+            raise HelicopterCrashed(
+                f"{craft.name} left the flight room at t = {t:.3f} s, at "
+                f"({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m{self._failsafe_note(craft)}"
+            )
+        spells = craft.fence_spells
+        if depth > 0.0:
+            if i not in self._open_spells:
+                spells.append(FenceSpell(t, depth, p))
+                self._open_spells.append(i)
+                if self.recorder is not None:
+                    self.recorder.set_time(t)
+                    self.recorder.log(f"{self._entity(craft)[1]}/fence", rr.TextLog(
+                        f"{craft.name} outside the fence at ({p[0]:.2f}, {p[1]:.2f}, "
+                        f"{p[2]:.2f}) m", level="WARN"))  # fmt: skip
+            elif depth > spells[-1].depth:
+                spells[-1].depth, spells[-1].at = depth, p.copy()
+        elif i in self._open_spells:
+            spells[-1].end = t
+            self._open_spells.remove(i)
 
     def _push_down(self) -> None:
         """Each helicopter's downward force from the wakes above it (devices/downwash.py)."""
@@ -305,18 +365,22 @@ class HeliBed(FormationChanges, Bed):
             craft.received = craft.link.send(sent)
 
     def _health_task(self, t: float) -> None:
-        """A non-finite state or a touch of the floor, a wall or another helicopter ends
-        the run."""
+        """A non-finite state ends the run (the room's envelope is watched every physics
+        step: `_envelope`)."""
         for craft in self.craft:
             if not np.all(np.isfinite(craft.pose())):
                 raise RuntimeError(f"{craft.name}'s state is not finite at t = {t:.2f} s")
+
+    def _touches(self, t: float) -> None:
+        """A touch of the floor, a wall, the ceiling or another helicopter ends the run
+        (but a helicopter on its pad, taking off or landing, on the floor)."""
         for a, b, g1, _ in self.scene.contacts_between_owners():
             craft = self.craft[b]
             if a < 0 and g1 == self._floor and craft.transit.phase(t) != "flying":
                 continue  # on its pad, taking off or landing
             other = self.model.geom(g1).name or "another helicopter"
             raise HelicopterCrashed(
-                f"{craft.name} touched {other} at t = {t:.2f} s{self._failsafe_note(craft)}"
+                f"{craft.name} touched {other} at t = {t:.3f} s{self._failsafe_note(craft)}"
             )
 
     def _failsafe_note(self, craft: Craft) -> str:
@@ -577,6 +641,8 @@ class HeliBed(FormationChanges, Bed):
             "dsm2_dropped_frames": craft.link.dropped,
             "receiver_failsafes": len(craft.link.failsafes),
             "geofence_clips": craft.fenced.clips,
+            # spells outside the fence: [start, end, deepest (m), [x, y, z] there]
+            "fence_exits": [k.report() for k in craft.fence_spells],
             "vicon": craft.vicon.report(),
             "poses_rejected": getattr(getattr(craft.controller, "kf", None), "rejected", None),
             "offset_estimate": self._offset_estimate(craft, u),
@@ -686,7 +752,12 @@ class HeliBed(FormationChanges, Bed):
         times = self.craft[0].controller.times
         who = times.cls if self.scenario.controller.user else "MPC"
         misses = f", {times.misses} deadline misses"
+        exits = sum(len(c.fence_spells) for c in self.craft)
+        fence = f"; {exits} fence exits (deepest {self._deepest():.3f} m)" if exits else ""
         return (
             f"RMS x {r['x']} / y {r['y']} / z {r['z']} cm; "
-            f"{who} {t['mean']} ms mean, {t['max']} ms max{misses}"
+            f"{who} {t['mean']} ms mean, {t['max']} ms max{misses}{fence}"
         )
+
+    def _deepest(self) -> float:
+        return max((k.depth for c in self.craft for k in c.fence_spells), default=0.0)
