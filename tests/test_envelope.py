@@ -76,3 +76,13 @@ def test_a_helicopter_out_of_the_room_fails_the_run():
     with pytest.raises(HelicopterCrashed, match=r"left the flight room at t = 0\.002 s"):
         bed.run(progress=False)
     assert bed.summary()["status"] == "failed"
+
+
+def test_a_set_point_near_the_ceiling_is_refused_at_load_naming_it():
+    # (the MPC's state box, 2.0 m, binds before the ceiling's 2.5 m less reach and margin)
+    from rcsim.config import ScenarioError
+
+    points = [[0.0, 0.0, 0.0, 1.0, 0.0], [4.0, 0.0, 0.0, 2.45, 0.0]]  # 5 cm under it
+    over = {"reference": {"kind": "setpoints", "points": points}}
+    with pytest.raises(ScenarioError, match=r"reference\.points\[1\]: \(0\.000, 0\.000, 2\.450\)"):
+        load_scenario("heli_hover_lti", over)

@@ -16,7 +16,7 @@ from controllers.heli.trajectory import FlatTrajectory, held_setpoints, periodic
 from rcsim.beds.heli_roster import RosterError, places
 from rcsim.config.base import ScenarioError, UserClass
 from rcsim.config.heli import HeliScenario, ReferenceSection
-from rcsim.world import flyable_volume, heli_plant_values, heli_reach
+from rcsim.world import flyable_volume, heli_plant_values, heli_reach, room_interior
 
 
 def reference_trajectory(r: ReferenceSection, duration: float, period: float) -> FlatTrajectory:
@@ -65,9 +65,12 @@ def flight_spec(s: HeliScenario, follower=None) -> UserClass:
 
 
 def geofence(s: HeliScenario) -> Geofence:
-    """The room's flyable volume less the mCX2's reach and the scenario's margin, within
-    the MPC's state box (6.39)."""
+    """The room's flyable volume (within its walls and under its ceiling, the model
+    file's) less the mCX2's reach and the scenario's margin, within the MPC's state box
+    (6.39)."""
     lower, upper = flyable_volume()
+    room_lo, room_hi = room_interior()
+    lower, upper = np.maximum(lower, room_lo), np.minimum(upper, room_hi)
     keep = heli_reach() + s.room.margin
     lo = np.maximum(lower + keep, X_LOW[:3])
     hi = np.minimum(upper - keep, X_HIGH[:3])
