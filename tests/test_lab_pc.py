@@ -210,3 +210,23 @@ def test_a_ptz_rig_whose_commands_stop_coming_holds_and_the_run_says_so():
     for r in rigs:  # a 0.9-s solve in a 0.25-s period: late, read-outs skipped, held
         assert r["late_results"] == r["calls"] > 0 and r["skipped_requests"] > 0
         assert r["failsafe_events"] >= 1
+
+
+def test_a_failsafe_run_exits_1_with_its_summary_and_the_events_in_its_recording(tmp_path):
+    import json
+
+    from rerun.chunk import RrdReader
+
+    from rcsim.cli import main
+
+    scenario = tmp_path / "fs.yaml"
+    scenario.write_text(
+        "extends: epuck_random_walk\nname: fs\nperception: false\n"
+        "compute: {model: lab, lab: {planner: {mean_ms: 15000.0}}}\n"
+    )
+    out = tmp_path / "out"
+    code = main(["run", str(scenario), "--duration", "20", "--out", str(out), "--quiet"])
+    s = json.loads((out / "summary.json").read_text())
+    assert code == 1 and s["status"] == "failsafe" and "planner at t = 9.38 s" in s["error"]
+    paths = {str(c.entity_path) for c in RrdReader(str(out / "recording.rrd")).stream()}
+    assert "/controllers/planner/events" in paths
