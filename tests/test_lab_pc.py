@@ -55,6 +55,12 @@ def test_staleness_is_counted_exactly_and_the_failsafe_fires_after_k_periods():
     # A request unanswered for 60 ms is 3 periods, not more: it fires at the 80-ms frame,
     # and the answer clears it
     assert np.allclose(th.events, [[0.08, 0.1]]) and not th.failsafe
+    # A result taken by a look that counts no frame (a 5-ms poll) clears it as well
+    th.submit(0.1, "b")  # ready at 200 ms
+    for n in range(6, 10):
+        th.frame(n * PERIOD)
+    assert th.failsafe and th.frame(0.2, count=False) == "b" and not th.failsafe
+    assert np.allclose(th.events, [[0.08, 0.1], [0.18, 0.2]])
 
 
 def test_an_input_that_never_came_owes_no_result():
@@ -210,6 +216,7 @@ def test_a_ptz_rig_whose_commands_stop_coming_holds_and_the_run_says_so():
     for r in rigs:  # a 0.9-s solve in a 0.25-s period: late, read-outs skipped, held
         assert r["late_results"] == r["calls"] > 0 and r["skipped_requests"] > 0
         assert r["failsafe_events"] >= 1
+        assert r["failsafe"][0][1] is not None  # a command that came cleared it
 
 
 def test_a_failsafe_run_exits_1_with_its_summary_and_the_events_in_its_recording(tmp_path):

@@ -148,6 +148,10 @@ class LabThread:
             got = (got,)
         if got is not None:  # answered: what is owed now is the oldest still computing
             self.owed = self.pending[0][1] if self.pending else None
+            if self.failsafe:  # whichever look took it (a 5-ms poll, a counted frame)
+                self.failsafe = False
+                self.events[-1][1] = t
+                self.log.append((t, "INFO", f"{self.label}: a new result, failsafe cleared"))
         if not count:
             return None if got is None else got[0]
         age = t - self.requested
@@ -162,10 +166,6 @@ class LabThread:
             text = (f"{self.label}: failsafe, a request unanswered for {1e3 * owed:.0f} ms "
                     f"({self.m.failsafe_periods} periods)")  # fmt: skip
             self.log.append((t, "ERROR", text))
-        elif self.failsafe and got is not None:
-            self.failsafe = False
-            self.events[-1][1] = t
-            self.log.append((t, "INFO", f"{self.label}: a new result, failsafe cleared"))
         return None if got is None else got[0]
 
     def idle(self, t: float) -> None:
