@@ -128,7 +128,7 @@ def test_switching_lti_to_ltv_mid_flight_blends_the_inputs():
     around, before, bed = switch_run(1.0)
     hard, _, _ = switch_run(0.0)
     assert bed.craft[0].controller.switches == 1 and bed.craft[0].controller.kind == "ltv"
-    assert sum(m.failures for m in bed.mpcs()) == 0
+    assert bed.craft[0].controller.solver_fallbacks == 0
     # Blended, the cyclic moves no more a frame around the switch than it did under the
     # LTI alone; switched hard, it jumps ~1.9x as far (0.097 against 0.052).
     assert np.all(around[:2] <= 1.1 * before[:2]), (around, before)

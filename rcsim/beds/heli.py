@@ -387,20 +387,22 @@ class HeliBed(FormationChanges, Bed):
         """Why a helicopter came down, where a failsafe did it."""
         notes = [f"its controller's commands stopped (the lab PC's watchdog at t = {a:.2f} s)"
                  for a, b in craft.pc.events if b is None]  # fmt: skip
-        rate = self.scenario.dsm2.rate
         if craft.link.failsafe:
-            at = (craft.link.failsafes[-1] - 1) / rate + self.scenario.dsm2.phase
+            at = self._frame_time(craft.link.failsafes[-1])
             notes.append(f"the DSM2 receiver's failsafe cut the throttle at t = {at:.2f} s")
         return f" after {' and '.join(notes)}" if notes else ""
 
     def failsafes(self) -> list[str]:
         """The lab PC's watchdogs, and each receiver's failsafe (throttle to low)."""
-        rate, phase = self.scenario.dsm2.rate, self.scenario.dsm2.phase
         return super().failsafes() + [
-            f"{c.name}'s DSM2 receiver (throttle cut) at t = {(f - 1) / rate + phase:.2f} s"
+            f"{c.name}'s DSM2 receiver (throttle cut) at t = {self._frame_time(f):.2f} s"
             for c in self.craft
             for f in c.link.failsafes
         ]
+
+    def _frame_time(self, frame: int) -> float:
+        """When the DSM2 link's frame number `frame` (counted from 1) left."""
+        return (frame - 1) / self.scenario.dsm2.rate + self.scenario.dsm2.phase
 
     def references(self, t: float, truths: list[np.ndarray]) -> list[np.ndarray]:
         """Each helicopter's reference pose now: the lead's its trajectory (at its offset,
@@ -602,12 +604,6 @@ class HeliBed(FormationChanges, Bed):
         )
 
     # -- results -----------------------------------------------------------------------
-    def mpcs(self, i: int = 0) -> list:
-        fc = self.craft[i].controller
-        if not hasattr(fc, "lti"):  # a user's flight controller
-            return []
-        return [*fc.lti.values(), *([fc.ltv] if fc.ltv is not None else [])]
-
     def _context(self, params, period: float, trajectory, start) -> HeliContext:
         from controllers.heli.model import U_HIGH, U_LOW
 
