@@ -24,7 +24,7 @@ import time
 from typing import Any
 
 from rcsim.record import Recorder
-from rcsim.runner import MultiRateLoop
+from rcsim.runner import MultiRateLoop, Pacer
 
 SCHEMA_VERSION = 2  # of summary.json: 2 added testbed, description and schema_version
 
@@ -109,6 +109,11 @@ class Bed:
         # take effect, their staleness, the failsafe.
         self.threads: list = []
         self.warmup_s = 0.0
+        # A role served on the real-time clock paces the whole run at 1x wall clock.
+        remote = getattr(scenario, "remote", None)
+        links = [getattr(remote, f) for f in type(remote).model_fields] if remote else []
+        realtime = any(link is not None and link.clock == "realtime" for link in links)
+        self.pacer: Pacer | None = Pacer() if realtime else None
 
     def track(self, timed) -> None:
         """Report a timed controller (rcsim/user_code.py) in the summary, and record its
@@ -169,7 +174,13 @@ class Bed:
         return self.loop.time if self.loop is not None else 0.0
 
     def advance(self, duration: float, progress: bool | None) -> None:
-        self.loop.run(duration, progress, check=check_terminated)
+        self.loop.run(duration, progress, check=self._check)
+
+    def _check(self) -> None:
+        """Between the loop's firings: a swallowed signal raised; a real-time run paced."""
+        check_terminated()
+        if self.pacer is not None:
+            self.pacer(self.loop.time)
 
     # -- what every bed shares -----------------------------------------------------------
     def run(self, duration: float | None = None, progress: bool | None = None) -> dict:
@@ -242,6 +253,7 @@ class Bed:
             "real_time_factor": round(sim / self.wall_time, 2) if self.wall_time else None,
             "warmup_s": round(self.warmup_s, 3),
             **self.timing(),
+            **({"pace": self.pacer.report()} if self.pacer else {}),
             **({"controllers": [c.times.report() for c in self.timed]} if self.timed else {}),
         }
         compute = self.compute_results()
@@ -259,6 +271,8 @@ class Bed:
         if s["status"] == "failsafe":
             head += f" ({s['error']})"
         head += f", real-time factor {rtf}" if rtf is not None else ""
+        if "pace" in s["timing"]:
+            head += f" (paced, lag p99 {s['timing']['pace']['lag_ms']['p99']} ms)"
         figures = self.headline_figures(s)
         head = f"{head}; {figures}" if figures else head
         model = getattr(getattr(self.scenario, "compute", None), "model", "ideal")

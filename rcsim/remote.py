@@ -9,23 +9,31 @@ play a role without rcsim's code. docs/controllers.md, "A controller in its own
 process", gives every message.
 
 - `<key>` (the controller's queryable): `hello` (the role, the message version, the
-  params and the role's context), then `call` per method call (its arguments, the
-  result back with the attributes the bed reads of the role), `attr` (one attribute the
-  bed reads at the end), `bye`.
+  params and the role's context), `attr` (one attribute the bed reads at the end), `bye`.
+- `<key>/call` → `<key>/result` (publications, numbered): `call` per method call (its
+  arguments; the result back with the attributes the bed reads of the role). A
+  publication each way is about half a query's round trip on loopback, and calls are
+  the hot path.
 - `<key>/context` (the simulator's queryable): a context's fields that are not plain
-  data (a helicopter's reference trajectory, a camera's pan-tilt map) are served from
-  the simulator: `attr` and `call` on them.
+  data (a camera's pan-tilt map) are served from the simulator: `attr` and `call` on
+  them. A helicopter's reference travels as data (its table and its fence); what the
+  controller's calls change of it (the fence's clip count) comes back with each reply.
 - `<key>/alive` (the controller's liveliness token): the simulator sees the process go.
 
-Values: numbers, strings, lists; an array is {"$nd": nested list, "dtype": "float64",
-"shape": [...]}; one of the project's records (a helicopter's identified parameters, a
+Values: numbers, strings, lists; an array is {"$nd": base64 of its little-endian bytes
+in C order, "dtype": "<f8" (NumPy's dtype string), "shape": [...]} (a nested list in
+"$nd" is read too); one of the project's records (a helicopter's identified parameters, a
 blob detection) {"$dc": name, "f": {field: value}}.
 """
 
 from __future__ import annotations
 
+import base64
+import binascii
+import collections
 import dataclasses
 import json
+import os
 import threading
 import time
 from typing import Any
@@ -42,11 +50,14 @@ RECORDS: dict[str, type] = {}
 def _records() -> dict[str, type]:
     if not RECORDS:
         from controllers.common import roles
+        from controllers.heli.geofence import Clip, FencedReference, Geofence
         from controllers.heli.model import HeliParams
+        from controllers.heli.trajectory import FlatTrajectory
         from controllers.perception.blobs import BlobDetection
 
         for cls in (HeliParams, BlobDetection, roles.RobotBedContext, roles.HeliContext,
-                    roles.PatrolContext):  # fmt: skip
+                    roles.PatrolContext, FlatTrajectory, FencedReference, Geofence,
+                    Clip):  # fmt: skip
             RECORDS[cls.__name__] = cls
     return RECORDS
 
@@ -65,9 +76,13 @@ def encode(v: Any) -> Any:
     if v is None or isinstance(v, bool | int | float | str):
         return v
     if isinstance(v, np.ndarray):
-        if v.dtype == object:
+        if v.dtype.kind not in "biuf":
             raise Opaque(type(v).__name__)
-        return {"$nd": v.tolist(), "dtype": str(v.dtype), "shape": list(v.shape)}
+        # its bytes, little-endian, C order, in base64: a tenth of a nested list's time
+        # each way (a plan of 31 × 11 states: 0.04 ms against 0.8 ms)
+        raw = np.ascontiguousarray(v, dtype=v.dtype.newbyteorder("<")).tobytes()
+        return {"$nd": base64.b64encode(raw).decode(), "dtype": v.dtype.newbyteorder("<").str,
+                "shape": list(v.shape)}  # fmt: skip
     if isinstance(v, np.generic):
         return v.item()
     if isinstance(v, list | tuple):
@@ -88,8 +103,15 @@ def decode(v: Any, where: str = "message") -> Any:
         return v
     if "$nd" in v:
         try:
-            return np.array(v["$nd"], dtype=v.get("dtype", "float64")).reshape(v["shape"])
-        except (KeyError, TypeError, ValueError) as e:
+            data, dtype, shape = v["$nd"], np.dtype(v.get("dtype", "<f8")), v["shape"]
+            if isinstance(data, str):  # base64 of the bytes (what this side sends)
+                return (
+                    np.frombuffer(base64.b64decode(data, validate=True), dtype)
+                    .reshape(shape)
+                    .copy()
+                )
+            return np.array(data, dtype=dtype).reshape(shape)  # a nested list
+        except (KeyError, TypeError, ValueError, binascii.Error) as e:
             raise LinkError(f"{where}: not an array ({e})") from None
     if "$dc" in v:
         cls = _records().get(v["$dc"])
@@ -192,6 +214,83 @@ def _reply(reply, timeout: float, where: str) -> dict:
     if not m.get("ok", False):
         raise LinkError(f"{where}: {m.get('error', 'the controller refused the call')}")
     return m
+
+
+class Calls:
+    """The simulator's end of a role's calls: each published on `<key>/call`, numbered,
+    its reply taken from `<key>/result` (a late reply of an earlier call passed over).
+
+    `spin`: the reply is polled for in Zenoh's channel (which needs no GIL), yielding the
+    core between looks for 2 ms, then with sleeps of 50 µs: the fastest. Otherwise it
+    lands by callback and this thread waits in short waits that free the GIL, so a
+    context query of the controller's is answered on Zenoh's thread at once (a polling
+    thread keeps the GIL up to the interpreter's 5-ms switch interval)."""
+
+    def __init__(self, sess, key: str, spin: bool):
+        import zenoh
+
+        self.spin, self.seq = spin, 0
+        block = zenoh.CongestionControl.BLOCK  # a call is never dropped for a full queue
+        self._pub = sess.declare_publisher(f"{key}/call", express=True, congestion_control=block)
+        if spin:
+            self._sub = sess.declare_subscriber(f"{key}/result", zenoh.handlers.FifoChannel(64))
+        else:
+            self._got: collections.deque = collections.deque()
+            self._ready = threading.Event()
+
+            def on_result(sample) -> None:
+                self._got.append(sample)
+                self._ready.set()
+
+            self._sub = sess.declare_subscriber(
+                f"{key}/result", zenoh.handlers.Callback(on_result, indirect=False)
+            )
+
+    def _next(self, end: float, gone: threading.Event):
+        """The next reply, or None at `end` (monotonic) or when `gone` is set."""
+        start = time.monotonic()
+        while True:
+            if self.spin:
+                sample = self._sub.try_recv()
+            else:
+                sample = self._got.popleft() if self._got else None
+            if sample is not None:
+                return sample
+            now = time.monotonic()
+            if now > end or gone.is_set():
+                return None
+            if self.spin:
+                # A sleep, even of 0, costs ~0.1 ms here; a yield lets Zenoh's threads
+                # have the core (a busy spin on two cores stalls them for a time slice)
+                if now - start > 0.002:
+                    time.sleep(0.00005)
+                else:
+                    os.sched_yield()
+            else:
+                self._ready.wait(0.02)
+                self._ready.clear()
+
+    def ask(self, message: dict, timeout: float, where: str, gone: threading.Event) -> dict:
+        """`message` sent as call number `seq`; its reply (a LinkError when none comes in
+        `timeout` s, or the controller answered an error)."""
+        self.seq += 1
+        self._pub.put(dumps({**message, "seq": self.seq}))
+        end = time.monotonic() + timeout
+        while True:
+            sample = self._next(end, gone)
+            if sample is None:
+                raise LinkError(f"{where}: no reply to call {self.seq} within {timeout:g} s")
+            m = loads(sample.payload.to_bytes(), where)
+            # a call it could not read comes back unnumbered: this one's
+            if m.get("seq") == self.seq or (m.get("seq") is None and not m.get("ok")):
+                break
+        if not m.get("ok", False):
+            raise LinkError(f"{where}: {m.get('error', 'the controller refused the call')}")
+        return m
+
+    def close(self) -> None:
+        self._sub.undeclare()
+        self._pub.undeclare()
 
 
 class ContextProxy:
@@ -371,3 +470,37 @@ def published(obj: Any, role: str) -> dict:
         except (AttributeError, Opaque):
             continue
     return out
+
+
+# The context fields a role's calls change, by role, and which of their attributes: the
+# controller's side sends them with each call's reply and the simulator's copy takes them
+# (a helicopter's reference travels as data; its fence's clips are the bed's to report).
+MIRRORED: dict[str, dict[str, tuple[str, ...]]] = {
+    "flight_controller": {"trajectory": ("clips", "spells", "_clipping")},
+}
+
+
+def mirrored(context: Any, role: str) -> dict:
+    """The state of `context`'s mirrored fields, as a reply carries it."""
+    out = {}
+    for name, attrs in MIRRORED.get(role, {}).items():
+        obj = getattr(context, name, None)
+        state = {a: encode(getattr(obj, a)) for a in attrs if hasattr(obj, a)}
+        if state:
+            out[name] = state
+    return out
+
+
+def mirror(context: Any, role: str, state: Any, where: str) -> None:
+    """`state` (a reply's `ctx`) set on the simulator's `context`: only mirrored names."""
+    if not isinstance(state, dict):
+        raise LinkError(f"{where}.ctx: an object of fields, got {type(state).__name__}")
+    allowed = MIRRORED.get(role, {})
+    for name, values in state.items():
+        if name not in allowed or not isinstance(values, dict):
+            raise LinkError(f"{where}.ctx.{name}: not a field the {role} reports back")
+        obj = getattr(context, name)
+        for attr, v in values.items():
+            if attr not in allowed[name]:
+                raise LinkError(f"{where}.ctx.{name}.{attr}: not an attribute it reports")
+            setattr(obj, attr, decode(v, f"{where}.ctx.{name}.{attr}"))

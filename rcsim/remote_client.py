@@ -9,6 +9,7 @@ garbled or wrong-version message: the run fails, naming the role and why.
 
 from __future__ import annotations
 
+import atexit
 import os
 import time
 from types import SimpleNamespace
@@ -17,12 +18,14 @@ from rcsim.remote import (
     DEFAULT_KEY,
     PUBLISHED,
     VERSION,
+    Calls,
     ContextServer,
     LinkError,
     Liveliness,
     context_message,
     decode,
     encode,
+    mirror,
     query,
     session,
 )
@@ -38,6 +41,10 @@ class RemoteController:
         self._ctx = ContextServer(self._s, self.key, context)
         self._alive = Liveliness(self._s, self.key)
         self._token = self._s.liveliness().declare_token(f"{self.key}/sim/{os.getpid()}")
+        self._calls = Calls(self._s, self.key, spin=not self._ctx.serves)
+        # A run that ends by an exception before its summary still closes the link: a
+        # Zenoh session left to the interpreter's teardown can hang it there
+        atexit.register(self.close, False)
         self.closed = False
         self._attrs: dict = {}
         self._callables: dict[str, bool] = {}
@@ -49,7 +56,7 @@ class RemoteController:
                 f"controller serve FILE.py:Class --role {role} --listen {link.connect}`"
             )
         hello = {"v": VERSION, "kind": "hello", "role": role, "params": encode(params),
-                 "context": context_message(context)}  # fmt: skip
+                 "context": context_message(context), "sim": os.getpid()}  # fmt: skip
         end = time.monotonic() + link.timeout_s
         while True:  # a process just started may not answer on its key yet
             try:
@@ -99,8 +106,20 @@ class RemoteController:
             raise
 
     def _call(self, path: str, args: tuple):
-        m = self._ask({"v": VERSION, "kind": "call", "path": path, "args": encode(list(args))})
+        message = {"v": VERSION, "kind": "call", "path": path, "args": encode(list(args))}
+        if self._alive.gone.is_set():
+            raise LinkError(f"{self.where}: the {self.role} controller's process ended")
+        where = f"{self.where} ({self.role} at {self.link.connect})"
+        try:
+            m = self._calls.ask(message, self.link.timeout_s, where, self._alive.gone)
+        except LinkError as e:
+            if self._alive.gone.is_set():
+                raise LinkError(
+                    f"{self.where}: the {self.role} controller's process ended ({e})"
+                ) from None
+            raise
         self._attrs = m.get("attrs", {})
+        mirror(self._ctx.context, self.role, m.get("ctx", {}), f"{where}: {path}() reply")
         return decode(m.get("value"), f"{self.where}: {path}() result")
 
     def __getattr__(self, name: str):
@@ -139,11 +158,13 @@ class RemoteController:
         if self.closed:
             return
         self.closed = True
+        atexit.unregister(self.close)
         if bye and not self._alive.gone.is_set():
             try:
                 query(self._s, self.key, {"v": VERSION, "kind": "bye"}, 2.0, self.where)
             except LinkError:
                 pass
+        self._calls.close()
         self._ctx.close()
         self._token.undeclare()
         self._alive.close()

@@ -12,10 +12,9 @@ token go.
 from __future__ import annotations
 
 import os
-import queue
 import signal
 import sys
-import threading
+import time
 import traceback
 
 import zenoh
@@ -30,6 +29,7 @@ from rcsim.remote import (
     dumps,
     encode,
     loads,
+    mirrored,
     published,
     resolve,
     session,
@@ -44,16 +44,46 @@ def _error(text: str) -> dict:
     return {"v": VERSION, "ok": False, "error": text}
 
 
+class SimTokens:
+    """The simulators' liveliness tokens on `<key>/sim/<pid>`: which are there, and since
+    when each one that ended has been gone."""
+
+    GRACE = 1.0  # s a token must stay gone
+
+    def __init__(self, sess, key: str):
+        self._ended: dict[str, float] = {}  # pid: when its token ended
+        self._sub = sess.liveliness().declare_subscriber(f"{key}/sim/*", self._on)
+
+    def _on(self, sample) -> None:
+        pid = str(sample.key_expr).rsplit("/", 1)[-1]
+        if sample.kind == zenoh.SampleKind.DELETE:
+            self._ended[pid] = time.monotonic()
+        else:
+            self._ended.pop(pid, None)
+
+    def gone(self, pid: str | None, since: float) -> bool:
+        """Whether the simulator `pid` (None: any, for a hello that did not say) ended its
+        token after `since` and over GRACE s ago."""
+        now = time.monotonic()
+        return any(since < t < now - self.GRACE for p, t in list(self._ended.items())
+                   if pid is None or p == pid)  # fmt: skip
+
+    def close(self) -> None:
+        self._sub.undeclare()
+
+
 class Served:
     """One run's controller: built at `hello`, called until `bye`."""
 
     def __init__(self, spec: str, role: str, sess, key: str, timeout: float):
-        from rcsim.user_code import ROLES, _import, check_interface
+        from rcsim.config.user_class import ROLES, _import, check_interface
 
         self.spec, self.role, self.sess, self.key, self.timeout = spec, role, sess, key, timeout
         self.cls = _import(spec, "controller")
         check_interface(self.cls, ROLES[role], "controller")
-        self.obj = None
+        self.obj = self.context = None
+        self.sim: str | None = None  # the simulator's pid, from its hello
+        self.since = time.monotonic()
 
     def handle(self, m: dict) -> dict:
         kind = m.get("kind")
@@ -75,13 +105,30 @@ class Served:
                 return _error(f"{self.cls.__qualname__}.{path} raised {type(e).__name__}: "
                               f"{e}\n" + "".join(tb[1:]))  # fmt: skip
             return {"v": VERSION, "ok": True, "value": encode(value),
-                    "attrs": published(self.obj, self.role)}  # fmt: skip
+                    "attrs": published(self.obj, self.role),
+                    "ctx": mirrored(self.context, self.role)}  # fmt: skip
         if kind == "attr":
             return answer(self.obj, m)
         return _error(f"kind: {kind!r} is not a message of version {VERSION}")
 
+    def call(self, data: bytes, key: str) -> dict:
+        """The reply to a message on `<key>/call`, numbered as the call was (unnumbered
+        when the message cannot be read)."""
+        m: dict = {}
+        try:
+            m = loads(data, "call")
+            if m.get("kind") != "call":
+                reply = _error(f"kind: {m.get('kind')!r} on {key}/call, where only calls go")
+            else:
+                reply = self.handle(m)
+        except LinkError as e:
+            reply = _error(str(e))
+        except Exception as e:
+            reply = _error(f"{type(e).__name__}: {e}")
+        return {**reply, "seq": m.get("seq")}
+
     def _hello(self, m: dict) -> dict:
-        from rcsim.user_code import make_config
+        from rcsim.config.user_class import make_config
 
         if m.get("role") != self.role:
             return _error(
@@ -89,8 +136,9 @@ class Served:
                 f"simulator asked for {m.get('role')!r}"
             )
         config = make_config(self.cls, decode(m.get("params", {}), "params"), "params")
-        context = build_context(m.get("context", {}), self.sess, self.key, self.timeout)
-        self.obj = self.cls(config, context)
+        self.sim, self.since = (str(m["sim"]) if "sim" in m else None), time.monotonic()
+        self.context = build_context(m.get("context", {}), self.sess, self.key, self.timeout)
+        self.obj = self.cls(config, self.context)
         return {"v": VERSION, "ok": True, "class": self.cls.__qualname__, "pid": os.getpid(),
                 "attrs": published(self.obj, self.role)}  # fmt: skip
 
@@ -101,15 +149,17 @@ def serve(spec: str, role: str, listen: str, key: str | None, keep: bool,
     (or a signal); the exit code."""
     key = key or DEFAULT_KEY
     sess = session(listen=listen)
-    inbox: queue.Queue = queue.Queue()
-    queryable = sess.declare_queryable(key, inbox.put)
+    # Both polled from this thread (a hop through a Python queue from Zenoh's thread
+    # costs ~0.15 ms a call on loopback): queries (hello, attr, bye) and calls
+    queries = sess.declare_queryable(key, zenoh.handlers.FifoChannel(256))
+    calls = sess.declare_subscriber(f"{key}/call", zenoh.handlers.FifoChannel(256))
+    results = sess.declare_publisher(f"{key}/result", express=True,
+                                     congestion_control=zenoh.CongestionControl.BLOCK)  # fmt: skip
     token = sess.liveliness().declare_token(f"{key}/alive/{os.getpid()}")
-    # The simulator's own token: when it goes (a run that failed, a killed simulator),
-    # the run is over for this process too
-    sim = threading.Event()
-    watch = sess.liveliness().declare_subscriber(
-        f"{key}/sim/*", lambda s: s.kind == zenoh.SampleKind.DELETE and sim.set()
-    )
+    # The simulators' tokens: when the one this run serves goes (a run that failed, a
+    # killed simulator), the run is over for this process too. A token may be seen to
+    # end and come back as a client's session settles: only one that stays gone counts.
+    sims = SimTokens(sess, key)
     stop = {"signal": None}
 
     def on_signal(signum, frame):
@@ -120,41 +170,59 @@ def serve(spec: str, role: str, listen: str, key: str | None, keep: bool,
           flush=True)  # fmt: skip
     served = Served(spec, role, sess, key, timeout)
     code = 0
+    busy = time.monotonic()  # the last message's time: how fast to poll
+    look = busy  # when to look whether the simulator has gone
     try:
         while stop["signal"] is None:
-            try:
-                q = inbox.get(timeout=0.1)
-            except queue.Empty:
-                if sim.is_set() and served.obj is not None:  # the simulator left: no bye
-                    sim.clear()
+            sample = calls.try_recv()
+            if sample is not None:  # a call: its reply published, numbered
+                busy = time.monotonic()
+                results.put(dumps(served.call(sample.payload.to_bytes(), key)))
+                continue
+            q = queries.try_recv()
+            if q is not None:
+                busy = time.monotonic()
+                try:
+                    reply = served.handle(loads(q.payload.to_bytes(), "message"))
+                except _Stop:
+                    q.reply(q.key_expr, dumps({"v": VERSION, "ok": True}))
+                    del q
+                    if not keep:
+                        break
+                    served = Served(spec, role, sess, key, timeout)
+                    continue
+                except LinkError as e:
+                    reply = _error(str(e))
+                except Exception as e:  # a bad message or a context that does not build
+                    reply = _error(f"{type(e).__name__}: {e}")
+                q.reply(q.key_expr, dumps(reply))
+                del q
+                continue
+            now = time.monotonic()
+            if now > look:
+                look = now + 0.1
+                # the simulator left without a bye
+                if served.obj is not None and sims.gone(served.sim, served.since):
                     print("rcsim controller: the simulator is gone", file=sys.stderr)
                     if not keep:
                         break
                     served = Served(spec, role, sess, key, timeout)
-                continue
-            try:
-                reply = served.handle(loads(q.payload.to_bytes(), "message"))
-            except _Stop:
-                q.reply(q.key_expr, dumps({"v": VERSION, "ok": True}))
-                del q
-                if not keep:
-                    break
-                served = Served(spec, role, sess, key, timeout)
-                continue
-            except LinkError as e:
-                reply = _error(str(e))
-            except Exception as e:  # a bad message or a context that does not build
-                reply = _error(f"{type(e).__name__}: {e}")
-            q.reply(q.key_expr, dumps(reply))
-            del q
+            # A run's next call comes within a period: poll fast for a while, then slower
+            idle = now - busy
+            if idle > 0.002:  # a sleep, even of 0, costs ~0.1 ms here: yield first
+                time.sleep(0.00005 if idle < 1.0 else 0.002)
+            else:
+                os.sched_yield()
         if stop["signal"] is not None:
             print(f"rcsim controller: {stop['signal']}, stopping", file=sys.stderr)
             code = 143 if stop["signal"] == "SIGTERM" else 130
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
-        watch.undeclare()
+        sims.close()
+        results.undeclare()
+        calls.undeclare()
         token.undeclare()
-        queryable.undeclare()
+        queries.undeclare()
         sess.close()
     return code

@@ -8,6 +8,7 @@ rate is exact, and a run is a pure function of its inputs: deterministic given a
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -81,3 +82,55 @@ class MultiRateLoop:
                     shown = int(t)
         finally:
             bar.close()
+
+
+class Pacer:
+    """The simulated clock held to the wall clock (a real-time run): before each firing
+    the loop waits until the firing's wall time is due; a firing already past due is
+    behind by its lag, counted in 0.1-ms bins (a run of any length in bounded memory)."""
+
+    BIN_MS = 0.1
+    BINS = 10_000  # up to 1 s; later ones in the last bin
+
+    def __init__(self, factor: float = 1.0):
+        self.factor = factor
+        self._origin: tuple[float, float] | None = None  # (wall, simulated) at the start
+        self._bins = [0] * self.BINS
+        self.firings = 0
+        self.worst_s = 0.0
+        self.slept_s = 0.0
+
+    def __call__(self, t: float) -> None:
+        now = time.perf_counter()
+        if self._origin is None:
+            self._origin = (now, t)
+        due = self._origin[0] + (t - self._origin[1]) / self.factor
+        lag = now - due
+        if lag < 0:
+            time.sleep(-lag)
+            self.slept_s -= lag
+            lag = 0.0
+        self.firings += 1
+        self.worst_s = max(self.worst_s, lag)
+        self._bins[min(int(1e3 * lag / self.BIN_MS), self.BINS - 1)] += 1
+
+    def _quantile_ms(self, q: float) -> float:
+        need, seen = q * self.firings, 0
+        for i, n in enumerate(self._bins):
+            seen += n
+            if seen >= need:
+                return (i + 1) * self.BIN_MS  # the bin's upper edge: never flattering
+        return self.BINS * self.BIN_MS
+
+    def report(self) -> dict:
+        """How well the run kept pace: each firing's lag behind its wall time (ms)."""
+        return {
+            "factor": self.factor,
+            "firings": self.firings,
+            "lag_ms": {
+                "median": round(self._quantile_ms(0.5), 1) if self.firings else None,
+                "p99": round(self._quantile_ms(0.99), 1) if self.firings else None,
+                "max": round(1e3 * self.worst_s, 1),
+            },
+            "slept_s": round(self.slept_s, 3),
+        }

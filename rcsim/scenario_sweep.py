@@ -130,7 +130,7 @@ def sweep_scenario(
     """Run every setting × seed missing under `out`, then aggregate. Returns the summary."""
     path, base = read_yaml(name_or_path)
     first = base.get("seed", 0) if seed is None else seed
-    from rcsim.user_code import absolute_user_paths
+    from rcsim.config.user_class import absolute_user_paths
 
     points = [(name, absolute_user_paths(d)) for name, d in settings(base, grid)]
     for name, data in points:  # refuse a bad grid point before any run starts

@@ -136,7 +136,7 @@ def test_the_geofence_clips_a_reference_that_leaves_it_and_remembers_when():
     from controllers.heli.geofence import FencedReference
     from controllers.heli.model import HeliParams
     from controllers.heli.trajectory import held_setpoints
-    from rcsim.beds.heli_reference import geofence
+    from rcsim.config.heli_room import geofence
     from rcsim.paths import scenarios_dir
 
     s = load_scenario("heli_hover_lti")

@@ -10,6 +10,7 @@ import pytest
 
 from rcsim.beds import build_bed
 from rcsim.config import ScenarioError, load_scenario
+from rcsim.remote import LinkError
 from rcsim.user_code import UserCodeError
 
 MCMC = "controllers.epuck.mcmc_planner:MCMCPlanner"
@@ -42,6 +43,64 @@ def test_a_planner_in_its_own_process_flies_the_in_process_run_in_lockstep():
     assert there == here and there["status"] == "completed"
     assert [c["class"] for c in t_there["controllers"]][-1] == "remote MCMCPlanner"
     assert there["mcmc"]["robot_steps"] > 0  # the planner's own figures, over the link too
+
+
+def test_a_flight_controller_in_its_own_process_flies_the_in_process_run_in_lockstep():
+    base = {"duration": 8.0, "compute": {"model": "lab"}}
+    here = build_bed(load_scenario("heli_hover_lti", base)).run(progress=False)
+    server = _serve("controllers.heli.flight:MPCFlight", "flight_controller", 7476)
+    try:
+        over = {**base, "remote": {"flight_controller": _remote(7476)}}
+        there = build_bed(load_scenario("heli_hover_lti", over)).run(progress=False)
+        assert server.wait(timeout=20) == 0
+    finally:
+        server.kill()
+    here.pop("timing")
+    there.pop("timing")
+    assert there == here and there["status"] == "completed" and there["rms_cm"]["z"] > 0
+
+
+def test_the_real_time_clock_paces_the_run_and_takes_the_round_trip_as_compute_time():
+    server = _serve("controllers.heli.flight:MPCFlight", "flight_controller", 7477)
+    try:
+        link = {**_remote(7477), "clock": "realtime"}
+        over = {"duration": 3.0, "remote": {"flight_controller": link}}
+        bed = build_bed(load_scenario("heli_hover_lti", over))
+        s = bed.run(progress=False)
+        assert server.wait(timeout=20) == 0
+    finally:
+        server.kill()
+    pace = s["timing"]["pace"]
+    # never ahead of the wall clock (pacing sleeps; a slow host only lags behind it)
+    assert s["status"] == "completed" and s["timing"]["wall_time_s"] >= 0.99 * 3.0
+    assert pace["firings"] > 0 and pace["slept_s"] > 0 and "paced, lag p99" in bed.headline()
+    (role,) = s["compute"]["roles"]
+    # a round trip longer than the period (a loaded host) makes the next request wait
+    assert role["compute"] == "measured" and role["calls"] + role["skipped_requests"] == 150
+    assert role["compute_ms"]["mean"] > 0.05  # a round trip, not zero: it is felt
+
+
+def test_the_reference_fences_clips_come_back_from_the_controllers_side():
+    import numpy as np
+
+    from controllers.common.roles import HeliContext
+    from controllers.heli.geofence import FencedReference, Geofence
+    from controllers.heli.model import U_HIGH, U_LOW, HeliParams
+    from controllers.heli.trajectory import held_setpoints
+    from rcsim.remote import build_context, context_message, mirror, mirrored
+
+    w = held_setpoints([(0.0, 0.0, 0.0, 2.4, 0.0)], 1.0, 0.02)  # above the fence's top
+    fenced = FencedReference(w, Geofence((-1.0, -1.0, 0.2), (1.0, 1.0, 2.0)))
+    p = HeliParams(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0)
+    sim = HeliContext(0.02, np.zeros(4), p, fenced, U_LOW, U_HIGH)
+    # the trajectory travels as data: the controller's side gets its own copy
+    there = build_context(context_message(sim), None, "k", 1.0)
+    assert isinstance(there.trajectory, FencedReference) and there.trajectory is not fenced
+    assert there.trajectory.setpoint(0.5)[2] == 2.0 and fenced.clips == 0
+    mirror(sim, "flight_controller", mirrored(there, "flight_controller"), "reply")
+    assert fenced.clips == 1 and fenced.spells[0].most == pytest.approx(0.4)
+    with pytest.raises(LinkError, match=r"reply.ctx.trajectory.reference: not an attribute"):
+        mirror(sim, "flight_controller", {"trajectory": {"reference": 1}}, "reply")
 
 
 def test_a_controller_process_that_dies_fails_the_run_naming_the_role():
@@ -103,6 +162,13 @@ def test_messages_round_trip_arrays_and_records_and_refuse_garbage():
     value = {"a": np.arange(6.0).reshape(2, 3), "p": p, "t": (1, 2.5)}
     back = decode(loads(dumps({"v": 1, "x": encode(value)}), "m")["x"])
     assert np.array_equal(back["a"], value["a"]) and back["p"] == p and back["t"] == [1, 2.5]
+    # another language's program may send the array as a nested list, or as base64 bytes
+    nested = {"$nd": [[1, 2], [3, 4]], "dtype": "<i8", "shape": [2, 2]}
+    assert decode(nested).tolist() == [[1, 2], [3, 4]]
+    big_endian = {"$nd": "P/AAAAAAAAA=", "dtype": ">f8", "shape": [1]}
+    assert decode(big_endian).tolist() == [1.0]
+    with pytest.raises(LinkError, match=r"x: not an array"):
+        decode({"$nd": "P/AAAAAAAA", "dtype": "<f8", "shape": [1]}, "x")  # 7 bytes
     with pytest.raises(LinkError, match="not a JSON message"):
         loads(b"{nope", "m")
     with pytest.raises(LinkError, match="message version 7, this side speaks version 1"):

@@ -13,8 +13,9 @@ from rcsim.beds import build_bed
 from rcsim.cli import main
 from rcsim.config import ScenarioError, load_scenario, parse_scenario
 from rcsim.config.base import UserClass, read_yaml
+from rcsim.config.user_class import load
 from rcsim.record import Recorder, recorded_entities
-from rcsim.user_code import Timed, load
+from rcsim.user_code import Timed
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -8,9 +8,11 @@
 2. RCopterX (heli_hover_lti, `lab`, 20 s): the shipped MPC and the same MPC 30 ms a call
    slower (its period 20 ms), under `lab` and `measured`: status, RMS, late results,
    skipped poses, failsafes.
-3. A controller in its own process (rcsim/remote.py): a bare call's round trip on
-   loopback; epuck_mcmc's planner and heli_hover_lti's flight controller served by
-   `rcsim controller serve`, lockstep, beside the in-process runs.
+3. A controller in its own process (rcsim/remote.py): a planner call's round trip on
+   loopback through the shipped path, beside the same call in process; epuck_mcmc's
+   planner and heli_hover_lti's flight controller served by `rcsim controller serve`,
+   lockstep, beside the in-process runs; heli_hover_lti's on the real-time clock (its
+   pace: each firing's lag behind the wall clock) beside lockstep.
 4. epuck_mcmc's first run with an empty numba cache (a fresh clone's): the warm-up before
    the clock, the planner's longest call, deadline misses, the real-time factor, beside
    a second run (cache warm) as the baseline.
@@ -151,59 +153,107 @@ def out_of_process(duration: float) -> None:
               f"{tt['real_time_factor']} |")  # fmt: skip
 
 
+def real_time(duration: float) -> None:
+    """heli_hover_lti's flight controller in its own process on the real-time clock: how
+    well the run keeps pace (each firing's lag behind its wall time), the round trip as
+    the call's compute time, and what it does to the flight beside the lockstep run."""
+    print(f"\n## the real-time clock (heli_hover_lti, {duration:.0f} s, controller out of "
+          "process)\n")  # fmt: skip
+    print("| clock | status | wall (s) | lag median / p99 / max (ms) | call's time mean / p95 "
+          "(ms) | stale frames | RMS x / y / z (cm) |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
+    spec = "controllers.heli.flight:MPCFlight"
+    for port, clock in enumerate(("lockstep", "realtime"), start=7493):
+        server = subprocess.Popen(
+            [sys.executable, "-m", "rcsim.cli", "controller", "serve", spec, "--role",
+             "flight_controller", "--listen", f"tcp/127.0.0.1:{port}"], stderr=subprocess.DEVNULL,
+        )  # fmt: skip
+        try:
+            link = {"connect": f"tcp/127.0.0.1:{port}", "timeout_s": 60.0, "clock": clock}
+            over = {"duration": duration, "remote": {"flight_controller": link}}
+            s = build_bed(load_scenario("heli_hover_lti", over)).run(progress=False)
+        finally:
+            server.wait(timeout=30)
+        pace = s["timing"].get("pace")
+        lag = "—" if pace is None else "{median} / {p99} / {max}".format(**pace["lag_ms"])
+        (role,) = s["compute"]["roles"]
+        c = role["compute_ms"]
+        call = f"{c['mean']} / {c['p95']}" if c else "0 (lab model: " + s["compute"]["model"] + ")"
+        rms = " / ".join(f"{s['rms_cm'][k]:.2f}" for k in "xyz")
+        print(f"| {clock} | {s['status']} | {s['timing']['wall_time_s']} | {lag} | {call} | "
+              f"{role['stale_frames']}/{role['frames']} | {rms} |")  # fmt: skip
+
+
 ECHO = """
-import sys, time, queue, zenoh
-from rcsim.remote import VERSION, dumps, session
-s = session(listen=sys.argv[1])
-inbox = queue.Queue()
-q = s.declare_queryable("rcsim/echo", inbox.put)
-token = s.liveliness().declare_token("rcsim/echo/alive/1")
-end = time.monotonic() + float(sys.argv[2])
-while time.monotonic() < end:
-    try:
-        query = inbox.get(timeout=0.1)
-    except queue.Empty:
-        continue
-    query.reply(query.key_expr, dumps({"v": VERSION, "ok": True, "value": None}))
-    del query
+import numpy as np
+
+
+class Echo:
+    \"\"\"A planner that answers with the poses it was sent: the link's cost alone.\"\"\"
+
+    def __init__(self, config, context):
+        pass
+
+    def plan(self, poses, measurements, share=False):
+        return poses
 """
 
 
-def round_trip(calls: int = 2000) -> None:
-    """A bare call's round trip on loopback to an echo in another process (the server's
-    loop of `rcsim controller serve`, no controller behind it): median and p99."""
-    from rcsim.remote import VERSION, Liveliness, query, session
+def round_trip(calls: int = 3000) -> None:
+    """A call's round trip on loopback through the shipped path (RemoteController to
+    `rcsim controller serve`, a planner that echoes its poses: seven robots' poses and
+    measurements out, the poses back), beside the same call in process: median and p99."""
+    from types import SimpleNamespace
+
+    from controllers.common.roles import RobotBedContext
+    from rcsim.remote_client import RemoteController
 
     where = "tcp/127.0.0.1:7499"
-    echo = subprocess.Popen([sys.executable, "-c", ECHO, where, "120"])
-    try:
-        client = None
-        for _ in range(100):  # until it listens
-            try:
-                client = session(connect=where)
-                break
-            except Exception:
-                time.sleep(0.2)
-        Liveliness(client, "rcsim/echo").wait(30.0)
-        msg = {"v": VERSION, "kind": "call", "path": "step", "args": [[0.1, 0.2, 1.0, 0.0], 1.0]}
-        times = []
-        for _ in range(calls):
-            t0 = time.perf_counter()
-            query(client, "rcsim/echo", msg, 5.0, "echo", spin=True)
-            times.append(1e3 * (time.perf_counter() - t0))
-        client.close()
-    finally:
-        echo.kill()
-    times.sort()
-    median, p99 = times[calls // 2], times[int(0.99 * calls)]
-    print(f"\nround trip of a bare call on loopback, two processes ({calls} calls): "
-          f"median {median:.3f} ms, p99 {p99:.3f} ms")  # fmt: skip
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "echo.py")
+        with open(path, "w") as f:
+            f.write(ECHO)
+        server = subprocess.Popen(
+            [sys.executable, "-m", "rcsim.cli", "controller", "serve", f"{path}:Echo",
+             "--role", "planner", "--listen", where, "--key", "rcsim/echo"],
+            stderr=subprocess.DEVNULL,
+        )  # fmt: skip
+        try:
+            link = SimpleNamespace(connect=where, key="rcsim/echo", timeout_s=30.0)
+            n = 7
+            context = RobotBedContext(n, (-1.5, 1.5, -1.25, 1.25), 3.6, 0, np.zeros((n, 3)),
+                                      0.075, 0.1, 0.1, 0.05, 0.01, 1.0, 0.1)  # fmt: skip
+            remote = RemoteController(link, "planner", {}, context, "bench")
+            poses, measured = np.random.default_rng(0).random((n, 3)), np.full(n, 0.5)
+            local = __import__("types").ModuleType("echo")
+            exec(ECHO, local.__dict__)
+            here = local.Echo(None, context)
+            figures = {}
+            for label, target in (("in process", here), ("out of process", remote)):
+                times = []
+                for _ in range(calls):
+                    t0 = time.perf_counter()
+                    back = target.plan(poses, measured)
+                    times.append(1e3 * (time.perf_counter() - t0))
+                assert np.array_equal(back, poses)
+                times.sort()
+                figures[label] = (times[calls // 2], times[int(0.99 * calls)])
+            remote.close()
+            server.wait(timeout=30)
+        finally:
+            if server.poll() is None:
+                server.kill()
+    print(f"\nround trip of a planner call (7 poses) on loopback ({calls} calls), median / p99:")
+    for label, (median, p99) in figures.items():
+        print(f"  {label}: {median:.3f} / {p99:.3f} ms")
+    print(f"  the link's cost: {figures['out of process'][0] - figures['in process'][0]:.3f} ms")
 
 
 def main() -> None:
     quick = "--quick" in sys.argv
     round_trip()
     out_of_process(20.0 if quick else 60.0)
+    real_time(20.0 if quick else 60.0)
     robot(30.0 if quick else 60.0)
     heli(10.0 if quick else 20.0)
     first_run(30.0 if quick else 120.0)

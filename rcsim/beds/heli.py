@@ -22,13 +22,14 @@ from controllers.common.roles import HeliContext
 from controllers.heli.formation import FollowReference
 from controllers.heli.geofence import FencedReference
 from controllers.heli.model import HeliParams
+from controllers.heli.roster import Roster
 from rcsim.bed import Bed
 from rcsim.beds.heli_changes import FormationChanges
 from rcsim.beds.heli_craft import Craft, LinkedLeader, rest_height
-from rcsim.beds.heli_reference import flight_spec, geofence, plant_values, reference_trajectory
-from rcsim.beds.heli_roster import Roster
+from rcsim.beds.heli_reference import flight_spec, plant_values
 from rcsim.config import as_config
 from rcsim.config.heli import HeliScenario
+from rcsim.config.heli_room import geofence, reference_trajectory
 from rcsim.devices.downwash import downwash_forces
 from rcsim.devices.helicopter import Gusts, HelicopterPlant
 from rcsim.devices.lab_pc import ComputeModel, LabPC
@@ -148,9 +149,11 @@ class HeliBed(FormationChanges, Bed):
             self.craft.append(
                 Craft(name, i, plant, self.scene, start, link, vicon, hover, parked[i])
             )
+            link = s.remote.flight_controller if i == 0 else None
+            compute = ComputeModel.of(s.compute, "flight_controller", link=link)
             self.craft[-1].pc = self.thread(LabPC(
-                1.0 / s.vicon.rate, ComputeModel.of(s.compute, "flight_controller"),
-                np.random.default_rng([s.seed, 30, i]), name if s.formation else None,
+                1.0 / s.vicon.rate, compute, np.random.default_rng([s.seed, 30, i]),
+                name if s.formation else None,
                 float(self.model.opt.timestep),
             ))  # fmt: skip
         mujoco.mj_forward(self.model, self.data)
@@ -163,10 +166,15 @@ class HeliBed(FormationChanges, Bed):
         lead = self.craft[0]
         lead.fenced = FencedReference(self.trajectory, self.fence)
         lead.transit = self._transit(lead, joined=True)
+        # Without a formation the lead never takes off or lands during the run: its
+        # reference is the fenced trajectory itself (data a controller's process is sent
+        # whole, rather than a stateful object it must ask about each step).
+        context = self._context(params, period, lead.transit if s.formation else lead.fenced,
+                                s.start)  # fmt: skip
         # The shipped MPCs load through the same path as a user's controller.
         lead.controller = build(
             flight_spec(s), "flight_controller", "controller.user" if c.user else "controller",
-            self._context(params, period, lead.transit, s.start), period,
+            context, period,
             name="h1" if s.formation else None, link=s.remote.flight_controller,
         )  # fmt: skip
         self.track(lead.controller)

@@ -1,13 +1,13 @@
 """The formation's run-time changes as the bed flies them: a late joiner's take-off, a
 leaver's landing, each helicopter's reference anew when its role changes (who leads whom:
-`heli_roster.Roster`; the legs to and from a pad: controllers/heli/pad.py)."""
+`controllers/heli/roster.py`; the legs to and from a pad: controllers/heli/pad.py)."""
 
 from __future__ import annotations
 
 from controllers.heli.formation import FollowReference, LeadReference
 from controllers.heli.pad import PadTransit
+from controllers.heli.roster import LEAD
 from rcsim.beds.heli_craft import Craft, rest_height
-from rcsim.beds.heli_roster import LEAD
 from rcsim.runner import Task
 
 

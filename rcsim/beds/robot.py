@@ -169,9 +169,10 @@ class RobotBed(Bed):
             self.group = build(planner_spec(s), "planner", "planner", self.context(),
                                s.navigation.T_nav, link=s.remote.planner)  # fmt: skip
             self.track(self.group)
+            compute = ComputeModel.of(s.compute, "planner", link=s.remote.planner)
             self.planner_pc = self.thread(LabThread(
-                "planner", s.navigation.T_nav, ComputeModel.of(s.compute, "planner"),
-                np.random.default_rng([s.seed, 32]), grid=self.dt,
+                "planner", s.navigation.T_nav, compute, np.random.default_rng([s.seed, 32]),
+                grid=self.dt,
             ))  # fmt: skip
         self.camera: RenderedCamera | None = None
         c = s.camera

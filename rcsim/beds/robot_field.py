@@ -44,7 +44,7 @@ def bed_field(f, bounds, rng: np.random.Generator) -> GaussianSources | Exponent
 
 def bed_sampler(m: McmcSection, period: float, bounds):
     """The sampler of the scenario's chains (and of its point-vehicle twin)."""
-    from rcsim.user_code import make_config
+    from rcsim.config.user_class import make_config
 
     return sampler_for(make_config(MCMCPlanner, m.model_dump(mode="json"), "mcmc"), period, bounds)
 

@@ -21,7 +21,7 @@ from rcsim.config.base import (
     UserClass,
 )
 from rcsim.config.robot import RandomWalkSection, RobotScenario
-from rcsim.user_code import check_user_classes
+from rcsim.config.user_class import check_user_classes
 
 Unit = Annotated[float, Field(ge=0, le=1)]
 

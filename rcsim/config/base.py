@@ -177,8 +177,10 @@ class RemoteLink(Strict):
     connect: str  # tcp/<host>:<port>
     key: Annotated[str, Field(pattern=r"^[A-Za-z0-9_\-]+(/[A-Za-z0-9_\-]+)*$")] | None = None
     # lockstep: the simulated clock waits for every reply (deterministic with a modelled
-    # compute time); realtime is not built yet
-    clock: Literal["lockstep"] = "lockstep"
+    # compute time). realtime: the run is paced at 1x wall clock and a call's compute
+    # time is its round trip as it came (the controller's own latency and jitter; not
+    # reproducible run to run), the dress rehearsal of a hardware day
+    clock: Literal["lockstep", "realtime"] = "lockstep"
     timeout_s: PositiveFloat = 10.0  # s of wall time for a reply; then the run fails
 
     @field_validator("connect")

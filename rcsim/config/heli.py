@@ -22,7 +22,8 @@ from rcsim.config.base import (
     Strict,
     UserClass,
 )
-from rcsim.user_code import check_user_classes
+from rcsim.config.heli_room import check_room
+from rcsim.config.user_class import check_user_classes
 
 Vec4 = tuple[float, float, float, float]
 Weights11 = tuple[
@@ -391,7 +392,5 @@ class HeliScenario(ScenarioBase):
     def check(self, source: str) -> None:
         """A user's flight controller is imported and checked against its role; every
         start and reference stays in the flight room's geofence."""
-        from rcsim.beds.heli_reference import check_room
-
         check_user_classes(source, [(self.controller.user, "flight_controller", "controller.user")])
         check_room(self, source)

@@ -19,7 +19,7 @@ from rcsim.config.base import (
     Strict,
     UserClass,
 )
-from rcsim.user_code import check_user_classes
+from rcsim.config.user_class import check_user_classes
 
 RGB = tuple[
     Annotated[int, Field(ge=0, le=255)],

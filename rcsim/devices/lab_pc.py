@@ -50,9 +50,13 @@ class ComputeModel:
     failsafe_periods: int = 3
 
     @classmethod
-    def of(cls, section, *roles: str) -> ComputeModel:
+    def of(cls, section, *roles: str, link=None) -> ComputeModel:
         """The model for a pipeline of `roles` run one after the other on one thread
-        (a PTZ rig's patrol then its MPC): their lab means add, their variances too."""
+        (a PTZ rig's patrol then its MPC): their lab means add, their variances too.
+        `link` (a RemoteLink) on the real-time clock: each call's time is its round trip
+        to the controller's process, as it came (measured, speed ratio 1)."""
+        if link is not None and link.clock == "realtime":
+            return cls("measured", speed_ratio=1.0, failsafe_periods=section.failsafe_periods)
         times = [getattr(section.lab, r) for r in roles]
         return cls(
             section.model,
