@@ -74,7 +74,7 @@ def load_comparison(name_or_path: str | Path, overrides: dict | None = None) -> 
 
 def twin(spec: ComparisonSpec, log=print) -> dict:
     """The point-vehicle twin through the engine: its long histogram and κ per minute."""
-    from rcsim.beds.robot_field import bed_field, bed_sampler
+    from rcsim.beds.robot.field import bed_field, bed_sampler
 
     bed = load_scenario(spec.scenario)
     m, fs, period = bed.mcmc, bed.field, bed.navigation.T_nav

@@ -1,4 +1,4 @@
-"""The flight room as a safety envelope, every physics step (rcsim/beds/heli.py): the
+"""The flight room as a safety envelope, every physics step (rcsim/beds/heli/bed.py): the
 ceiling met when a climb gets there, a spell outside the fence counted once with its
 depth, a helicopter out of the room a failed run."""
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rcsim.beds import build_bed
-from rcsim.beds.heli import HelicopterCrashed
+from rcsim.beds.heli.bed import HelicopterCrashed
 from rcsim.config import load_scenario
 
 

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from rcsim.beds.heli import HeliBed
+from rcsim.beds.heli.bed import HeliBed
 from rcsim.config import load_scenario
 
 

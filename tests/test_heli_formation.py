@@ -7,7 +7,7 @@ import pytest
 
 from controllers.heli.formation import FollowReference, omega
 from controllers.heli.model import NX, HeliParams
-from rcsim.beds.heli import HeliBed
+from rcsim.beds.heli.bed import HeliBed
 from rcsim.config import ScenarioError, load_scenario, parse_scenario
 
 THESIS = HeliParams(kx=-0.5, ky=-0.4, kpsi=-5.0, bx=17.7, by=20.9, bz=17.8, bpsi=111.0)

@@ -10,7 +10,7 @@ from controllers.heli.ltv import LTVMPC, CondensedLTVMPC, SparseLTIMPC, ltv_conf
 from controllers.heli.model import NX, HeliParams, dynamics
 from controllers.heli.mpc import LTIMPC, MPCConfig
 from controllers.heli.trajectory import periodic
-from rcsim.beds.heli import HeliBed
+from rcsim.beds.heli.bed import HeliBed
 from rcsim.config import load_scenario
 from rcsim.paths import scenarios_dir
 

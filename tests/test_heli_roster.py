@@ -8,8 +8,8 @@ import os
 import numpy as np
 import pytest
 
-from rcsim.beds.heli import HeliBed
-from rcsim.beds.heli_craft import rest_height
+from rcsim.beds.heli.bed import HeliBed
+from rcsim.beds.heli.craft import rest_height
 from rcsim.config import ScenarioError, parse_scenario
 from rcsim.config.base import read_yaml
 from rcsim.devices.downwash import downwash_forces

@@ -157,7 +157,7 @@ def test_a_planner_that_stops_answering_stops_the_wheels_and_the_run_says_so():
 
 def test_a_helicopter_whose_commands_stop_comes_down_by_the_receiver_s_failsafe():
     from rcsim.beds import build_bed
-    from rcsim.beds.heli import HelicopterCrashed
+    from rcsim.beds.heli.bed import HelicopterCrashed
     from rcsim.config import load_scenario
 
     compute = {"model": "lab", "lab": {"flight_controller": {"mean_ms": 2500.0}}}

@@ -7,7 +7,7 @@ from conftest import configs
 from controllers.common.angles import wrap_angle
 from controllers.perception.blobs import BlobDetector
 from controllers.perception.pinhole import PinholeCamera
-from rcsim.beds.robot import random_starts
+from rcsim.beds.robot.bed import random_starts
 from rcsim.config import load_scenario
 from rcsim.devices.camera import RenderedCamera
 from rcsim.world import GLOBAL_EYE, EpuckWorld, epuck_geometry, platform_geometry

@@ -8,7 +8,7 @@ import yaml
 from rerun.chunk import RrdReader
 
 from controllers.epuck.dubins import shortest_path
-from rcsim.beds.robot import RobotBed, RobotLeftPlatform
+from rcsim.beds.robot.bed import RobotBed, RobotLeftPlatform
 from rcsim.cli import main
 from rcsim.config import load_scenario
 from rcsim.record import Recorder, recorded_entities

@@ -12,7 +12,7 @@ from controllers.mcmc.domains import Rectangle
 from controllers.mcmc.engine import Mission, simulate
 from controllers.mcmc.metrics import bin_index
 from controllers.mcmc.samplers import ChainState, HeadingBias, MCMCParams, RobotPlanner, Sampler
-from rcsim.beds.robot_field import FieldBed, bed_field, bed_sampler
+from rcsim.beds.robot.field import FieldBed, bed_field, bed_sampler
 from rcsim.config import ScenarioError, load_scenario, parse_scenario
 from rcsim.config.base import read_yaml
 from rcsim.world import platform_geometry

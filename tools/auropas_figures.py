@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from controllers.ptz.guidance import coverage, coverage_distance
-from rcsim.beds.auropas_maps import PatrolMaps, slp_histogram
+from rcsim.beds.auropas.maps import PatrolMaps, slp_histogram
 from rcsim.config import load_scenario
 from rcsim.engines import engine
 from rcsim.world import platform_geometry

@@ -32,7 +32,7 @@ from controllers.heli.ltv import LTVMPC, CondensedLTVMPC, SparseLTIMPC, ltv_conf
 from controllers.heli.model import NX, HeliParams, dynamics, euler, hover_linearisation
 from controllers.heli.mpc import LTIMPC, MPCConfig
 from controllers.heli.trajectory import periodic
-from rcsim.beds.heli import HeliBed
+from rcsim.beds.heli.bed import HeliBed
 from rcsim.config import load_scenario
 from rcsim.paths import scenarios_dir
 

@@ -67,7 +67,7 @@ def robot(duration: float) -> None:
 
 
 def heli(duration: float) -> None:
-    from rcsim.beds.heli_reference import flight_spec
+    from rcsim.beds.heli.spec import flight_spec
 
     base = load_scenario("heli_hover_lti", {"realism": "lab"})
     slow = {"python": f"{SLOW}:SlowFlight", "params": flight_spec(base).params}

@@ -29,7 +29,9 @@ class BedEntry:
 BEDS = {
     "robot": BedEntry("robot", SCHEMAS["robot"], "rcsim.beds:build_robot"),  # §4.5
     "heli": BedEntry("heli", SCHEMAS["heli"], "rcsim.beds:build_heli"),  # RCopterX, Ch. 6
-    "auropas": BedEntry("auropas", SCHEMAS["auropas"], "rcsim.beds.auropas:AuropasBed"),  # Ch. 5
+    "auropas": BedEntry(
+        "auropas", SCHEMAS["auropas"], "rcsim.beds.auropas.bed:AuropasBed"
+    ),  # Ch. 5
 }
 
 
@@ -37,18 +39,18 @@ def build_robot(scenario, recorder=None):
     """The random walk of Fig. 4.12, or a search of a field: Algorithm 3.1 on the robots
     (§4.5.3), a user's planner, or the walk with a field to measure."""
     if scenario.planner != "random_walk" or scenario.field is not None:
-        from rcsim.beds.robot_field import FieldBed
+        from rcsim.beds.robot.field import FieldBed
 
         return FieldBed(scenario, recorder)
-    from rcsim.beds.robot import RobotBed
+    from rcsim.beds.robot.bed import RobotBed
 
     return RobotBed(scenario, recorder)
 
 
 def build_heli(scenario, recorder=None):
     """One flight, or the horizon study when the scenario has a `sweep` section."""
-    from rcsim.beds.heli import HeliBed
-    from rcsim.beds.heli_horizon import HeliHorizonSweep
+    from rcsim.beds.heli.bed import HeliBed
+    from rcsim.beds.heli.horizon import HeliHorizonSweep
 
     return (HeliHorizonSweep if scenario.sweep else HeliBed)(scenario, recorder)
 

@@ -13,8 +13,6 @@ separation and contact figures.
 from __future__ import annotations
 
 import numpy as np
-import rerun as rr
-import rerun.blueprint as rrb
 
 from controllers.epuck.mcmc_planner import MCMCPlanner, separation
 from controllers.epuck.mcmc_planner import bed_sampler as sampler_for
@@ -24,7 +22,8 @@ from controllers.mcmc.engine import encode_fields
 from controllers.mcmc.fields import ExponentialSources, GaussianSources
 from controllers.mcmc.metrics import bin_index, kappa
 from controllers.mcmc.streams import ENV, normal, states
-from rcsim.beds.robot import RobotBed
+from rcsim.beds.robot.bed import RobotBed
+from rcsim.beds.robot.recording import FieldRecording
 from rcsim.config.robot import McmcSection, RobotScenario, field_positions
 
 __all__ = ["FieldBed", "bed_field", "bed_sampler"]
@@ -49,7 +48,7 @@ def bed_sampler(m: McmcSection, period: float, bounds):
     return sampler_for(make_config(MCMCPlanner, m.model_dump(mode="json"), "mcmc"), period, bounds)
 
 
-class FieldBed(RobotBed):
+class FieldBed(FieldRecording, RobotBed):
     """The robot bed with a field to search: every robot running Algorithm 3.1 (or 4.1,
     4.2, 4.4), a user's group planner, or the random walk."""
 
@@ -121,64 +120,6 @@ class FieldBed(RobotBed):
         d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
         d[np.diag_indices(self.n)] = np.inf
         self.min_gap = min(self.min_gap, float(d.min()))
-
-    # -- recording ---------------------------------------------------------------------
-    def _record_mcmc(self, t: float, y: np.ndarray) -> None:
-        rec = self.recorder
-        rec.set_time(t)
-        if self.field is None:
-            return
-        bx, by = self.grid
-        h = self.counts.reshape(bx, by).T[::-1].astype(float)
-        rec.log("mcmc/histogram", rr.Image((255 * h / max(h.max(), 1.0)).astype(np.uint8)))
-        if self.kappa_trace:
-            rec.log("mcmc/kappa_percent", rr.Scalars(100.0 * self.kappa_trace[-1][1]))
-        rec.log("mcmc/measurement", rr.Scalars(y))
-
-    def log_static(self) -> None:
-        super().log_static()
-        rec = self.recorder
-        if rec is None or self.field is None:
-            return
-        xmin, xmax, ymin, ymax = self.bounds
-        gx, gy = np.linspace(xmin, xmax, 97), np.linspace(ymin, ymax, 71)
-        X, Y = np.meshgrid(gx, gy, indexing="ij")
-        pts = np.stack([X.ravel(), Y.ravel()], -1)
-        c = np.clip(self.field(pts), 0.0, 1.0)
-        colours = np.stack([40 + 215 * c, 60 + 100 * c, 120 - 100 * c], -1).astype(np.uint8)
-        nx, ny = len(gx), len(gy)
-        idx = np.arange(nx * ny).reshape(nx, ny)
-        a, b, cc, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
-        tris = np.concatenate(
-            [np.stack([a, b, cc], -1).reshape(-1, 3), np.stack([a, cc, d], -1).reshape(-1, 3)]
-        )
-        rec.log(
-            "world/field",
-            rr.Mesh3D(
-                vertex_positions=np.c_[pts, np.full(len(pts), 0.0005)],
-                triangle_indices=tris,
-                vertex_colors=colours,
-            ),
-            static=True,
-        )
-        rec.log(
-            "world/field_maximum",
-            rr.Points3D([[*self.maximiser, 0.002]], radii=0.02, colors=[255, 255, 255]),
-            static=True,
-        )
-        names = [f"{n} (concentration, 0–1)" for n in self.world.names[: self.n]]
-        rec.log("mcmc/measurement", rr.SeriesLines(names=names), static=True)
-        rec.log("mcmc/kappa_percent", rr.SeriesLines(names="κ (% of X)"), static=True)
-
-    def side_views(self) -> list:
-        """Beside the platform over the field: the histogram, κ, the measurements, and
-        the robot bed's own."""
-        return [
-            rrb.Spatial2DView(origin="mcmc/histogram", name="histogram (Fig. 4.14)"),
-            rrb.TimeSeriesView(origin="mcmc/kappa_percent", name="κ (%)"),
-            rrb.TimeSeriesView(origin="mcmc/measurement", name="measured concentration"),
-            *super().side_views(),
-        ]
 
     # -- results -----------------------------------------------------------------------
     def planner_results(self) -> dict:

@@ -7,7 +7,7 @@ from __future__ import annotations
 from controllers.heli.formation import FollowReference, LeadReference
 from controllers.heli.pad import PadTransit
 from controllers.heli.roster import LEAD
-from rcsim.beds.heli_craft import Craft, rest_height
+from rcsim.beds.heli.craft import Craft, rest_height
 from rcsim.runner import Task
 
 

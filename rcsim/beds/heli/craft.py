@@ -54,7 +54,7 @@ class Craft:
         self.solve_ms: list[float] = []
         self.commands: list[np.ndarray] = []
         self.violations = 0
-        self.fence_spells: list = []  # its spells outside the fence (beds/heli.py FenceSpell)
+        self.fence_spells: list = []  # its spells outside the fence (beds/heli/bed.py FenceSpell)
 
     def pose(self) -> np.ndarray:
         """Ground truth (x, y, z, ψ)."""

@@ -7,7 +7,7 @@ import rerun.blueprint as rrb
 
 from controllers.heli.model import U_HIGH, U_LOW, tilt_limited
 from rcsim.bed import Bed
-from rcsim.beds.heli import HeliBed
+from rcsim.beds.heli.bed import HeliBed
 from rcsim.config.heli import HeliScenario
 from rcsim.record import Recorder, stats
 
