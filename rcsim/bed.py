@@ -112,6 +112,7 @@ class Bed:
         # A role served on the real-time clock paces the whole run at 1x wall clock.
         remote = getattr(scenario, "remote", None)
         links = [getattr(remote, f) for f in type(remote).model_fields] if remote else []
+        links = [x for v in links for x in (v.values() if isinstance(v, dict) else [v])]
         realtime = any(link is not None and link.clock == "realtime" for link in links)
         self.pacer: Pacer | None = Pacer() if realtime else None
 

@@ -403,7 +403,8 @@ def parser() -> argparse.ArgumentParser:
         "'A controller in its own process').",
     )
     serve.add_argument("spec", metavar="CLASS", help="module:Class or ./file.py:Class")
-    serve.add_argument("--role", required=True, choices=("planner", "flight_controller"))
+    serve.add_argument("--role", required=True,
+                       choices=("planner", "estimator", "flight_controller", "patrol"))  # fmt: skip
     serve.add_argument(
         "--listen", default="tcp/127.0.0.1:7447", help="the Zenoh locator to listen on"
     )

@@ -36,6 +36,7 @@ import json
 import os
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -54,10 +55,11 @@ def _records() -> dict[str, type]:
         from controllers.heli.model import HeliParams
         from controllers.heli.trajectory import FlatTrajectory
         from controllers.perception.blobs import BlobDetection
+        from controllers.ptz.coverage import Grid
 
         for cls in (HeliParams, BlobDetection, roles.RobotBedContext, roles.HeliContext,
                     roles.PatrolContext, FlatTrajectory, FencedReference, Geofence,
-                    Clip):  # fmt: skip
+                    Clip, Grid):  # fmt: skip
             RECORDS[cls.__name__] = cls
     return RECORDS
 
@@ -88,7 +90,10 @@ def encode(v: Any) -> Any:
     if isinstance(v, list | tuple):
         return [encode(x) for x in v]
     if isinstance(v, dict):
-        return {str(k): encode(x) for k, x in v.items()}
+        if all(isinstance(k, str) for k in v):
+            return {k: encode(x) for k, x in v.items()}
+        # other keys (an estimator's {robot: detection}) as pairs: JSON keys are strings
+        return {"$map": [[encode(k), encode(x)] for k, x in v.items()]}
     if dataclasses.is_dataclass(v) and type(v).__name__ in _records():
         fields = {f.name: encode(getattr(v, f.name)) for f in dataclasses.fields(v)}
         return {"$dc": type(v).__name__, "f": fields}
@@ -113,6 +118,11 @@ def decode(v: Any, where: str = "message") -> Any:
             return np.array(data, dtype=dtype).reshape(shape)  # a nested list
         except (KeyError, TypeError, ValueError, binascii.Error) as e:
             raise LinkError(f"{where}: not an array ({e})") from None
+    if "$map" in v:
+        try:
+            return {decode(k, f"{where} key"): decode(x, f"{where}[{k}]") for k, x in v["$map"]}
+        except (TypeError, ValueError) as e:
+            raise LinkError(f"{where}: not a list of [key, value] pairs ({e})") from None
     if "$dc" in v:
         cls = _records().get(v["$dc"])
         if cls is None or not isinstance(v.get("f"), dict):
@@ -246,8 +256,8 @@ class Calls:
                 f"{key}/result", zenoh.handlers.Callback(on_result, indirect=False)
             )
 
-    def _next(self, end: float, gone: threading.Event):
-        """The next reply, or None at `end` (monotonic) or when `gone` is set."""
+    def _next(self, end: float, gone: Callable[[], bool]):
+        """The next reply, or None at `end` (monotonic) or when `gone()`."""
         start = time.monotonic()
         while True:
             if self.spin:
@@ -257,7 +267,7 @@ class Calls:
             if sample is not None:
                 return sample
             now = time.monotonic()
-            if now > end or gone.is_set():
+            if now > end or gone():
                 return None
             if self.spin:
                 # A sleep, even of 0, costs ~0.1 ms here; a yield lets Zenoh's threads
@@ -270,7 +280,7 @@ class Calls:
                 self._ready.wait(0.02)
                 self._ready.clear()
 
-    def ask(self, message: dict, timeout: float, where: str, gone: threading.Event) -> dict:
+    def ask(self, message: dict, timeout: float, where: str, gone: Callable[[], bool]) -> dict:
         """`message` sent as call number `seq`; its reply (a LinkError when none comes in
         `timeout` s, or the controller answered an error)."""
         self.seq += 1
@@ -409,36 +419,54 @@ class Liveliness:
     """Whether the controller's process is there: the liveliness tokens on
     `<key>/alive/<pid>`, watched; once the hello's reply names the process, its token's
     end is the process' end (a killed process' token outlives it by Zenoh's lease, ~10 s,
-    so an earlier one's end on the same key is told apart)."""
+    so an earlier one's end on the same key is told apart).
+
+    The tokens' changes queue in Zenoh's channel and are read when asked: a liveliness
+    subscriber with a Python callback that is still declared at exit hangs the
+    interpreter's teardown (zenoh 1.x), and a run that fails may not close its link."""
 
     def __init__(self, sess, key: str):
-        self.seen = threading.Event()
-        self.gone = threading.Event()
-        self.pid: str | None = None
-        self._ended: set[str] = set()
-        self._sub = sess.liveliness().declare_subscriber(f"{key}/alive/*", self._on,
-                                                         history=True)  # fmt: skip
-
-    def _on(self, sample) -> None:
         import zenoh
 
-        pid = str(sample.key_expr).rsplit("/", 1)[-1]
-        if sample.kind == zenoh.SampleKind.PUT:
-            self._ended.discard(pid)
-            self.seen.set()
-            return
-        self._ended.add(pid)
-        if pid == self.pid:
-            self.gone.set()
+        self.seen = self.is_gone = False
+        self.pid: str | None = None
+        self._ended: set[str] = set()
+        self._sub = sess.liveliness().declare_subscriber(
+            f"{key}/alive/*", zenoh.handlers.FifoChannel(256), history=True
+        )
+
+    def _drain(self) -> None:
+        import zenoh
+
+        while (sample := self._sub.try_recv()) is not None:
+            pid = str(sample.key_expr).rsplit("/", 1)[-1]
+            if sample.kind == zenoh.SampleKind.PUT:
+                self._ended.discard(pid)
+                self.seen = True
+            else:
+                self._ended.add(pid)
+        if self.pid is not None and self.pid in self._ended:
+            self.is_gone = True
+
+    def gone(self) -> bool:
+        """Whether the process that answered the hello has ended."""
+        if not self.is_gone:
+            self._drain()
+        return self.is_gone
 
     def watch(self, pid) -> None:
         """The process that answered the hello."""
         self.pid = str(pid)
-        if self.pid in self._ended:
-            self.gone.set()
+        self._drain()
 
     def wait(self, timeout: float) -> bool:
-        return wait_for(self.seen, timeout)
+        """Whether a controller's token shows within `timeout` s."""
+        end = time.monotonic() + timeout
+        while True:
+            self._drain()
+            if self.seen or time.monotonic() > end:
+                return self.seen
+            time.sleep(0.02)
 
     def close(self) -> None:
         self._sub.undeclare()
@@ -457,7 +485,9 @@ def wait_for(event: threading.Event, timeout: float, step: float = 0.02) -> bool
 # (the state after the call, as the bed would read it of an object in its own process).
 PUBLISHED: dict[str, tuple[str, ...]] = {
     "planner": (),
+    "estimator": ("poses", "covariances"),
     "flight_controller": ("kind", "last_x", "mpc.plan_u", "mpc.plan_x"),
+    "patrol": ("index", "targets", "switches"),
 }
 
 

@@ -91,33 +91,35 @@ class RemoteController:
                     ) from None
                 time.sleep(0.2)
 
-    def _ask(self, message: dict) -> dict:
-        if self._alive.gone.is_set():
+    def _sent(self, send, message: dict) -> dict:
+        """`send(message, where)`'s reply; a LinkError that says so when the controller's
+        process has ended."""
+        if self._alive.gone():
             raise LinkError(f"{self.where}: the {self.role} controller's process ended")
         try:
-            return query(self._s, self.key, message, self.link.timeout_s,
-                         f"{self.where} ({self.role} at {self.link.connect})",
-                         spin=not self._ctx.serves)  # fmt: skip
+            return send(message, f"{self.where} ({self.role} at {self.link.connect})")
         except LinkError as e:
-            if self._alive.gone.is_set():
+            if self._alive.gone():
                 raise LinkError(
                     f"{self.where}: the {self.role} controller's process ended ({e})"
                 ) from None
             raise
 
+    def _ask(self, message: dict) -> dict:
+        def send(m: dict, where: str) -> dict:
+            return query(self._s, self.key, m, self.link.timeout_s, where,
+                         spin=not self._ctx.serves)  # fmt: skip
+
+        return self._sent(send, message)
+
     def _call(self, path: str, args: tuple):
         message = {"v": VERSION, "kind": "call", "path": path, "args": encode(list(args))}
-        if self._alive.gone.is_set():
-            raise LinkError(f"{self.where}: the {self.role} controller's process ended")
+
+        def send(m: dict, where: str) -> dict:
+            return self._calls.ask(m, self.link.timeout_s, where, self._alive.gone)
+
+        m = self._sent(send, message)
         where = f"{self.where} ({self.role} at {self.link.connect})"
-        try:
-            m = self._calls.ask(message, self.link.timeout_s, where, self._alive.gone)
-        except LinkError as e:
-            if self._alive.gone.is_set():
-                raise LinkError(
-                    f"{self.where}: the {self.role} controller's process ended ({e})"
-                ) from None
-            raise
         self._attrs = m.get("attrs", {})
         mirror(self._ctx.context, self.role, m.get("ctx", {}), f"{where}: {path}() reply")
         return decode(m.get("value"), f"{self.where}: {path}() result")
@@ -159,7 +161,7 @@ class RemoteController:
             return
         self.closed = True
         atexit.unregister(self.close)
-        if bye and not self._alive.gone.is_set():
+        if bye and not self._alive.gone():
             try:
                 query(self._s, self.key, {"v": VERSION, "kind": "bye"}, 2.0, self.where)
             except LinkError:

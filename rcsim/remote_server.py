@@ -45,27 +45,29 @@ def _error(text: str) -> dict:
 
 
 class SimTokens:
-    """The simulators' liveliness tokens on `<key>/sim/<pid>`: which are there, and since
-    when each one that ended has been gone."""
+    """The simulators' liveliness tokens on `<key>/sim/<pid>`: since when each one that
+    ended has been gone (read from Zenoh's channel when asked: rcsim/remote.py
+    Liveliness says why)."""
 
     GRACE = 1.0  # s a token must stay gone
 
     def __init__(self, sess, key: str):
         self._ended: dict[str, float] = {}  # pid: when its token ended
-        self._sub = sess.liveliness().declare_subscriber(f"{key}/sim/*", self._on)
-
-    def _on(self, sample) -> None:
-        pid = str(sample.key_expr).rsplit("/", 1)[-1]
-        if sample.kind == zenoh.SampleKind.DELETE:
-            self._ended[pid] = time.monotonic()
-        else:
-            self._ended.pop(pid, None)
+        self._sub = sess.liveliness().declare_subscriber(
+            f"{key}/sim/*", zenoh.handlers.FifoChannel(256)
+        )
 
     def gone(self, pid: str | None, since: float) -> bool:
         """Whether the simulator `pid` (None: any, for a hello that did not say) ended its
         token after `since` and over GRACE s ago."""
         now = time.monotonic()
-        return any(since < t < now - self.GRACE for p, t in list(self._ended.items())
+        while (sample := self._sub.try_recv()) is not None:
+            ended = str(sample.key_expr).rsplit("/", 1)[-1]
+            if sample.kind == zenoh.SampleKind.DELETE:
+                self._ended[ended] = now
+            else:
+                self._ended.pop(ended, None)
+        return any(since < t < now - self.GRACE for p, t in self._ended.items()
                    if pid is None or p == pid)  # fmt: skip
 
     def close(self) -> None:

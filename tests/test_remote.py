@@ -1,5 +1,6 @@
 """A controller in its own process over Zenoh (rcsim/remote.py): lockstep runs equal the
-in-process ones, and a process that dies, or serves another role, fails the run by name."""
+in-process ones in every role, the real-time clock paces the run, and a process that
+dies, or serves another role, fails the run by name."""
 
 import signal
 import subprocess
@@ -58,6 +59,38 @@ def test_a_flight_controller_in_its_own_process_flies_the_in_process_run_in_lock
     here.pop("timing")
     there.pop("timing")
     assert there == here and there["status"] == "completed" and there["rms_cm"]["z"] > 0
+
+
+def _serve_keyed(spec: str, role: str, port: int, key: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "rcsim.cli", "controller", "serve", spec, "--role", role,
+         "--listen", f"tcp/127.0.0.1:{port}", "--key", key],
+        stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+
+
+def test_an_estimator_and_two_patrols_in_their_own_processes_run_as_in_process():
+    base = {"duration": 6.0, "compute": {"model": "lab"}}
+    here = build_bed(load_scenario("ptz_patrol_rlp", base)).run(progress=False)
+    servers = [
+        _serve_keyed("controllers.epuck.association:EKFTracker", "estimator", 7478, "t/est"),
+        _serve_keyed("controllers.ptz.patrol:RLPPatrol", "patrol", 7479, "t/cam1"),
+        _serve_keyed("controllers.ptz.patrol:RLPPatrol", "patrol", 7480, "t/cam2"),
+    ]
+    try:
+        link = {port: {**_remote(port), "key": key}
+                for port, key in ((7478, "t/est"), (7479, "t/cam1"), (7480, "t/cam2"))}  # fmt: skip
+        remote = {"estimator": link[7478], "patrol": {"cam1": link[7479], "cam2": link[7480]}}
+        there = build_bed(load_scenario("ptz_patrol_rlp", {**base, "remote": remote})).run(
+            progress=False
+        )
+        assert [s.wait(timeout=20) for s in servers] == [0, 0, 0]
+    finally:
+        for s in servers:
+            s.kill()
+    here.pop("timing")
+    there.pop("timing")
+    assert there == here and there["status"] == "completed"
 
 
 def test_the_real_time_clock_paces_the_run_and_takes_the_round_trip_as_compute_time():
@@ -167,6 +200,8 @@ def test_messages_round_trip_arrays_and_records_and_refuse_garbage():
     assert decode(nested).tolist() == [[1, 2], [3, 4]]
     big_endian = {"$nd": "P/AAAAAAAAA=", "dtype": ">f8", "shape": [1]}
     assert decode(big_endian).tolist() == [1.0]
+    used = {0: 2, 3: 1}  # an estimator's {robot: detection}: int keys survive
+    assert decode(loads(dumps({"v": 1, "x": encode(used)}), "m")["x"]) == used
     with pytest.raises(LinkError, match=r"x: not an array"):
         decode({"$nd": "P/AAAAAAAA", "dtype": "<f8", "shape": [1]}, "x")  # 7 bytes
     with pytest.raises(LinkError, match="not a JSON message"):

@@ -16,11 +16,12 @@ from controllers.ptz.patrol import SLPConfig, TrackConfig
 from rcsim.config.base import (
     NonNegFloat,
     PositiveFloat,
+    RemoteLink,
     ScenarioError,
     Strict,
     UserClass,
 )
-from rcsim.config.robot import RandomWalkSection, RobotScenario
+from rcsim.config.robot import RandomWalkSection, RobotRemote, RobotScenario
 from rcsim.config.user_class import check_user_classes
 
 Unit = Annotated[float, Field(ge=0, le=1)]
@@ -160,6 +161,14 @@ class TrackSection(Strict):
     speed: PositiveFloat = TrackConfig.speed  # m/s on the ground: ~0.5 deg/s, within 1 deg/s
 
 
+class AuropasRemote(RobotRemote):
+    """AuRoPaS' roles in processes of their own (rcsim/remote.py): the robots' pose
+    estimator, and a rig's patrol strategy by rig name (one process a rig: each serves
+    one object; give each its own `key`)."""
+
+    patrol: dict[str, RemoteLink] = {}
+
+
 class AuropasScenario(RobotScenario):
     """AuRoPaS (thesis Ch. 5): two PTZ rigs patrol the robot platform, e-pucks evade."""
 
@@ -177,12 +186,21 @@ class AuropasScenario(RobotScenario):
     grid: GridSection = GridSection()
     importance: ImportanceSection = ImportanceSection()
     evaders: EvaderSection = EvaderSection()
+    remote: AuropasRemote = AuropasRemote()  # type: ignore[assignment]
 
     @model_validator(mode="after")
     def _names(self) -> AuropasScenario:
         names = [r.name for r in self.rigs]
         if len(set(names)) != len(names):
             raise ValueError("rigs: names must differ")
+        if self.remote.planner is not None:
+            raise ValueError("remote.planner: AuRoPaS' robots are evaders with no planner role")
+        for name in self.remote.patrol:
+            if name not in names:
+                raise ValueError(f"remote.patrol.{name}: no rig of that name (rigs: {names})")
+        keys = [link.key for link in self.remote.patrol.values()]
+        if len(set(keys)) != len(keys):
+            raise ValueError("remote.patrol: each rig's link needs its own key")
         if (self.strategy == "track") != (self.track is not None):
             raise ValueError("track: the section goes with strategy: track, and only with it")
         return self

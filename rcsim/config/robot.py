@@ -232,6 +232,7 @@ class RobotRemote(Strict):
     """The robot bed's roles that run in a process of their own (rcsim/remote.py)."""
 
     planner: RemoteLink | None = None
+    estimator: RemoteLink | None = None
 
 
 class RobotScenario(ScenarioBase):

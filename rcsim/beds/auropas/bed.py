@@ -138,8 +138,9 @@ class AuropasBed(AuropasRecording, RobotBed):
         mujoco.mj_forward(self.world.model, self.world.data)
         T = s.encoder.period
         for i, rig in enumerate(self.rigs):  # the surveillance PC: patrol, then MPC (5.5)
+            link = s.remote.patrol.get(rig.name)  # on the real-time clock: the whole loop's time
             rig.pc = self.thread(LabThread(
-                "ptz", T, ComputeModel.of(s.compute, "patrol", "ptz_mpc"),
+                "ptz", T, ComputeModel.of(s.compute, "patrol", "ptz_mpc", link=link),
                 np.random.default_rng([s.seed, 33, i]), name=rig.name, grid=self.dt,
             ))  # fmt: skip
         self.loop.tasks += [
@@ -223,7 +224,7 @@ class AuropasBed(AuropasRecording, RobotBed):
             )
             # The shipped strategies load through the same path as a user's.
             rig.strategy = build(patrol_spec(s), "patrol", "strategy", ctx, s.encoder.period,
-                                 name=rig.name)  # fmt: skip
+                                 name=rig.name, link=s.remote.patrol.get(rig.name))  # fmt: skip
             self.track(rig.strategy)
 
     # -- tasks ---------------------------------------------------------------------------

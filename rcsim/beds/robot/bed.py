@@ -147,11 +147,11 @@ class RobotBed(RobotRecording, Bed):
         self.start_guess = guess
         # The shipped controllers load as a user's do (rcsim/user_code.py): one path.
         self.tracker = build(estimator_spec(s), "estimator", "estimator", self.context(),
-                             1.0 / s.camera.fps)  # fmt: skip
+                             1.0 / s.camera.fps, link=s.remote.estimator)  # fmt: skip
         self.track(self.tracker)
         frame = 1.0 / s.camera.fps
         self.estimator_pc = LabThread(
-            "estimator", frame, ComputeModel.of(s.compute, "estimator"),
+            "estimator", frame, ComputeModel.of(s.compute, "estimator", link=s.remote.estimator),
             np.random.default_rng([s.seed, 31]), supersedes=False, grid=self.dt,
         )  # fmt: skip
         self._estimate = np.array(self.tracker.poses, dtype=float)  # before its first result
