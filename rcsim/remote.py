@@ -175,12 +175,23 @@ def session(listen: str | None = None, connect: str | None = None):
     return zenoh.open(conf)
 
 
+def pause(waited: float) -> None:
+    """Between two looks at a Zenoh channel, `waited` s into the wait: the core yielded
+    for the first 2 ms (a sleep, even of 0, costs ~0.1 ms here, and a busy spin on two
+    cores stalls Zenoh's own threads for a scheduler slice), then sleeps of 50 µs, and
+    of 2 ms after a second (an idle controller process)."""
+    if waited < 0.002:
+        os.sched_yield()
+    else:
+        time.sleep(0.00005 if waited < 1.0 else 0.002)
+
+
 def query(sess, key: str, message: dict, timeout: float, where: str, spin: bool = False) -> dict:
     """One request on `key`, its one reply (a LinkError when none comes in `timeout` s,
     or the other side answered an error).
 
-    `spin`: the reply is polled for in Zenoh's channel (which needs no GIL) with sleeps of
-    0 then 50 µs: the fastest, for a process that serves nothing meanwhile. Otherwise it
+    `spin`: the reply is polled for in Zenoh's channel (which needs no GIL, `pause`
+    between looks): the fastest, for a process that serves nothing meanwhile. Otherwise it
     lands by callback and this thread waits in short waits that free the GIL, so a
     context query of the controller's is answered on Zenoh's thread at once (a polling
     thread holds the GIL up to the interpreter's 5-ms switch interval). Both let Ctrl-C
@@ -200,7 +211,7 @@ def query(sess, key: str, message: dict, timeout: float, where: str, spin: bool 
             waited = time.perf_counter() - start
             if waited > timeout + 1.0:
                 raise LinkError(f"{where}: no reply on {key!r} within {timeout:g} s")
-            time.sleep(0.0 if waited < 0.002 else 0.00005)
+            pause(waited)
         return _reply(reply, timeout, where)
     got: list = []
     done = threading.Event()
@@ -230,8 +241,8 @@ class Calls:
     """The simulator's end of a role's calls: each published on `<key>/call`, numbered,
     its reply taken from `<key>/result` (a late reply of an earlier call passed over).
 
-    `spin`: the reply is polled for in Zenoh's channel (which needs no GIL), yielding the
-    core between looks for 2 ms, then with sleeps of 50 µs: the fastest. Otherwise it
+    `spin`: the reply is polled for in Zenoh's channel (which needs no GIL, `pause`
+    between looks): the fastest. Otherwise it
     lands by callback and this thread waits in short waits that free the GIL, so a
     context query of the controller's is answered on Zenoh's thread at once (a polling
     thread keeps the GIL up to the interpreter's 5-ms switch interval)."""
@@ -270,12 +281,7 @@ class Calls:
             if now > end or gone():
                 return None
             if self.spin:
-                # A sleep, even of 0, costs ~0.1 ms here; a yield lets Zenoh's threads
-                # have the core (a busy spin on two cores stalls them for a time slice)
-                if now - start > 0.002:
-                    time.sleep(0.00005)
-                else:
-                    os.sched_yield()
+                pause(now - start)
             else:
                 self._ready.wait(0.02)
                 self._ready.clear()

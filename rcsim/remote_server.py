@@ -30,6 +30,7 @@ from rcsim.remote import (
     encode,
     loads,
     mirrored,
+    pause,
     published,
     resolve,
     session,
@@ -209,12 +210,7 @@ def serve(spec: str, role: str, listen: str, key: str | None, keep: bool,
                     if not keep:
                         break
                     served = Served(spec, role, sess, key, timeout)
-            # A run's next call comes within a period: poll fast for a while, then slower
-            idle = now - busy
-            if idle > 0.002:  # a sleep, even of 0, costs ~0.1 ms here: yield first
-                time.sleep(0.00005 if idle < 1.0 else 0.002)
-            else:
-                os.sched_yield()
+            pause(now - busy)  # a run's next call comes within a period: fast, then slower
         if stop["signal"] is not None:
             print(f"rcsim controller: {stop['signal']}, stopping", file=sys.stderr)
             code = 143 if stop["signal"] == "SIGTERM" else 130

@@ -1,8 +1,7 @@
-"""What a heli scenario asks the lab PC to fly, and with which MPCs (thesis §6.5).
-
-The scenario's reference section becomes a flat-output trajectory table at the
-controller's period; its controller section the shipped flight controller's params
-(controllers/heli/flight.py MPCFlight), or the user's class.
+"""What a heli scenario asks to fly with, and on (thesis §6.5): its controller section
+as the shipped flight controller's params (controllers/heli/flight.py MPCFlight), or the
+user's class; its plant section as the airframe each helicopter flies. (The reference
+table and the geofence are the scenario's load-time part: rcsim/config/heli_room.py.)
 """
 
 from __future__ import annotations
