@@ -56,12 +56,14 @@ class ComparisonSpec(Strict):
     twin_runs: Annotated[int, Field(ge=1)] = 200
     twin_long_steps: Annotated[int, Field(ge=1)] = 4218  # Fig. 4.14 left, per vehicle
     minutes: list[PositiveFloat] = [5.0, 10.0, 20.0, 30.0]  # Fig. 4.15 left
+    # The bed runs' imperfections (None: the scenario's own); the twin has none.
+    realism: Literal["ideal", "lab"] | None = None
 
 
 def load_comparison(name_or_path: str | Path, overrides: dict | None = None) -> ComparisonSpec:
     path, data = read_yaml(name_or_path, overrides)
     spec = validate(ComparisonSpec, data, str(path))
-    bed = load_scenario(spec.scenario)
+    bed = load_scenario(spec.scenario, {"realism": spec.realism})
     if bed.testbed != "robot" or bed.planner != "mcmc" or bed.field is None:
         raise ScenarioError(f"{path}: scenario: {spec.scenario!r} is not a robot-bed MCMC run")
     duration = spec.duration or bed.duration
@@ -115,17 +117,19 @@ def bed_runs(spec: ComparisonSpec, out: Path, engine=None, log=print) -> list[di
     """The bed's runs through the scenario sweep (resumable), their summaries."""
     from rcsim.scenario_sweep import run_one, sweep_scenario
 
+    grid = {} if spec.realism is None else {"realism": [spec.realism]}
     sweep_scenario(
         spec.scenario,
         out / "bed",
         spec.runs,
         spec.seed,
         spec.duration,
-        {},
+        grid,
         engine or ProcessEngine(run_one),
         log,
     )
-    files = [out / "bed" / "base" / f"seed_{spec.seed + k}.json" for k in range(spec.runs)]
+    setting = "base" if spec.realism is None else f"realism={spec.realism}"
+    files = [out / "bed" / setting / f"seed_{spec.seed + k}.json" for k in range(spec.runs)]
     return [json.loads(f.read_text()) for f in files]
 
 
@@ -142,7 +146,7 @@ def compare(spec: ComparisonSpec, out: Path, engine=None, log=print) -> dict:
     bed_summaries = bed_runs(spec, out, engine, log)
     done = [s for s in bed_summaries if s["status"] == "completed"]
     tw = twin(spec, log)
-    bed = load_scenario(spec.scenario)
+    bed = load_scenario(spec.scenario, {"realism": spec.realism})
     bins, xi = tuple(bed.field.bins), bed.field.xi
     coarse = tuple(bed.field.kappa_bins)
     tables = {}
@@ -156,6 +160,7 @@ def compare(spec: ComparisonSpec, out: Path, engine=None, log=print) -> dict:
     result = {
         "comparison": spec.name,
         "scenario": spec.scenario,
+        "realism": spec.realism or bed.realism,
         "bed_runs": len(bed_summaries),
         "bed_completed": len(done),
         "bed_robot_contacts": int(np.sum(contacts)) if contacts else None,

@@ -67,3 +67,19 @@ def test_a_reference_window_holds_the_end_point():
     assert xr.shape == (19, NX) and ur.shape == (18, 4)
     assert np.allclose(xr[-1, :4], traj.w[-1]) and np.allclose(xr[-5:, 4:8], 0)
     assert np.allclose(ur[-1], [0, 0, 9.81 / 17.8, 0])
+
+
+def test_a_reference_between_samples_is_read_between_them():
+    """A controller's state is at the pose's exposure plus the command's delay, seldom on
+    a sample: the reference there is linear between the neighbouring samples."""
+    traj = periodic("circle", (0, 0, 1), 0.5, 4.0, 1.0, 1.0, 0.02)
+    k, a = 150, 0.3
+    t = (k + a) * 0.02
+    assert np.allclose(traj.setpoint(t), (1 - a) * traj.w[k] + a * traj.w[k + 1])
+    assert not np.allclose(traj.setpoint(t), traj.w[k])  # it moves between them
+    xr, ur = traj.window(THESIS, t, 18)
+    x0, u0 = traj.window(THESIS, k * 0.02, 18)
+    x1, u1 = traj.window(THESIS, (k + 1) * 0.02, 18)
+    assert np.allclose(xr, (1 - a) * x0 + a * x1) and np.allclose(ur, (1 - a) * u0 + a * u1)
+    assert np.allclose(traj.setpoint(-1.0), traj.w[0])  # held before the start
+    assert np.allclose(traj.setpoint(traj.duration + 0.013), traj.w[-1])  # and after the end

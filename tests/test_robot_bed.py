@@ -205,6 +205,36 @@ def test_a_crowd_of_twenty_walks_without_a_touch_a_swap_or_an_abort():
     assert out["robots_removed"] == 0
     per = out["per_robot"]  # every track keeps its robot: each found in most frames
     assert all(r["missed_frames"] < 0.1 * out["perception"]["frames"] for r in per.values())
+    sep = out["separation"]  # the crowd's closest approach, against its walk's guarantee
+    assert sep["guaranteed_cm"] == 16.0 and sep["robot_diameter_cm"] < sep["min_seen_cm"]
+    assert set(sep["closest_pair"]) <= set(per) and 0.0 <= sep["closest_at_s"] <= 90.0
+    assert sep["below_guarantee"] == (sep["min_seen_cm"] < 16.0)
+
+
+def test_a_closest_approach_below_the_guarantee_is_named_in_the_headline():
+    """A walk that asks 60 cm between robots started 15 cm apart: they may part but start
+    inside it, so the closest approach is below the guarantee, with its pair and time."""
+    s = load_scenario("epuck_random_walk", {"duration": 8.0, "perception": False,
+                                            "random_walk": {"clearance": 0.6}})  # fmt: skip
+    bed = RobotBed(s)
+    out = bed.run(progress=False)
+    sep = out["separation"]
+    assert sep["below_guarantee"] and sep["min_seen_cm"] < 60.0 == sep["guaranteed_cm"]
+    a, b = sep["closest_pair"]
+    head = bed.headline_figures(out)
+    assert f"BELOW the guarantee of 60.0 cm, {a}–{b} at t = {sep['closest_at_s']} s" in head
+    # The pair and time are the run's: the closest pair of the starts, at the first look.
+    p = bed.start_guess[:, :2]
+    assert sep["min_seen_cm"] == pytest.approx(100 * min(
+        np.hypot(*(p[i] - p[j])) for i in range(len(p)) for j in range(i)), abs=3.0)  # fmt: skip
+
+
+def test_the_lab_profile_fills_only_the_planner_sections_a_scenario_runs():
+    """`realism: lab` on an MCMC scenario: the profile's random-walk clearance stays out
+    (it refused to load before: `random_walk.step: Field required`); the walk keeps it."""
+    mcmc = load_scenario("epuck_mcmc", {"realism": "lab"})
+    assert mcmc.random_walk is None and mcmc.camera.width == 640 and mcmc.planner == "mcmc"
+    assert load_scenario("epuck_crowd").random_walk.clearance == 0.16
 
 
 def test_a_robot_leaving_under_the_mcmc_planner_ends_its_chain_not_the_run():

@@ -47,19 +47,23 @@ HOVER_S, STEADY_S = 60.0, 10.0
 
 
 def overrides(values: dict, seed: int) -> dict:
-    """A particle as the scenario's values (beneath them the `lab` profile's)."""
+    """A particle as the scenario's values (beneath them the `lab` profile's), flown by
+    the thesis' LTI weights (SPEC §4): the hardware's figures are theirs, whatever the
+    shipped controller's weights."""
+    from controllers.heli.mpc import THESIS_LTI_Q, THESIS_LTI_R
     from rcsim.world import heli_plant_values
 
     gain_bx = heli_plant_values()["gain_bx"]
     return {
         "realism": "lab",
         "seed": seed,
+        "controller": {"lti_weights": {"Q": list(THESIS_LTI_Q), "R": list(THESIS_LTI_R)}},
         "plant": {
             "flybar_frequency": values["flybar_frequency"],
             "cyclic_phase": values["cyclic_phase"],
             "gain_bx_backward": values["backward_ratio"] * gain_bx,
         },
-        "disturbance": {"force_std": values["force_std"]},
+        "disturbance": {k: values[k] for k in ("force_std", "vertical_ratio") if k in values},
     }
 
 

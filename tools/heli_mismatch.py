@@ -12,12 +12,17 @@ and prints one row a flight (docs/heli.md's tables):
 
 `--realism lab` flies under the lab profile (its per-seed airframe draw beneath the
 case's values; the gains scale the profile's own, its weaker backward cyclic too), over
-`--seeds` seeds (the worst seed's row). A hover's RMS is its steady part, from 10 s on
-(it starts at rest in the air with its integrators empty, which no hardware hover does);
-the start's largest error is its own column. `--thesis-ltv` flies the thesis' LTV weights
-instead of the shipped ones (no z integrator, R = 2): the named baseline of the table.
+`--seeds` seeds (the worst seed's row). `--posterior FILE` flies every cell once a
+particle of that attitude posterior (scenarios/priors/…json: flybar, cyclic phase,
+backward cyclic, turbulence), beneath the case's mass and gains, and gives the worst
+particle's row and the posterior mass of the particles that hold. A hover's RMS is its
+steady part, from 10 s on (it starts at rest in the air with its integrators empty, which
+no hardware hover does); the start's largest error is its own column. `--thesis-ltv`
+flies the thesis' LTV weights instead of the shipped ones (no z integrator, R = 2): the
+named baseline of the table.
 
     python tools/heli_mismatch.py [--cases corners] [--realism lab] [--seeds 3] [--thesis-ltv]
+        [--posterior priors/mcx2_attitude_posterior.json] [--workers 2]
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
@@ -93,15 +99,63 @@ def fly(name: str, seconds: float, over: dict) -> dict:
     return s
 
 
-def row(label: str, case: str, runs: list[dict]) -> str:
-    """The worst run's figures (by its largest axis), and whether every run holds."""
+def _fly(job: tuple) -> dict:
+    name, seconds, over = job
+    s = fly(name, seconds, over)
+    return {k: s.get(k) for k in ("rms_cm", "rms_yaw_rad", "status", "start_cm")}
+
+
+def holds(s: dict) -> bool:
+    return (s["status"] == "completed" and max(s["rms_cm"].values()) < 2.0
+            and np.degrees(s["rms_yaw_rad"]) < 5.0)  # fmt: skip
+
+
+def row(label: str, case: str, runs: list[dict], weights=None) -> str:
+    """The worst run's figures (by its largest axis), whether every run holds and, over a
+    posterior's particles, the posterior mass of those that do."""
     worst = max(runs, key=lambda s: max(s["rms_cm"].values()) if s["rms_cm"]["x"] else 1e9)
     r, yaw = worst["rms_cm"], np.degrees(worst["rms_yaw_rad"])
-    ok = all(max(s["rms_cm"].values()) < 2.0 and np.degrees(s["rms_yaw_rad"]) < 5.0
-             and s["status"] == "completed" for s in runs)  # fmt: skip
-    start = max(s.get("start_cm", 0.0) for s in runs)
+    ok = all(holds(s) for s in runs)
+    start = max(s.get("start_cm") or 0.0 for s in runs)
+    mass = ""
+    if weights is not None:
+        mass = f" {sum(w for s, w in zip(runs, weights, strict=True) if holds(s)):.2f} |"
     return (f"| {label} | {case} | {r['x']:.2f} | {r['y']:.2f} | {r['z']:.2f} | {yaw:.2f} | "
-            f"{'yes' if ok else '**no**'} | {start:.1f} |")  # fmt: skip
+            f"{'yes' if ok else '**no**'} | {start:.1f} |{mass}")  # fmt: skip
+
+
+def particles(path: str | None) -> tuple[list[dict], list[float] | None]:
+    """Each particle of an attitude posterior as scenario values (beneath a case's), and
+    its weight; one empty set without a posterior."""
+    if path is None:
+        return [{}], None
+    from rcsim.config.heli import attitude_posterior
+
+    post = attitude_posterior(path)
+    out = []
+    for values in post.particles:
+        v = dict(zip(post.names, map(float, values), strict=True))
+        out.append({"plant": {"flybar_frequency": v["flybar_frequency"],
+                              "cyclic_phase": v["cyclic_phase"]},
+                    "backward_ratio": v["backward_ratio"],
+                    "disturbance": {k: v[k] for k in ("force_std", "vertical_ratio")
+                                    if k in v}})  # fmt: skip
+    return out, [float(w) for w in post.weights]
+
+
+def overrides(realism: str, seed: int, plant: dict, controller: dict, particle: dict) -> dict:
+    """One flight's scenario values: the case's airframe over the particle's attitude (its
+    backward cyclic as a ratio to the case's forward gain)."""
+    from rcsim.world import heli_plant_values
+
+    over = {"realism": realism, "seed": seed, "controller": controller,
+            "plant": {**particle.get("plant", {}), **plant}}  # fmt: skip
+    if "backward_ratio" in particle:
+        gain_bx = plant.get("gain_bx", heli_plant_values()["gain_bx"])
+        over["plant"]["gain_bx_backward"] = particle["backward_ratio"] * gain_bx
+    if "disturbance" in particle:
+        over["disturbance"] = particle["disturbance"]
+    return over
 
 
 def main() -> None:
@@ -110,25 +164,35 @@ def main() -> None:
     ap.add_argument("--realism", choices=("ideal", "lab"), default="ideal")
     ap.add_argument("--seeds", type=int, default=1, help="seeds 0 … n − 1 a cell")
     ap.add_argument("--thesis-ltv", action="store_true", help="the thesis' LTV weights")
+    ap.add_argument("--posterior", help="an attitude posterior: every cell over its particles")
+    ap.add_argument("--workers", type=int, default=1, help="flights at once")
     args = ap.parse_args()
-    print(f"realism {args.realism}, seeds 0–{args.seeds - 1}, the worst seed's row")
+    draws, weights = particles(args.posterior)
+    over = f", each of {args.posterior}'s {len(draws)} particles" if args.posterior else ""
+    print(f"realism {args.realism}, seeds 0–{args.seeds - 1}{over}, the worst run's row")
+    extra = " posterior mass held |" if weights else ""
     print("| flight | plant | x | y | z (cm RMS) | heading (° RMS) | within 2 cm / 5° | "
-          "start: largest error (cm) |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|")
+          "start: largest error (cm) |" + extra)  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|" + ("---|" if weights else ""))
     airframes = cases(args.cases, args.realism)
+    cells = []
     for label, name, controller, seconds in FLIGHTS[args.cases]:
         if args.thesis_ltv and "LTI" not in label:
             controller = {**controller, "ltv_weights": THESIS_LTV}
-        for case, plant in airframes.items():
-            runs = [fly(name, seconds, {"realism": args.realism, "seed": seed,
-                                        "plant": plant, "controller": controller})
-                    for seed in range(args.seeds)]  # fmt: skip
-            print(row(label, case, runs), flush=True)
+        cells += [(label, case, name, seconds, plant, controller)
+                  for case, plant in airframes.items()]  # fmt: skip
     if args.cases == "corners":
-        for label, name, seconds in TRACKS:
-            runs = [fly(name, seconds, {"realism": args.realism, "seed": seed})
-                    for seed in range(args.seeds)]  # fmt: skip
-            print(row(label, "model", runs), flush=True)
+        cells += [(label, "model", name, seconds, {}, {}) for label, name, seconds in TRACKS]
+    jobs = [(name, seconds, overrides(args.realism, seed, plant, controller, d))
+            for _, _, name, seconds, plant, controller in cells
+            for d in draws for seed in range(args.seeds)]  # fmt: skip
+    with ProcessPoolExecutor(args.workers) as pool:
+        results = iter(pool.map(_fly, jobs))
+        for label, case, *_ in cells:
+            runs = [next(results) for _ in range(len(draws) * args.seeds)]
+            mass = None if weights is None else [w / args.seeds for w in weights
+                                                 for _ in range(args.seeds)]  # fmt: skip
+            print(row(label, case, runs, mass), flush=True)
 
 
 if __name__ == "__main__":

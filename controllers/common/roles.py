@@ -141,6 +141,7 @@ class HeliContext:
     u_low: np.ndarray  # (4,) stick limits u_x, u_y, u_z, u_ψ
     u_high: np.ndarray
     delay: float = 0.0  # s from the pose's exposure to the command's DSM2 frame (known)
+    latency: float = 0.0  # s from the pose's exposure to step()'s t (its arrival, known)
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ controller starts from the old one's plan (the LTV MPC takes it as its nominal).
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -42,12 +43,16 @@ class FlightController:
         timeline: Timeline,
         blend: float = 1.0,
         delay: float = 0.0,
+        latency: float = 0.0,
     ):
         if not timeline or timeline[0][0] != 0.0:
             raise ValueError("the controller timeline starts at t = 0")
         self.p, self.trajectory, self.period = params, trajectory, estimator.period
         self.kf_config = estimator
         self.timeline, self.blend, self.delay = timeline, blend, delay
+        # step()'s t is the pose's arrival; its state is at the exposure, `latency` before,
+        # and predicted over `delay` to when the command acts: the reference is read there.
+        self.latency, self.lead = latency, delay - latency
         self._f = dynamics(params)
         self._make_lti = make_lti
         self.lti: dict[int, SetpointMPC] = {}
@@ -70,6 +75,10 @@ class FlightController:
         self.integrators = np.zeros(3)
         self.last_x = self.kf.state(self.integrators)  # the state of the last solve
         self.u_last = np.array([0.0, 0.0, self.p.hover_uz, 0.0])
+        # The commands still in flight when a pose comes: (when it acts, u), oldest first.
+        self.sent: deque[tuple[float, np.ndarray]] = deque(
+            maxlen=math.ceil(self.delay / self.period) + 2
+        )
         self.kind = self.timeline[0][1]
         self.mpc = self._mpc(self.kind, float(pose[3]))
         # The controller being blended out, after a switch.
@@ -105,7 +114,8 @@ class FlightController:
         return kind
 
     def _solve(self, kind: str, mpc, x: np.ndarray, t: float) -> np.ndarray:
-        """One solve of an LTI (set point) or LTV (window) MPC at state x."""
+        """One solve of an LTI (set point) or LTV (window) MPC at state x, which is the
+        helicopter's at time t."""
         if kind == "lti":
             return mpc.solve(x, self.trajectory.setpoint(t + self.period))
         return mpc.solve(x, *self.trajectory.window(self.p, t, mpc.c.horizon))
@@ -116,9 +126,9 @@ class FlightController:
         self.t_last = t
         self.kf.update(pose, periods)
         x = self.kf.state(self.integrators)
-        if self.delay > 0:  # the state when this command takes effect; the last one acts till then
-            x = x + self.delay * np.array(self._f(x, self.u_last, x[:3])).ravel()
-            x[8:] = self.integrators
+        at = t + self.lead  # when this command acts: the time of x once predicted
+        if self.delay > 0:
+            x = self._predict(x, at - self.delay, at)
         self.last_x = x
         kind = self.kind_at(t)
         mpc = self._mpc(kind, x[3])
@@ -129,18 +139,42 @@ class FlightController:
                 self.previous, self.switched_at = (self.kind, self.mpc), t
                 self.switches += 1
             self.kind, self.mpc = kind, mpc
-        u = self._solve(kind, mpc, x, t)
+        u = self._solve(kind, mpc, x, at)
         alpha = (t - self.switched_at) / self.blend if self.blend > 0 else 1.0
         if self.previous is not None and alpha < 1.0:
             old_kind, old = self.previous
-            u = (1.0 - alpha) * self._solve(old_kind, old, x, t) + alpha * u
+            u = (1.0 - alpha) * self._solve(old_kind, old, x, at) + alpha * u
         else:
             self.previous = None
         # (6.6): ẋ_int = k_i (x_I − x_ref), Euler over one period.
-        ref = self.trajectory.setpoint(t)
+        ref = self.trajectory.setpoint(at)
         self.integrators += periods * self.period * self.p.ki * (x[:3] - ref[:3])
         self.u_last = u
+        if self.delay > 0:
+            self.sent.append((at, u))
         return u
+
+    def _predict(self, x: np.ndarray, start: float, end: float) -> np.ndarray:
+        """The state x at `start` (the pose's exposure) carried to `end` by the model (6.5)
+        under the commands sent before, each from when it acts: the delay compensation.
+        One Euler step a command (≤ one period: the model's fastest time constant is
+        0.2 s, §6.5)."""
+        u = np.array([0.0, 0.0, self.p.hover_uz, 0.0])
+        for when, sent in self.sent:  # the command in force at the exposure
+            if when <= start + 1e-9:
+                u = sent
+        tau = start
+        for when, sent in [*self.sent, (end, None)]:
+            if when <= tau + 1e-9:
+                continue
+            stop = min(when, end)
+            x = x + (stop - tau) * np.array(self._f(x, u, x[:3])).ravel()
+            tau = stop
+            if sent is None or tau >= end - 1e-9:
+                break
+            u = sent
+        x[8:] = self.integrators
+        return x
 
 
 # -- the shipped flight controller as the bed builds every role (rcsim/user_code.py) ------
@@ -221,4 +255,5 @@ class MPCFlight(FlightController):
             [(0.0, config.kind), *config.switches],
             config.blend,
             delay=context.delay if config.predict_delay else 0.0,
+            latency=context.latency,
         )

@@ -45,8 +45,9 @@ log = logging.getLogger(__name__)
 
 # The LTI weights on the scaled state and input (SPEC §4), and the soft boxes' penalties:
 # ρ (quadratic) stiff, σ (linear) so a small violation already costs.
-LTI_Q = (8.0, 8.0, 8.0, 4.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
-LTI_R = (5.0, 5.0, 5.0, 1.0)
+THESIS_LTI_Q = (8.0, 8.0, 8.0, 4.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+THESIS_LTI_R = (5.0, 5.0, 5.0, 1.0)
+LTI_Q, LTI_R = THESIS_LTI_Q, THESIS_LTI_R
 SLACK_QUADRATIC = 1e5
 SLACK_LINEAR = 1e4
 

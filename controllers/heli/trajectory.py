@@ -70,20 +70,41 @@ class FlatTrajectory:
     def index(self, t: float) -> int:
         return min(max(round(t / self.period), 0), len(self.w) - 1)
 
+    def _between(self, t: float) -> tuple[int, float]:
+        """(k, a): t lies a of the way from sample k to k + 1 (a = 0 on a sample; before
+        the start and after the end, held at the first or last sample)."""
+        s = min(max(t / self.period, 0.0), len(self.w) - 1.0)
+        k = math.floor(s + 1e-9)
+        a = s - k
+        return k, 0.0 if a < 1e-9 else a
+
     def _rows(self, k0: int, n: int) -> np.ndarray:
         return np.minimum(np.arange(k0, k0 + n), len(self.w) - 1)
 
     def setpoint(self, t: float) -> np.ndarray:
-        """w at t: the LTI MPC's set point (it takes the next sample of the trajectory)."""
-        return self.w[self.index(t)].copy()
+        """w at t, linear between samples (a controller's state is seldom at a sample's time:
+        the pose's exposure plus the command's delay)."""
+        k, a = self._between(t)
+        if a == 0.0:
+            return self.w[k].copy()
+        return (1.0 - a) * self.w[k] + a * self.w[k + 1]
 
-    def window(self, p: HeliParams, t: float, horizon: int) -> tuple[np.ndarray, np.ndarray]:
-        """(6.32)–(6.33): x_ref at steps k..k+N (N+1, 11) and u_ref at k..k+N−1 (N, 4)."""
-        rows = self._rows(self.index(t), horizon + 1)
+    def _window_at(self, p: HeliParams, k: int, horizon: int) -> tuple[np.ndarray, np.ndarray]:
+        rows = self._rows(k, horizon + 1)
         held = rows >= len(self.w) - 1  # after the end: hover at the last point
         w, dw, ddw = self.w[rows], self.dw[rows].copy(), self.ddw[rows].copy()
         dw[held], ddw[held] = 0.0, 0.0
         return flat_state(w, dw), flat_input(p, w[:-1], dw[:-1], ddw[:-1])
+
+    def window(self, p: HeliParams, t: float, horizon: int) -> tuple[np.ndarray, np.ndarray]:
+        """(6.32)–(6.33): x_ref at t, t + T, …, t + NT (N+1, 11) and u_ref over the first N
+        (N, 4); between samples, the two neighbouring windows blended linearly."""
+        k, a = self._between(t)
+        xs, us = self._window_at(p, k, horizon)
+        if a == 0.0:
+            return xs, us
+        xs1, us1 = self._window_at(p, k + 1, horizon)
+        return (1.0 - a) * xs + a * xs1, (1.0 - a) * us + a * us1
 
 
 def held_setpoints(

@@ -73,6 +73,8 @@ def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
 
 # Which profiles of scenarios/profiles/ a test bed reads (AuRoPaS runs the robot bed).
 PROFILE_OF = {"robot": "robot", "auropas": "robot", "heli": "heli"}
+# The robot bed's planner sections: a profile's fills one only where its planner runs.
+PLANNER_SECTIONS = ("random_walk", "mcmc")
 
 
 def known_profiles() -> list[str]:
@@ -93,6 +95,11 @@ def with_profile(data: dict, source: str) -> dict:
             f"(known: ideal, {', '.join(known_profiles())})"
         )
     profile = yaml.safe_load(path.read_text()) or {}
+    if bed == "robot":  # a planner's section only where the scenario runs that planner
+        planner = data.get("planner", "random_walk")
+        for section in PLANNER_SECTIONS:
+            if section != planner and section not in data:
+                profile.pop(section, None)
     return merged(profile, data)
 
 

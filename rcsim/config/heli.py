@@ -191,7 +191,13 @@ class DisturbanceSection(Strict):
     Uhlenbeck process of the given standard deviation and correlation time."""
 
     enabled: bool = True
-    force_std: NonNegFloat = 0.003  # N per axis (≈ 1 % of the mCX2's weight)
+    force_std: NonNegFloat = 0.003  # N per horizontal axis (≈ 1 % of the mCX2's weight)
+    # The vertical force's std over the horizontal's: 1 isotropic. Near a floor and walls
+    # the vertical fluctuation is the smaller (neutral surface layer: σ_u ≈ 2.4 u*, σ_w ≈
+    # 1.25 u*, Panofsky and Dutton 1984); a rotor's heave damping couples a vertical gust
+    # more strongly than (6.5)'s drag a horizontal one; which wins is a calibration's
+    # (scenarios/priors/mcx2_attitude.yaml).
+    vertical_ratio: Annotated[float, Field(gt=0, le=10)] = 1.0
     torque_std: NonNegFloat = 2e-6  # N m about z
     correlation_time: PositiveFloat = 0.5  # s
 
@@ -328,7 +334,7 @@ class PlantSection(Strict):
     # A posterior of the attitude dynamics (tools/calibrate_heli.py; a path under
     # scenarios/ or absolute): each helicopter's flybar, cyclic phase and backward cyclic
     # drawn from it per seed and helicopter, beneath the values set here; the room's air
-    # too (its force_std over disturbance.force_std)
+    # too (its force_std and vertical_ratio over the disturbance section's)
     posterior: str | None = None
 
     @field_validator("posterior")
@@ -345,7 +351,7 @@ class PlantSection(Strict):
 
 
 # What a posterior of the attitude dynamics may hold (scenarios/priors/mcx2_attitude.yaml)
-ATTITUDE = ("flybar_frequency", "cyclic_phase", "backward_ratio", "force_std")
+ATTITUDE = ("flybar_frequency", "cyclic_phase", "backward_ratio", "force_std", "vertical_ratio")
 
 
 def attitude_posterior(path: str):

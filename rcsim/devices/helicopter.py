@@ -108,13 +108,21 @@ class PlantParams:
 
 class Gusts:
     """Disturbance: world-frame force (3) and yaw torque, each an Ornstein–Uhlenbeck
-    process (stationary std `force_std`, `torque_std`; correlation time `tau`), advanced
-    by its exact discretisation so the statistics do not depend on the physics step."""
+    process (stationary std `force_std` horizontally, `vertical_ratio` times it vertically,
+    `torque_std`; correlation time `tau`), advanced by its exact discretisation so the
+    statistics do not depend on the physics step."""
 
-    def __init__(self, force_std: float, torque_std: float, tau: float, rng: np.random.Generator):
+    def __init__(
+        self,
+        force_std: float,
+        torque_std: float,
+        tau: float,
+        rng: np.random.Generator,
+        vertical_ratio: float = 1.0,
+    ):
         if tau <= 0:
             raise ValueError("the gusts' correlation time must be positive")
-        self.std = np.array([force_std] * 3 + [torque_std])
+        self.std = np.array([force_std, force_std, vertical_ratio * force_std, torque_std])
         self.tau, self.rng = tau, rng
         self.value = self.std * rng.standard_normal(4)  # start in the stationary law
         self._dt, self._a, self._b = None, 0.0, np.zeros(4)

@@ -36,3 +36,14 @@ parameters:
     args: [0.0039, 0.5]
     range: [0.0, 0.05]
     source: "heli_lab.yaml's own-wake turbulence, its inputs' guesses as the spread"
+  vertical_ratio:  # the room's vertical force over its horizontal (disturbance.vertical_ratio)
+    dist: lognormal
+    # Two effects pull opposite ways, so the prior is centred on isotropy and wide: near a
+    # floor and walls the vertical fluctuation is about half the horizontal (neutral surface
+    # layer, sigma_w / sigma_u = 1.25 / 2.4, Panofsky and Dutton 1984), while a rotor's
+    # heave damping (blade-element momentum theory, ~1-3 1/s for the mCX2's rotors) couples a
+    # vertical gust more strongly than (6.5)'s drag |k_x| = 0.5 1/s a horizontal one.
+    # sigma 0.6 of the log: 0.3-3.3 at 2 sigma
+    args: [1.0, 0.6]
+    range: [0.1, 5.0]
+    source: "surface-layer turbulence (Panofsky and Dutton 1984) against heave damping: a stated range"

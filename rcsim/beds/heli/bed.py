@@ -121,6 +121,7 @@ class HeliBed(HeliRecording, FormationChanges, Bed):
                     d.torque_std,
                     d.correlation_time,
                     np.random.default_rng([s.seed, 1] if i == 0 else [s.seed, 1, i]),
+                    self.draws[i].get("vertical_ratio", d.vertical_ratio),
                 )
                 if d.enabled
                 else None
@@ -463,6 +464,7 @@ class HeliBed(HeliRecording, FormationChanges, Bed):
             u_low=U_LOW.copy(),
             u_high=U_HIGH.copy(),
             delay=self.scenario.dsm2.phase,
+            latency=self.scenario.vicon.latency,
         )
 
     def craft_results(self, i: int = 0) -> dict:

@@ -203,6 +203,8 @@ class RobotBed(RobotRecording, Bed):
         self.active = np.ones(self.n, dtype=bool)  # robots still on the table
         self.events: list[dict] = []  # robots taken off, when and why
         self.metrics = Metrics(self.n, active=self.active)
+        # The closest approach seen (at camera rate, ground truth): m, its pair, when.
+        self.closest: tuple[float, tuple[int, int] | None, float | None] = (np.inf, None, None)
         self._predicted_to = 0.0
         self._pc_backlog: deque[tuple[Callable, tuple]] = deque()
         # With frame latency a frame is needed only a latency after it is taken: it is
@@ -423,6 +425,63 @@ class RobotBed(RobotRecording, Bed):
 
     def _contacts_task(self, t: float) -> None:
         self.metrics.touching(self.world.touching_pairs())
+        on = np.flatnonzero(self.active)
+        if len(on) > 1:
+            p = self.world.poses()[on, :2]
+            d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
+            d[np.diag_indices(len(on))] = np.inf
+            k = int(np.argmin(d))
+            if d.flat[k] < self.closest[0]:
+                a, b = divmod(k, len(on))
+                self.closest = (float(d.flat[k]), (int(on[min(a, b)]), int(on[max(a, b)])), t)
+
+    def design_separation(self) -> dict | None:
+        """The least centre distance the planner's design keeps between two robots, and
+        how it is derived; None where the planner states none (a user's, an evader's)."""
+        s = self.scenario
+        if self.planners or s.planner != "random_walk" or s.random_walk is None:
+            return None
+        c = s.random_walk.clearance
+        return {
+            "rule": "random walk: every candidate path checked against the others' over the "
+            "period, sampled in time (controllers/epuck/random_walk.py)",
+            "clearance_cm": round(100 * c, 2),
+            "guaranteed_cm": round(100 * c, 2),
+        }
+
+    def separation_results(self) -> dict:
+        """The closest approach seen, with its pair and time, beside what the design
+        guarantees: the guarantee holds for robots on their planned paths; a robot's
+        tracking error (ground truth against its reference, `tracking_error_max_cm`, at
+        the period's end) comes off it twice, once a robot."""
+        gap, pair, when = self.closest
+        names = self.world.names
+        out: dict = {
+            "robot_diameter_cm": round(200 * self.robot.body_radius, 2),
+            "min_seen_cm": None if pair is None else round(100 * gap, 2),
+            "closest_pair": None if pair is None else [names[pair[0]], names[pair[1]]],
+            "closest_at_s": None if when is None else round(when, 3),
+        }
+        errors = self.metrics.ref_pos_err_true
+        out["tracking_error_max_cm"] = round(100 * max(errors), 2) if errors else None
+        design = self.design_separation()
+        if design is not None:
+            out.update(design)
+            g = design["guaranteed_cm"]
+            out["below_guarantee"] = pair is not None and 100 * gap < g - 1e-9
+        return out
+
+    def separation_headline(self, sep: dict) -> str:
+        """Closest approach against the guarantee; a breach names the pair and the time."""
+        text = f"closest {sep['min_seen_cm']} cm"
+        if "guaranteed_cm" not in sep:
+            return text
+        if sep.get("below_guarantee"):
+            a, b = sep["closest_pair"]
+            return (f"{text}: BELOW the guarantee of {sep['guaranteed_cm']} cm, {a}–{b} at "
+                    f"t = {sep['closest_at_s']} s (the guarantee assumes robots on their "
+                    f"paths; tracking error up to {sep['tracking_error_max_cm']} cm)")  # fmt: skip
+        return f"{text} (guaranteed {sep['guaranteed_cm']} cm)"
 
     def _planner_task(self, t: float) -> None:
         self._catch_up()  # the planner plans on the estimate as of now
@@ -582,6 +641,7 @@ class RobotBed(RobotRecording, Bed):
             "contacts_by_pair": self.metrics.contacts_by_pair(self.world.names[: self.n]),
             "robots_removed": int((~self.active).sum()),
             "events": self.events,
+            "separation": self.separation_results(),
         }
 
     def realism_results(self) -> dict:
@@ -629,5 +689,6 @@ class RobotBed(RobotRecording, Bed):
         return (
             f"reference error mean {t['position_error_cm']['mean']} cm / "
             f"{t['heading_error_deg']['mean']} deg (thesis: 1.7 cm / 5.4 deg); "
-            f"identity swaps {s['identity_swaps']}"
+            f"identity swaps {s['identity_swaps']}; robot contacts {s['robot_contacts']}, "
+            + self.separation_headline(s["separation"])
         )

@@ -74,7 +74,6 @@ class FieldBed(FieldRecording, RobotBed):
         self.maximiser = np.asarray(self.field.maximiser(), dtype=float) if fs else None
         self.kappa_trace: list[tuple[float, float, float]] = []  # t, κ (kappa_bins), κ (bins)
         self.measured: list[tuple[float, np.ndarray, np.ndarray]] = []  # last step's (t, x, y)
-        self.min_gap = np.inf  # m, least centre distance between two robots seen
 
     def measure(self, poses: np.ndarray) -> np.ndarray:
         """ȳ = clip(C(x) + η, 0, 1) at each measured pose (3.22), (3.23); None: no field."""
@@ -114,13 +113,6 @@ class FieldBed(FieldRecording, RobotBed):
         in_x = np.ones(len(counts), dtype=bool)
         return float(kappa(counts, target, 1.0, float(len(counts)), in_x))
 
-    def _contacts_task(self, t: float) -> None:
-        super()._contacts_task(t)
-        p = self.world.poses()[:, :2]
-        d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
-        d[np.diag_indices(self.n)] = np.inf
-        self.min_gap = min(self.min_gap, float(d.min()))
-
     # -- results -----------------------------------------------------------------------
     def planner_results(self) -> dict:
         over_time = {}
@@ -135,25 +127,24 @@ class FieldBed(FieldRecording, RobotBed):
                 break
             per_minute.append(round(self.kappa_trace[k][1], 5))
             per_minute_fine.append(round(self.kappa_trace[k][2], 5))
-        gap = self.min_gap if np.isfinite(self.min_gap) else None
         out = super().planner_results()
         if self.field is not None:
             out["field"] = self._field_results(over_time, per_minute, per_minute_fine)
-        sep = {
-            "robot_diameter_cm": round(200 * self.robot.body_radius, 2),
-            "min_seen_cm": None if gap is None else round(100 * gap, 2),
-        }
-        if self.separation is not None:
-            s = self.separation
-            sep.update(
-                clearance_cm=round(100 * s.clearance, 2),
-                path_deviation_cm=round(100 * s.deviation, 2),
-                guaranteed_cm=round(100 * s.guaranteed, 2),
-                min_period_s=round(s.min_period, 3),
-                period_s=self.scenario.navigation.T_nav,
-            )
-        out["separation"] = sep
         return out
+
+    def design_separation(self) -> dict | None:
+        if self.separation is None:
+            return super().design_separation()
+        s = self.separation
+        return {
+            "rule": "Algorithm 3.1's clearance between the period's checked segments, less "
+            "twice a Dubins path's deviation from its segment (§4.5.3)",
+            "clearance_cm": round(100 * s.clearance, 2),
+            "path_deviation_cm": round(100 * s.deviation, 2),
+            "guaranteed_cm": round(100 * s.guaranteed, 2),
+            "min_period_s": round(s.min_period, 3),
+            "period_s": self.scenario.navigation.T_nav,
+        }
 
     def _field_results(self, over_time: dict, per_minute: list, per_minute_fine: list) -> dict:
         fs = self.fs
@@ -178,10 +169,7 @@ class FieldBed(FieldRecording, RobotBed):
     def headline_figures(self, s: dict) -> str:
         f, sep, tr = s.get("field"), s["separation"], s["tracking"]
         parts = [f"κ {f['kappa']} after {f['samples']} samples"] if f else []
-        parts += [
-            f"robot contacts {s['robot_contacts']}, closest {sep['min_seen_cm']} cm"
-            + (f" (guaranteed {sep['guaranteed_cm']} cm)" if "guaranteed_cm" in sep else ""),
-        ]
+        parts += [f"robot contacts {s['robot_contacts']}, " + self.separation_headline(sep)]
         if "mcmc" in s:
             parts.append(f"forced {s['mcmc']['forced_turns_near_robots']}, "
                          f"cornered {s['mcmc']['cornered']}")  # fmt: skip
