@@ -22,7 +22,7 @@ flies the thesis' LTV weights instead of the shipped ones (no z integrator, R = 
 named baseline of the table.
 
     python tools/heli_mismatch.py [--cases corners] [--realism lab] [--seeds 3] [--thesis-ltv]
-        [--posterior priors/mcx2_attitude_posterior.json] [--workers 2]
+        [--posterior priors/mcx2_attitude_posterior.json] [--workers 2] [--robust]
 """
 
 from __future__ import annotations
@@ -35,12 +35,18 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 import rcsim  # noqa: F401  (sets MUJOCO_GL before mujoco loads)
+from controllers.heli.ltv import LTV_Q, ROBUST_LTV_R
+from controllers.heli.mpc import LTI_Q, ROBUST_LTI_R
 from rcsim.beds import build_bed
 from rcsim.config import load_scenario
 from rcsim.world import heli_plant_values
 
 GAINS = ("gain_bx", "gain_bx_backward", "gain_by", "gain_bz", "gain_bpsi")
 THESIS_LTV = {"Q": [50, 50, 5, 10, 3, 3, 1, 2, 15, 15, 0], "R": [2, 2, 2, 2]}  # §6.5.4
+ROBUST = {  # the robustness analysis' weights (tools/heli_robustness.py)
+    "ltv_weights": {"Q": list(LTV_Q), "R": list(ROBUST_LTV_R)},
+    "lti_weights": {"Q": list(LTI_Q), "R": list(ROBUST_LTI_R)},
+}
 FLIGHTS = {  # label: scenario, controller override, seconds
     "issue11": (
         ("hover LTV", "heli_hover_ltv", {}, 30.0),
@@ -166,6 +172,8 @@ def main() -> None:
     ap.add_argument("--thesis-ltv", action="store_true", help="the thesis' LTV weights")
     ap.add_argument("--posterior", help="an attitude posterior: every cell over its particles")
     ap.add_argument("--workers", type=int, default=1, help="flights at once")
+    ap.add_argument("--robust", action="store_true",
+                    help="the robustness analysis weights (ROBUST_LTV_R, _LTI_R)")  # fmt: skip
     args = ap.parse_args()
     draws, weights = particles(args.posterior)
     over = f", each of {args.posterior}'s {len(draws)} particles" if args.posterior else ""
@@ -179,10 +187,13 @@ def main() -> None:
     for label, name, controller, seconds in FLIGHTS[args.cases]:
         if args.thesis_ltv and "LTI" not in label:
             controller = {**controller, "ltv_weights": THESIS_LTV}
+        if args.robust:
+            controller = {**controller, **ROBUST}
         cells += [(label, case, name, seconds, plant, controller)
                   for case, plant in airframes.items()]  # fmt: skip
     if args.cases == "corners":
-        cells += [(label, "model", name, seconds, {}, {}) for label, name, seconds in TRACKS]
+        track = ROBUST if args.robust else {}
+        cells += [(label, "model", name, seconds, {}, track) for label, name, seconds in TRACKS]
     jobs = [(name, seconds, overrides(args.realism, seed, plant, controller, d))
             for _, _, name, seconds, plant, controller in cells
             for d in draws for seed in range(args.seeds)]  # fmt: skip

@@ -64,6 +64,12 @@ from controllers.heli.mpc import MPCBase, MPCConfig
 # The thesis' design: Q[10] = 0, R = (2, 2, 2, 2) (scenario: controller.ltv_weights).
 LTV_Q = (50.0, 50.0, 5.0, 10.0, 3.0, 3.0, 1.0, 2.0, 15.0, 15.0, 50.0)
 LTV_R = (8.0, 8.0, 2.0, 2.0)
+# R of the cyclic for the margin across the calibrated attitude posterior: the smallest of
+# 8, 24, 48 whose hover loop holds 90 % of its mass at lateral gains ×0.8 and ×1.2 with
+# the lab's timing (tools/heli_robustness.py; 8: 27 % and 13 %, 24: 62 % and 27 %). Not
+# shipped: it costs the tracking (Fig. 6.5's circle 1.0 cm RMS against 0.42, formations'
+# followers 3–7 cm), and the thesis' hardware flew its LTV with R = 2 (docs/heli.md).
+ROBUST_LTV_R = (48.0, 48.0, 2.0, 2.0)
 NS = 1  # slacks a stage
 NV = NU + NS  # a stage's "inputs" for the solver: the sticks and the slack
 

@@ -48,6 +48,10 @@ log = logging.getLogger(__name__)
 THESIS_LTI_Q = (8.0, 8.0, 8.0, 4.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
 THESIS_LTI_R = (5.0, 5.0, 5.0, 1.0)
 LTI_Q, LTI_R = THESIS_LTI_Q, THESIS_LTI_R
+# R of the cyclic for the margin across the calibrated attitude posterior (as
+# controllers/heli/ltv.py's ROBUST_LTV_R): the smallest of 5, 10, 15 holding 90 % of its
+# mass at lateral gains ×0.8 and ×1.2 (5: 62 % and 27 %; 10: 100 % and 62 %). Not shipped.
+ROBUST_LTI_R = (15.0, 15.0, 5.0, 1.0)
 SLACK_QUADRATIC = 1e5
 SLACK_LINEAR = 1e4
 
