@@ -33,6 +33,11 @@ from rcsim.remote import (
     session,
 )
 
+# s a controller's construction (the hello) may take whatever the link's timeout: building
+# is not a real-time call (an MPC's CasADi build takes seconds on a slow host), and a
+# timeout chosen for the calls in flight (the real-time clock's 0.5 s) must not fail it.
+BUILD_TIMEOUT_S = 60.0
+
 
 class RemoteController:
     """The controller of `role` at `link.connect` (its queryable `link.key`)."""
@@ -67,7 +72,7 @@ class RemoteController:
         end = time.monotonic() + link.timeout_s
         while True:  # a process just started may not answer on its key yet
             try:
-                m = self._ask(hello)
+                m = self._ask(hello, max(link.timeout_s, BUILD_TIMEOUT_S))
                 break
             except LinkError as e:
                 if "no reply on" not in str(e) or time.monotonic() > end:
@@ -112,9 +117,9 @@ class RemoteController:
                 ) from None
             raise
 
-    def _ask(self, message: dict) -> dict:
+    def _ask(self, message: dict, timeout: float | None = None) -> dict:
         def send(m: dict, where: str) -> dict:
-            return query(self._s, self.key, m, self.link.timeout_s, where,
+            return query(self._s, self.key, m, timeout or self.link.timeout_s, where,
                          spin=not self._ctx.serves)  # fmt: skip
 
         return self._sent(send, message)

@@ -140,7 +140,7 @@ class Hangs(MPCFlight):
         (0.5, r"LinkError.*flight_controller.*not answered call 50 within timeout_s = 0.5 s"),
         # the receiver's own failsafe first (1 s without frames): the throttle cut, it falls
         (10.0, r"HelicopterCrashed.*touched floor .* after its controller's commands stopped "
-               r"\(the lab PC's watchdog at t = 1.0\d s\) and the DSM2 receiver's failsafe"),
+               r"\(the lab PC's watchdog at t = 1.[01]\d s\) and the DSM2 receiver's failsafe"),
     ],
 )  # fmt: skip
 def test_on_the_real_time_clock_a_controller_that_never_answers_is_late_then_failsafe_then_failed(
@@ -166,10 +166,12 @@ def test_on_the_real_time_clock_a_controller_that_never_answers_is_late_then_fai
     assert s["status"] == "failed" and re.search(ends, s["error"]), s["error"]
     assert role["late_results"] >= 1 and role["unanswered_calls"] == 1
     # the 50th request unanswered: the failsafe fired 3 periods after it, on the
-    # simulated clock, and the loop went on meanwhile (later requests skipped)
-    (fired, cleared) = role["failsafe"][0]
-    assert role["failsafe_events"] == 1 and cleared is None
-    assert 49 * period < fired - 3 * period < 52 * period + 0.01
+    # simulated clock, and the loop went on meanwhile (later requests skipped). On a slow
+    # host a call may run past the 60-ms wait before (a failsafe that clears when its
+    # reply comes), and each late call skips requests, so the 50th comes a few periods on.
+    (fired, cleared) = role["failsafe"][-1]
+    assert cleared is None and all(c is not None for _, c in role["failsafe"][:-1])
+    assert 49 * period < fired - 3 * period < 60 * period + 0.01
     assert role["skipped_requests"] > 20
     if timeout < 1:  # failed a timeout after the request, the pacing's lag within 0.3 s
         asked = fired - 3 * period

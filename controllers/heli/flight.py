@@ -52,7 +52,7 @@ class FlightController:
         self.timeline, self.blend, self.delay = timeline, blend, delay
         # step()'s t is the pose's arrival; its state is at the exposure, `latency` before,
         # and predicted over `delay` to when the command acts: the reference is read there.
-        self.latency, self.lead = latency, delay - latency
+        self.lead = delay - latency
         self._f = dynamics(params)
         self._make_lti = make_lti
         self.lti: dict[int, SetpointMPC] = {}
