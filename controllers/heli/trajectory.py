@@ -67,9 +67,6 @@ class FlatTrajectory:
     def duration(self) -> float:
         return (len(self.w) - 1) * self.period
 
-    def index(self, t: float) -> int:
-        return min(max(round(t / self.period), 0), len(self.w) - 1)
-
     def _between(self, t: float) -> tuple[int, float]:
         """(k, a): t lies a of the way from sample k to k + 1 (a = 0 on a sample; before
         the start and after the end, held at the first or last sample)."""
