@@ -14,6 +14,12 @@ draws from, one particle a seed.
 Where the simulator crashes or diverges for a particle, its distance is infinite: the
 particle is rejected, and counted (`diverged`), so a posterior that leaves out an
 unstable region says how much of the prior it was.
+
+What is known about the parameters without a figure to fit (a loop the hardware flew
+stably, say) is a constraint: `admissible(thetas)` truncates the prior to where it holds.
+Proposals outside it are redrawn before any simulation, and counted (`inadmissible`); the
+truncated prior's normalising constant is one factor on every weight, so the weights are
+those of the prior (Beaumont et al. 2009, with the prior's support the admissible set).
 """
 
 from __future__ import annotations
@@ -174,6 +180,10 @@ class Generation:
     figures: list[dict]
     simulations: int
     diverged: int
+    inadmissible: int = 0  # proposals redrawn: outside the prior's support or the admissible set
+
+
+DRAWS = 1000  # rounds of `batch` proposals before an admissible set is called empty
 
 
 @dataclass
@@ -188,6 +198,8 @@ class Calibration:
     seed: int = 0
     engine: object | None = None  # with map(tasks) -> (task, figures): rcsim/engines.py
     generations: list[Generation] = field(default_factory=list)
+    admissible: Callable[[np.ndarray], np.ndarray] | None = None  # (n, d) -> (n,) bool
+    constraint: dict | None = None  # the admissible set's statement, for the posterior file
 
     def resume(self, posterior: dict) -> None:
         """Go on from a posterior file's last population (its generations counted, so the
@@ -200,13 +212,14 @@ class Calibration:
             n = int(meta["accepted"])
             self.generations.append(Generation(meta["epsilon"], np.zeros((n, len(names))),
                                                np.zeros(n), np.zeros(n), [],
-                                               meta["simulations"], meta["diverged"]))  # fmt: skip
+                                               meta["simulations"], meta["diverged"],
+                                               meta.get("inadmissible", 0)))  # fmt: skip
         last = done[-1]
         self.generations.append(Generation(
             last["epsilon"], np.array(posterior["particles"], dtype=float),
             np.array(posterior["weights"], dtype=float),
             np.array(posterior["distances"], dtype=float), list(posterior["figures"]),
-            last["simulations"], last["diverged"],
+            last["simulations"], last["diverged"], last.get("inadmissible", 0),
         ))  # fmt: skip
 
     def _run(self, thetas: np.ndarray, first_seed: int) -> list[dict]:
@@ -220,6 +233,27 @@ class Calibration:
     def logprior(self, thetas: np.ndarray) -> np.ndarray:
         return sum(p.logpdf(thetas[:, j]) for j, p in enumerate(self.prior))
 
+    def _admit(self, thetas: np.ndarray) -> np.ndarray:
+        """Which proposals lie in the prior's support and the admissible set."""
+        ok = np.isfinite(self.logprior(thetas))
+        if self.admissible is not None and ok.any():
+            ok[ok] = np.asarray(self.admissible(thetas[ok]), dtype=bool)
+        return ok
+
+    def _draw(self, propose: Callable[[], np.ndarray], batch: int) -> tuple[np.ndarray, int]:
+        """`batch` admissible proposals, redrawing the rest; and how many were redrawn."""
+        thetas, redrawn = np.empty((0, len(self.prior))), 0
+        for _ in range(DRAWS):
+            th = propose()
+            ok = self._admit(th)
+            thetas, redrawn = np.vstack([thetas, th[ok]]), redrawn + int(np.sum(~ok))
+            if len(thetas) >= batch:
+                return thetas[:batch], redrawn
+        raise CalibrationError(
+            f"generation {len(self.generations)}: {len(thetas)} of {DRAWS * batch} proposals "
+            "admissible: the constraint leaves (almost) none of the prior"
+        )
+
     def step(self, batch: int) -> Generation:
         """One generation: `batch` simulations, from the prior first, then from the last
         population perturbed (a Gaussian kernel of twice its weighted covariance, in the
@@ -228,7 +262,9 @@ class Calibration:
         d = len(self.prior)
         first = len(self.generations) * batch
         if not self.generations:
-            thetas = np.column_stack([p.sample(rng, batch) for p in self.prior])
+            thetas, redrawn = self._draw(
+                lambda: np.column_stack([p.sample(rng, batch) for p in self.prior]), batch
+            )
             eps = math.inf
         else:
             last = self.generations[-1]
@@ -236,13 +272,13 @@ class Calibration:
             work = np.column_stack([p.to_work(last.particles[:, j])
                                     for j, p in enumerate(self.prior)])  # fmt: skip
             cov = 2.0 * np.atleast_2d(np.cov(work.T, aweights=last.weights)) + 1e-12 * np.eye(d)
-            thetas = np.empty((0, d))
-            while len(thetas) < batch:  # proposals outside the prior's support redrawn
+
+            def perturbed() -> np.ndarray:
                 pick = rng.choice(len(work), size=batch, p=last.weights)
                 w = work[pick] + rng.multivariate_normal(np.zeros(d), cov, size=batch)
-                th = np.column_stack([p.from_work(w[:, j]) for j, p in enumerate(self.prior)])
-                thetas = np.vstack([thetas, th[np.isfinite(self.logprior(th))]])
-            thetas = thetas[:batch]
+                return np.column_stack([p.from_work(w[:, j]) for j, p in enumerate(self.prior)])
+
+            thetas, redrawn = self._draw(perturbed, batch)
         figures = self._run(thetas, 1000 * self.seed + first)
         dist = np.array([distance(f, self.observed) for f in figures])
         diverged = int(np.sum(~np.isfinite(dist)))
@@ -267,7 +303,7 @@ class Calibration:
             weights = np.exp(self.logprior(kept) + jac) / mix
         weights = weights / weights.sum()
         figures = [f for f, k in zip(figures, keep, strict=True) if k]
-        gen = Generation(eps, kept, weights, dist[keep], figures, batch, diverged)
+        gen = Generation(eps, kept, weights, dist[keep], figures, batch, diverged, redrawn)
         self.generations.append(gen)
         return gen
 
@@ -286,6 +322,7 @@ class Calibration:
                 }
                 for p in self.prior
             },
+            "constraint": self.constraint,
             "observed": {
                 o.name: {"value": o.value, "scale": o.scale, "source": o.source}
                 for o in self.observed
@@ -296,6 +333,7 @@ class Calibration:
                     "accepted": len(x.weights),
                     "simulations": x.simulations,
                     "diverged": x.diverged,
+                    "inadmissible": x.inadmissible,
                 }
                 for x in self.generations
             ],

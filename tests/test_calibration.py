@@ -72,6 +72,35 @@ def test_a_crashed_simulation_is_an_infinite_distance_and_counted():
     assert 60 < g.diverged < 140 and np.all(g.particles[:, 0] <= 15.0)  # half the prior
 
 
+def test_a_constraint_truncates_the_prior_before_any_simulation_and_is_counted():
+    """Known without a figure (the thesis' loops flew): proposals outside the admissible set
+    are redrawn, never simulated, and counted; the truth inside it is still recovered."""
+    prior = parse_prior(PRIOR, "prior")
+    observed = [Observation(k, v, 0.05, "truth") for k, v in synthetic(TRUTH, 10**6).items()]
+    flown = []
+
+    def simulate(values, seed):
+        flown.append(values)
+        return synthetic(values, seed)
+
+    def admissible(th):  # a phase margin rising with the rate, as the loops' θ*(ω_f)
+        return th[:, 1] <= 0.02 * th[:, 0]
+
+    cal = Calibration(prior, observed, simulate, seed=3, admissible=admissible,
+                      constraint={"rule": "phase <= 0.02 rate"})  # fmt: skip
+    for _ in range(4):
+        g = cal.step(200)
+    assert all(v["phase"] <= 0.02 * v["rate"] for v in flown) and len(flown) == 800
+    counts = [x["inadmissible"] for x in cal.posterior()["generations"]]
+    assert counts[0] > 20  # the prior puts a fair share of its mass beyond the margin
+    assert cal.posterior()["constraint"] == {"rule": "phase <= 0.02 rate"}
+    for j, name in enumerate(("rate", "phase")):
+        lo, hi = interval(g.particles[:, j], g.weights)
+        assert lo <= TRUTH[name] <= hi, (name, lo, hi)
+    with pytest.raises(CalibrationError, match="proposals admissible"):
+        Calibration(prior, observed, simulate, admissible=lambda th: th[:, 0] < 0).step(10)
+
+
 @pytest.mark.parametrize(
     "change, field",
     [

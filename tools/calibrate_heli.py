@@ -13,7 +13,18 @@ rest in the air with empty integrators, which no hardware hover does), and
 H1's errors are its own, the followers never act on it), each with the particle's values
 on the plant and the room's air and the simulation's own seed.
 
+What the thesis says without a number is a constraint on the prior (`--no-stability`
+drops it): the hardware flew the thesis' own LTV weights (no z-integrator, R = 2) in hover
+"similar" to the LTI's 1.5 cm (Fig. 6.6's red bars), the circle of Fig. 6.5 and the
+formation of Table 6.1, and the LTI in Fig. 6.6's hover. A particle is admissible where
+both of those loops hold at the nominal airframe with the lab's timing, by the linear
+robustness analysis (tools/heli_robustness.py: the decay criterion there, θ ≤ θ*(ω_f) for
+each loop, θ* bisected on a grid of ω_f and interpolated linearly in log ω_f). Only the
+flybar response and the cyclic's phase enter it; the backward ratio (the linear plant has
+none) and the air (it is noise-free) do not.
+
     python tools/calibrate_heli.py [--batch 64] [--generations 3] [--workers 2]
+        [--no-stability] [--resume]
 """
 
 from __future__ import annotations
@@ -44,6 +55,37 @@ OBSERVED = [
     Observation("h1_psi", 0.16, 0.35, "Table 6.1, H1: 0.16 rad, one flight"),
 ]
 HOVER_S, STEADY_S = 60.0, 10.0
+FLYBAR_GRID = (10.0, 14.0, 18.0, 22.0, 26.0, 30.0, 36.0, 44.0, 56.0, 80.0)  # rad/s
+
+
+def stability_constraint(names: list[str]) -> tuple[dict, object]:
+    """The admissible set (module doc): its statement and its test on (n, d) particles."""
+    from heli_robustness import phase_margins
+
+    from controllers.heli.ltv import THESIS_LTV_Q, THESIS_LTV_R
+    from controllers.heli.mpc import THESIS_LTI_Q, THESIS_LTI_R
+
+    with open(os.devnull, "w") as quiet, contextlib.redirect_stdout(quiet):  # qpOASES' banner
+        ltv = phase_margins("ltv", THESIS_LTV_Q, THESIS_LTV_R, FLYBAR_GRID)
+        lti = phase_margins("lti", THESIS_LTI_Q, THESIS_LTI_R, FLYBAR_GRID)
+    margin = np.minimum(ltv, lti)
+    statement = {
+        "rule": "the thesis' LTV (no z-integrator, R = 2) and LTI weights hold the hover loop "
+        "at the nominal airframe with the lab's timing (tools/heli_robustness.py): cyclic "
+        "phase <= theta*(flybar_frequency), linear in log flybar_frequency between grid points",
+        "source": "thesis Fig. 6.6 (LTV and LTI hover alike, about 1.5 cm), Fig. 6.5, Table 6.1",
+        "flybar_frequency": list(FLYBAR_GRID),
+        "theta_star_ltv": [round(v, 3) for v in ltv],
+        "theta_star_lti": [round(v, 3) for v in lti],
+    }
+    j, k = names.index("cyclic_phase"), names.index("flybar_frequency")
+    log_grid = np.log(FLYBAR_GRID)
+
+    def admissible(thetas: np.ndarray) -> np.ndarray:
+        star = np.interp(np.log(thetas[:, k]), log_grid, margin)
+        return thetas[:, j] <= star
+
+    return statement, admissible
 
 
 def overrides(values: dict, seed: int) -> dict:
@@ -112,9 +154,16 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=POSTERIOR)
     ap.add_argument("--resume", action="store_true", help="go on from --out's population")
+    ap.add_argument("--no-stability", action="store_true",
+                    help="without the constraint that the thesis' loops hold")  # fmt: skip
     args = ap.parse_args()
     prior = read_prior(PRIOR)
     cal = Calibration(prior, OBSERVED, simulate, args.seed, ProcessEngine(simulate, args.workers))
+    if not args.no_stability:
+        cal.constraint, cal.admissible = stability_constraint([p.name for p in prior])
+        print("admissible: θ ≤ θ*(ω_f), ω_f", cal.constraint["flybar_frequency"], "; θ* LTV",
+              cal.constraint["theta_star_ltv"], ", LTI", cal.constraint["theta_star_lti"],
+              flush=True)  # fmt: skip
     if args.resume:
         cal.resume(json.loads(args.out.read_text()))
     for g in range(len(cal.generations), len(cal.generations) + args.generations):
@@ -126,7 +175,8 @@ def main() -> None:
             for j, p in enumerate(prior)
         )
         print(f"generation {g}: ε {gen.epsilon:.3g}, {len(gen.weights)} of {args.batch} "
-              f"accepted, {gen.diverged} diverged, {time.perf_counter() - start:.0f} s; "
+              f"accepted, {gen.diverged} diverged, {gen.inadmissible} proposals inadmissible, "
+              f"{time.perf_counter() - start:.0f} s; "
               f"5–95 %: {marg}", flush=True)  # fmt: skip
         out = cal.posterior()
         out["written"] = time.strftime("%Y-%m-%d")

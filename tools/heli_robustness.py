@@ -107,6 +107,25 @@ def largest_phase(params, config, a: dict, hi: float = 1.2) -> float:
     return lo
 
 
+def loop(kind: str, Q: tuple, R: tuple) -> tuple[HeliParams, MPCFlightConfig, dict]:
+    """The shipped flight controller of `kind` with weights (Q, R), the identified model
+    it reads, and the linear plant's values from the model file (all but ω_f, θ, γ)."""
+    config = MPCFlightConfig(kind=kind, **{f"{kind}_weights": Weights(Q, R)})
+    params = HeliParams.from_mapping(json.loads((scenarios_dir() / config_model()).read_text()))
+    v = heli_plant_values()
+    base = {"bx": v["gain_bx"], "by": v["gain_by"], "bz": v["gain_bz"], "bpsi": v["gain_bpsi"],
+            "kx": v["drag_kx"], "ky": v["drag_ky"], "kpsi": v["yaw_damping"],
+            "motor_lag": v["motor_lag"], "zeta": v["flybar_damping"]}  # fmt: skip
+    return params, config, base
+
+
+def phase_margins(kind: str, Q: tuple, R: tuple, flybars, gamma: float = 1.0) -> list[float]:
+    """θ* at each flybar response ω_f (rad/s) for the loop of `kind` with weights (Q, R)."""
+    params, config, base = loop(kind, Q, R)
+    return [largest_phase(params, config, {**base, "wf": float(wf), "gamma": gamma})
+            for wf in flybars]  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kind", choices=("ltv", "lti"), default="ltv")
@@ -121,13 +140,7 @@ def main() -> None:
     Q0, R0 = (LTV_Q, LTV_R) if args.kind == "ltv" else (LTI_Q, LTI_R)
     Q = tuple(map(float, args.Q.split(","))) if args.Q else Q0
     R = tuple(map(float, args.R.split(","))) if args.R else R0
-    w = Weights(Q, R)
-    config = MPCFlightConfig(kind=args.kind, **{f"{args.kind}_weights": w})
-    params = HeliParams.from_mapping(json.loads((scenarios_dir() / config_model()).read_text()))
-    v = heli_plant_values()
-    base = {"bx": v["gain_bx"], "by": v["gain_by"], "bz": v["gain_bz"], "bpsi": v["gain_bpsi"],
-            "kx": v["drag_kx"], "ky": v["drag_ky"], "kpsi": v["yaw_damping"],
-            "motor_lag": v["motor_lag"], "zeta": v["flybar_damping"]}  # fmt: skip
+    params, config, base = loop(args.kind, Q, R)
     post = attitude_posterior(args.posterior)
     j, k = post.names.index("cyclic_phase"), post.names.index("flybar_frequency")
     print(

@@ -61,9 +61,10 @@ from controllers.heli.mpc import MPCBase, MPCConfig
 #   airframes need 1.2 (the issue's ±20 %) times their own 4 % spread at 3σ: 1.35, which
 #   only 8 covers; the nominal hover costs 0.1 cm (lab: 0.49 / 0.37 cm against 0.37 / 0.30
 #   at 4), the circle of Fig. 6.5 as much.
-# The thesis' design: Q[10] = 0, R = (2, 2, 2, 2) (scenario: controller.ltv_weights).
+# The thesis' design (SPEC §4; scenario: controller.ltv_weights): no z-integrator, R = 2.
 LTV_Q = (50.0, 50.0, 5.0, 10.0, 3.0, 3.0, 1.0, 2.0, 15.0, 15.0, 50.0)
 LTV_R = (8.0, 8.0, 2.0, 2.0)
+THESIS_LTV_Q, THESIS_LTV_R = (*LTV_Q[:10], 0.0), (2.0, 2.0, 2.0, 2.0)
 # R of the cyclic for the margin across the calibrated attitude posterior: the smallest of
 # 8, 24, 48 whose hover loop holds 90 % of its mass at lateral gains ×0.8 and ×1.2 with
 # the lab's timing (tools/heli_robustness.py; 8: 27 % and 13 %, 24: 62 % and 27 %). Not
