@@ -181,12 +181,12 @@ def compare(spec: ComparisonSpec, out: Path, engine=None, log=print) -> dict:
         "wall_time_s": None,
     }
     if hist_bed is not None:
-        from controllers.mcmc.metrics import bin_index, kappa
+        from controllers.mcmc.metrics import bin_index, kappa_tied
 
-        maxim = np.asarray(done[0]["field"]["maximiser_m"])
-        target = int(bin_index(maxim, platform_geometry().search_bounds, bins))
+        maxima = np.asarray(done[0]["field"]["maxima_m"])
+        target = bin_index(maxima, platform_geometry().search_bounds, bins)
         result["bed_summed_kappa_fine"] = float(
-            kappa(hist_bed, target, 1.0, float(len(hist_bed)), np.ones(len(hist_bed), bool))
+            kappa_tied(hist_bed, target, 1.0, float(len(hist_bed)), np.ones(len(hist_bed), bool))
         )
     result["wall_time_s"] = round(time.perf_counter() - started, 1)
     (out / "comparison.json").write_text(

@@ -13,8 +13,9 @@ from controllers.mcmc.fields import (
     GaussianSources,
     GriddedField,
     maximisers,
+    tied_maxima,
 )
-from controllers.mcmc.metrics import bin_index, kappa, kappa_at, success_rate, tvd
+from controllers.mcmc.metrics import bin_index, kappa, kappa_at, kappa_tied, success_rate, tvd
 from controllers.mcmc.samplers import MCMCParams, Sampler
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -108,6 +109,40 @@ def test_the_maximisers_of_many_runs_are_each_runs_own():
     assert sum(off) >= 5  # merged peaks, off every centre, are among them
     mixed = [fields[0], ExponentialSources(FIXED, W, np.full(3, 0.01))]
     assert np.array_equal(maximisers(mixed)[1], FIXED[2])
+
+
+def test_tied_maxima_are_every_peak_within_the_tie_and_kappa_counts_the_first_reached():
+    """Two equal sources: both are the maximum, and a search that found either has found
+    it; a weak source on a strong one's flank, or a peak 2 % lower, is none."""
+    gauss = GaussianSources(np.array([[-500.0, 0.0], [500.0, 0.0], [0.0, 600.0]]),
+                            np.array([0.8, 0.8, 0.5]), 0.001)  # fmt: skip
+    both = gauss.maxima()
+    assert both.shape == (2, 2) and np.allclose(np.sort(both[:, 0]), [-500, 500], atol=1e-6)
+    lower = GaussianSources(gauss.positions, np.array([0.8, 0.784, 0.5]), 0.001)
+    assert lower.maxima().shape == (1, 2)  # 2 % below: not tied
+    expo = ExponentialSources(np.array([[-500.0, 0.0], [500.0, 0.0], [510.0, 0.0]]),
+                              np.array([1.0, 1.0, 0.3]), np.full(3, 0.01))  # fmt: skip
+    assert np.array_equal(expo.maxima(), [[500.0, 0.0]])  # (510, 0) lifts this one by 27 %
+    expo = ExponentialSources(expo.positions, np.array([1.0, 1.0, 0.001]), np.full(3, 0.01))
+    peaks = expo.maxima()  # (510, 0) on (500, 0)'s flank: no peak of its own
+    assert len(peaks) == 2 and [510.0, 0.0] not in peaks.tolist()
+    per_run = tied_maxima([gauss, lower])
+    assert [len(p) for p in per_run] == [2, 1] and np.allclose(per_run[0], both)
+    # a histogram piled on the second maximum: κ is its bin alone, not the search to the first
+    dom = Rectangle(-1000.0, 1000.0, -1000.0, 1000.0)
+    t = bin_index(both, dom.bounds, 8)
+    h = np.zeros(64, dtype=np.int64)
+    h[t[1]] = 50
+    h[(t[1] + 9) % 64] = 20
+    assert kappa_tied(h, t, 1.0, 64.0) == pytest.approx(1 / 64)
+    assert kappa(h, t[0], 1.0, 64.0) == 1.0  # against the first alone: everything searched
+    from controllers.mcmc.engine import run_results
+
+    res = run_results([0, 1], [both, both[1:]], np.array([1]), h[None, None].repeat(2, 1), dom,
+                      8, 1, 1)  # fmt: skip
+    assert [r.kappa[0] for r in res] == pytest.approx([1 / 64, 1 / 64])
+    res = run_results([0], [both[:1]], np.array([1]), h[None, None], dom, 8, 1, 1)
+    assert res[0].kappa[0] == 1.0 and np.array_equal(res[0].maximiser, both[0])
 
 
 def test_kappa_and_success_rate_of_a_constructed_histogram():

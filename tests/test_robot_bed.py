@@ -255,3 +255,28 @@ def test_a_robot_leaving_under_the_mcmc_planner_ends_its_chain_not_the_run():
     steps_before = mcmc.steps
     bed.group.plan(bed.tracker.poses, np.ones(bed.n))  # the others still plan
     assert mcmc.steps == steps_before + bed.n - 1
+
+
+def test_a_field_with_tied_maxima_is_scored_against_the_first_reached_and_says_so():
+    """Two equal sources (issue 33's bad input): accepted, both reported as the maximum,
+    κ the search until either's bin; a histogram on the second one has found it."""
+    from controllers.mcmc.metrics import bin_index
+    from rcsim.beds import build_bed
+
+    two = {"sources": [[40, 40], [200, 128]], "weights": [1.0, 1.0], "rates": [0.06, 0.06]}
+    bed = build_bed(load_scenario("epuck_mcmc", {"field": two, "perception": False}))
+    bed.close()
+    assert len(bed.maxima) == 2
+    second = int(bin_index(bed.maxima[1], bed.bounds, bed.grid))
+    bed.counts[:] = 0
+    bed.counts[second] = 40
+    bed.counts[(second + 3) % len(bed.counts)] = 10
+    bed.counts_coarse[:] = 0
+    bed.counts_coarse[int(bin_index(bed.maxima[1], bed.bounds, bed.coarse))] = 50
+    f = bed._field_results({}, [], [])
+    assert f["kappa_fine"] == pytest.approx(1 / len(bed.counts), abs=1e-5)
+    assert f["kappa"] == pytest.approx(1 / len(bed.counts_coarse), abs=1e-5)
+    assert len(f["maxima_m"]) == 2 and "first reached of 2 maxima" in f["kappa_against"]
+    one = build_bed(load_scenario("epuck_mcmc", {"perception": False}))
+    one.close()
+    assert one._field_results({}, [], [])["kappa_against"] == "the maximiser"

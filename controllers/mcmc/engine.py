@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.mcmc import kernel as K
-from controllers.mcmc.fields import ExponentialSources, GaussianSources, maximisers
-from controllers.mcmc.metrics import bin_index, grid_shape, kappa, tvd
+from controllers.mcmc.fields import ExponentialSources, GaussianSources, tied_maxima
+from controllers.mcmc.metrics import bin_index, grid_shape, kappa_tied, padded_maxima, tvd
 from controllers.mcmc.samplers import Sampler
 from controllers.mcmc.streams import ENV, PLANNER, run_generator, states
 
@@ -107,23 +107,26 @@ def run_results(
     cells: tuple[float, np.ndarray] | None = None,
 ) -> list[RunResult]:
     """Each run's `RunResult` from the cumulative histograms (n_checkpoints, R, bx·by) of
-    runs `runs`, whose maximisers are `maxima` (R, 2). κ and TVD are taken over many runs
-    a pass (each run's values are those of its own pass: every sum runs along one run's
-    row), since per run their numpy calls cost more than the arithmetic."""
+    runs `runs`, whose maximisers are `maxima` (R, 2), or their tied maxima ((R, K, 2) or
+    a list of (K_r, 2), largest first: κ against the first reached, `kappa_tied`). κ and
+    TVD are taken over many runs a pass (each run's values are those of its own pass:
+    every sum runs along one run's row), since per run their numpy calls cost more than
+    the arithmetic."""
     cell, in_x = cells or cells_in(dom, bins)
-    target = bin_index(np.asarray(maxima, dtype=float), tuple(dom.bounds), bins)
+    tied = padded_maxima(maxima)
+    target = bin_index(tied, tuple(dom.bounds), bins)  # (R, K)
     n_cp, R, B = hists.shape
     batch = max(1, RESULT_CELLS // (n_cp * B))
     out = []
     for j0 in range(0, R, batch):
         h = hists[:, j0 : j0 + batch]
-        t = np.broadcast_to(target[j0 : j0 + batch], h.shape[:2])
-        ks, ts = kappa(h, t, cell, dom.area, in_x), np.zeros(h.shape[:2])
+        t = np.broadcast_to(target[j0 : j0 + batch], (*h.shape[:2], target.shape[-1]))
+        ks, ts = kappa_tied(h, t, cell, dom.area, in_x), np.zeros(h.shape[:2])
         if n_cp > 1:  # the last checkpoint's TVD to itself is 0: not computed
             ts[:-1] = tvd(h[:-1], h[-1:])
         for j in range(h.shape[1]):
             run = runs[j0 + j]
-            out.append(RunResult(run, maxima[j0 + j], checkpoints, h[:, j], ks[:, j],
+            out.append(RunResult(run, tied[j0 + j, 0], checkpoints, h[:, j], ks[:, j],
                                  ts[:, j], steps, vehicles))  # fmt: skip
     return out
 
@@ -175,7 +178,7 @@ def simulate(
         f = field_of_run(rg)
         fields.append(f)
         starts.append(sampler.initial_state(rg, V, f))
-    maxima = maximisers(fields)
+    maxima = tied_maxima(fields)
     fkind, src, w, rates = encode_fields(fields)
     X = np.concatenate([s.x for s in starts])
     TH = np.concatenate([s.theta for s in starts])

@@ -6,6 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+# Maxima within 1 % of the largest are tied, and κ is scored against the first of them the
+# histogram reaches (metrics.kappa_tied): a user who gives two sources the
+# same weight means a tie, and the other sources' tails shift the peaks' values by less
+# (e^-6 = 0.25 % for (4.45)'s 0.06 per cm over a metre), far below any designed difference.
+TIE = 0.01
+
 
 @dataclass(frozen=True)
 class GaussianSources:
@@ -35,9 +41,22 @@ class GaussianSources:
         of a sum of Gaussians is the fixed point of the mean shift x ← Σ a_i x_i / Σ a_i,
         a_i = w_i exp(−m ‖x − x_i‖²), reached from the source it belongs to; the best of
         those started at every source is the field's maximum."""
+        x, c = self._climbs()
+        best = x[np.arange(len(x)), np.argmax(c, axis=1)]
+        return best[0] if np.ndim(self.positions) == 2 else best
+
+    def maxima(self, tie: float = TIE) -> np.ndarray | list[np.ndarray]:
+        """The tied global maxima (K, 2), largest first, or a list of them per run: the
+        local maxima (the climbs of `maximiser`) within `tie` of the largest value."""
+        x, c = self._climbs()
+        scale = 1e-6 * (1.0 + np.abs(np.asarray(self.positions, dtype=float)).max())
+        out = [_tied(xr, cr, tie, scale) for xr, cr in zip(x, c, strict=True)]
+        return out[0] if np.ndim(self.positions) == 2 else out
+
+    def _climbs(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every run's climbs from each source (R, S, 2) and the field there (R, S)."""
         s = np.asarray(self.positions, dtype=float)
-        one = s.ndim == 2
-        s = s[None] if one else s  # (R, S, 2): every run's climbs at once
+        s = s[None] if s.ndim == 2 else s  # (R, S, 2): every run's climbs at once
         w = np.asarray(self.weights, dtype=float)
         x = s.copy()  # one climb from each source
         climbing = np.ones(len(s), dtype=bool)  # a run stops where its climbs settled
@@ -51,23 +70,49 @@ class GaussianSources:
             climbing &= moved >= tol
             if not climbing.any():
                 break
-        top = np.argmax(GaussianSources(s, w, self.m)(x), axis=1)
-        best = x[np.arange(len(s)), top]
-        return best[0] if one else best
+        return x, GaussianSources(s, w, self.m)(x)
 
 
-def maximisers(fields: list) -> np.ndarray:
-    """The maximisers (R, 2) of one field per run: Gaussian sources of shared weights and
-    width climbed all at once (a climb costs numpy's per-call overhead, not arithmetic)."""
+def _tied(x: np.ndarray, c: np.ndarray, tie: float, merge: float) -> np.ndarray:
+    """The distinct points of x (n, 2) whose values c (n,) lie within `tie` of the largest,
+    largest first; points nearer than `merge` are one (climbs that met)."""
+    order = np.argsort(-c, kind="stable")
+    keep: list[np.ndarray] = []
+    for i in order:
+        if c[i] < (1.0 - tie) * c[order[0]]:
+            break
+        if all(np.max(np.abs(x[i] - k)) > merge for k in keep):
+            keep.append(x[i])
+    return np.array(keep)
+
+
+def tied_maxima(fields: list) -> list[np.ndarray]:
+    """Each run's tied maxima (K_r, 2), largest first (`TIE`); Gaussian sources of shared
+    weights and width climbed all at once, as `maximisers`."""
     f0 = fields[0]
-    if all(
+    if _shared_gaussian(fields):
+        stacked = np.stack([np.asarray(f.positions, dtype=float) for f in fields])
+        return GaussianSources(stacked, f0.weights, f0.m).maxima()
+    return [np.asarray(f.maxima(), dtype=float) for f in fields]
+
+
+def _shared_gaussian(fields: list) -> bool:
+    f0 = fields[0]
+    return all(
         isinstance(f, GaussianSources)
         and f.m == f0.m
         and np.array_equal(f.weights, f0.weights)
         and np.shape(f.positions) == np.shape(f0.positions)
         and np.ndim(f.positions) == 2
         for f in fields
-    ):
+    )
+
+
+def maximisers(fields: list) -> np.ndarray:
+    """The maximisers (R, 2) of one field per run: Gaussian sources of shared weights and
+    width climbed all at once (a climb costs numpy's per-call overhead, not arithmetic)."""
+    f0 = fields[0]
+    if _shared_gaussian(fields):
         stacked = np.stack([np.asarray(f.positions, dtype=float) for f in fields])
         return GaussianSources(stacked, f0.weights, f0.m).maximiser()
     return np.stack([np.asarray(f.maximiser(), dtype=float) for f in fields])
@@ -96,6 +141,22 @@ class ExponentialSources:
         centre) — the one where the sum, not the weight, is largest."""
         s = np.asarray(self.positions, dtype=float)
         return s[int(np.argmax(self(s)))]
+
+    def maxima(self, tie: float = TIE) -> np.ndarray:
+        """The tied global maxima (K, 2), largest first: the centres within `tie` of the
+        largest value that are local maxima, the cusp's slope w_i m_i steeper than the other
+        terms' gradient there (a weak source on a strong one's flank is none)."""
+        s = np.asarray(self.positions, dtype=float)
+        w, m = np.asarray(self.weights, dtype=float), np.asarray(self.rates, dtype=float)
+        d = s[:, None] - s[None]  # (i, j, 2): from source j to centre i
+        r = np.sqrt(np.einsum("...i,...i->...", d, d))
+        np.fill_diagonal(r, np.inf)
+        pull = np.einsum("ij,ijk->ik", w * m * np.exp(-m * r), d / np.where(r > 0, r, 1)[..., None])
+        v = self(s)
+        peak = np.linalg.norm(pull, axis=1) < w * m
+        peak[np.argmax(v)] = True  # the largest centre is the maximum (`maximiser`)
+        c = np.where(peak, v, -np.inf)
+        return _tied(s, c, tie, 0.0)
 
 
 @dataclass(frozen=True)

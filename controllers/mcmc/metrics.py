@@ -59,6 +59,30 @@ def kappa(
     return np.sum(counted, axis=-1) * bin_area / area
 
 
+def kappa_tied(
+    h: np.ndarray,
+    target_bins: np.ndarray,
+    bin_area: float,
+    area: float,
+    in_x: np.ndarray | None = None,
+):
+    """κ against tied maxima (fields.TIE): the area searched until the first of them is
+    reached, the least κ over the targets. `target_bins` is (..., K), K along its last
+    axis (a bin repeated where a run has fewer maxima than K)."""
+    t = np.asarray(target_bins)
+    return np.min([kappa(h, t[..., k], bin_area, area, in_x) for k in range(t.shape[-1])], axis=0)
+
+
+def padded_maxima(maxima) -> np.ndarray:
+    """(R, K, 2) from each run's maxima ((R, 2), (R, K, 2), or a list of (K_r, 2)), the
+    shorter lists padded with their first (largest) maximum."""
+    if isinstance(maxima, np.ndarray) and maxima.ndim == 2:
+        return maxima[:, None, :]
+    rows = [np.atleast_2d(np.asarray(m, dtype=float)) for m in maxima]
+    k = max(len(r) for r in rows)
+    return np.stack([np.vstack([r, np.repeat(r[:1], k - len(r), axis=0)]) for r in rows])
+
+
 def success_rate(kappas: np.ndarray, level: float) -> float:
     """ξ(level): the fraction of runs whose κ is at most `level`."""
     return float(np.mean(np.asarray(kappas) <= level))

@@ -57,7 +57,7 @@ class VirtualResult:
     histogram: np.ndarray  # combined chain, bx·by
     checkpoints: np.ndarray  # real-time steps at which histograms were taken
     histograms: np.ndarray  # (n_checkpoints, bx·by)
-    maximiser: np.ndarray
+    maximiser: np.ndarray  # the tied maxima (K, 2), largest first (fields.TIE)
     real_steps: int  # nominal steps of the real chains (vehicle-steps)
     virtual_steps: int
     transit_steps: int
@@ -222,7 +222,7 @@ def simulate_vmcmc(
             th[v], sp[v] = tv, vv
         if k in cps:
             hists.append(hist.copy())
-    target = np.asarray(field.maximiser(), dtype=float)
+    target = np.asarray(field.maxima(), dtype=float)
     return VirtualResult(
         hist, cps, np.array(hists), target, counts["real"], counts["virtual"], counts["transit"]
     )
@@ -457,7 +457,7 @@ def simulate_vmcmc_fast(
         hists[-1].copy(),
         cps,
         hists,
-        np.asarray(field.maximiser(), float),
+        np.asarray(field.maxima(), float),
         int(counts[0]),
         int(counts[1]),
         int(counts[2]),

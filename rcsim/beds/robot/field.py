@@ -19,8 +19,8 @@ from controllers.epuck.mcmc_planner import bed_sampler as sampler_for
 from controllers.mcmc import kernel as K
 from controllers.mcmc.domains import Rectangle
 from controllers.mcmc.engine import encode_fields
-from controllers.mcmc.fields import ExponentialSources, GaussianSources
-from controllers.mcmc.metrics import bin_index, kappa
+from controllers.mcmc.fields import TIE, ExponentialSources, GaussianSources
+from controllers.mcmc.metrics import bin_index, kappa_tied
 from controllers.mcmc.streams import ENV, normal, states
 from rcsim.beds.robot.bed import RobotBed
 from rcsim.beds.robot.recording import FieldRecording
@@ -71,7 +71,9 @@ class FieldBed(FieldRecording, RobotBed):
         self.counts = np.zeros(self.grid[0] * self.grid[1], dtype=np.int64)
         self.coarse = fs.kappa_bins if fs else (1, 1)
         self.counts_coarse = np.zeros(self.coarse[0] * self.coarse[1], dtype=np.int64)
-        self.maximiser = np.asarray(self.field.maximiser(), dtype=float) if fs else None
+        # the tied maxima (fields.TIE), largest first: κ is scored against the first reached
+        self.maxima = np.asarray(self.field.maxima(), dtype=float) if fs else None
+        self.maximiser = self.maxima[0] if fs else None
         self.kappa_trace: list[tuple[float, float, float]] = []  # t, κ (kappa_bins), κ (bins)
         self.measured: list[tuple[float, np.ndarray, np.ndarray]] = []  # last step's (t, x, y)
 
@@ -108,10 +110,11 @@ class FieldBed(FieldRecording, RobotBed):
         return refs
 
     def _kappa(self, counts: np.ndarray, grid: tuple[int, int]) -> float:
-        """κ (§3.4.2) of a histogram on the rectangle (every bin in X)."""
-        target = int(bin_index(self.maximiser, self.bounds, grid))
+        """κ (§3.4.2) of a histogram on the rectangle (every bin in X), against the first
+        of the tied maxima its bins reach."""
+        targets = bin_index(self.maxima, self.bounds, grid)
         in_x = np.ones(len(counts), dtype=bool)
-        return float(kappa(counts, target, 1.0, float(len(counts)), in_x))
+        return float(kappa_tied(counts, targets, 1.0, float(len(counts)), in_x))
 
     # -- results -----------------------------------------------------------------------
     def planner_results(self) -> dict:
@@ -159,6 +162,10 @@ class FieldBed(FieldRecording, RobotBed):
             "kappa_fine_per_minute": per_minute_fine,
             "histogram": {"bins": list(fs.bins), "counts": self.counts.tolist()},
             "maximiser_m": [round(float(v), 4) for v in self.maximiser],
+            "maxima_m": [[round(float(v), 4) for v in p] for p in self.maxima],
+            "kappa_against": "the maximiser"
+            if len(self.maxima) == 1
+            else f"the first reached of {len(self.maxima)} maxima within {TIE:.0%} of the largest",
         }
 
     def _kappa_index(self, minutes: float) -> int | None:
