@@ -241,3 +241,35 @@ def test_the_biased_proposal_on_its_grid_only_returns_admissible_headings():
         assert dom.contains(np.array([nx + 0.2 * np.cos(th), ny + 0.2 * np.sin(th)]), 0.1)
         end = (nx + 0.2 * np.cos(th), ny + 0.2 * np.sin(th))
         assert K.clear_of(obs, nx, ny, *end, 0.2)
+
+
+def test_on_the_local_trap_field_a_greedy_climber_stays_and_the_sampler_finds_the_maximum():
+    """Issue 33, part 2: scenarios/epuck_mcmc_local_trap.yaml's strong local peak holds a
+    greedy climber started beside it (docs/examples' planner, point robots standing at
+    their references), while Alg. 4.4's twin finds the global maximum in most runs."""
+    import sys
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    import local_trap
+
+    sc = load_scenario(local_trap.GREEDY)
+    bounds = platform_geometry().search_bounds
+    field = bed_field(sc.field, bounds, np.random.default_rng(0))
+    top, local = field.positions
+    assert np.array_equal(field.maximiser(), top) and len(field.maxima(tie=0.5)) == 2
+    from rcsim.beds.robot.bed import planner_spec
+    from rcsim.user_code import load
+
+    cls, config = load(planner_spec(sc), "planner", "planner")
+    a = np.linspace(0, 2 * np.pi, 8)[:-1]
+    poses = np.column_stack([local + 0.3 * np.stack([np.cos(a), np.sin(a)], 1), a])
+    climber = cls(config, SimpleNamespace(search_bounds=bounds, seed=0, starts=poses.copy()))
+    nearest = np.inf  # of any robot to the global peak
+    for _ in range(round(600 / sc.navigation.T_nav)):  # 10 min
+        poses = np.asarray(climber.plan(poses, np.minimum(field(poses[:, :2]), 1.0)))
+        nearest = min(nearest, float(np.min(np.linalg.norm(poses[:, :2] - top, axis=1))))
+    assert nearest > 0.6  # never within the global peak's basin (44 cm)
+    k, _ = local_trap.sampler_runs({"mcmc": {"bias": {}, "share_best": True}}, 60, [30.0], 0)
+    assert np.mean(k[:, 0] <= 0.05) >= 0.4  # 59 % [52, 66] over 200 runs (docs)
