@@ -249,7 +249,6 @@ def test_on_the_local_trap_field_a_greedy_climber_stays_and_the_sampler_finds_th
     their references), while Alg. 4.4's twin finds the global maximum in most runs."""
     import sys
     from pathlib import Path
-    from types import SimpleNamespace
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
     import local_trap
@@ -259,13 +258,9 @@ def test_on_the_local_trap_field_a_greedy_climber_stays_and_the_sampler_finds_th
     field = bed_field(sc.field, bounds, np.random.default_rng(0))
     top, local = field.positions
     assert np.array_equal(field.maximiser(), top) and len(field.maxima(tie=0.5)) == 2
-    from rcsim.beds.robot.bed import planner_spec
-    from rcsim.user_code import load
-
-    cls, config = load(planner_spec(sc), "planner", "planner")
     a = np.linspace(0, 2 * np.pi, 8)[:-1]
     poses = np.column_stack([local + 0.3 * np.stack([np.cos(a), np.sin(a)], 1), a])
-    climber = cls(config, SimpleNamespace(search_bounds=bounds, seed=0, starts=poses.copy()))
+    climber = local_trap.climber(sc, poses, 0)
     nearest = np.inf  # of any robot to the global peak
     for _ in range(round(600 / sc.navigation.T_nav)):  # 10 min
         poses = np.asarray(climber.plan(poses, np.minimum(field(poses[:, :2]), 1.0)))

@@ -60,12 +60,20 @@ def sampler_runs(overrides: dict, runs: int, minutes, seed: int) -> tuple[np.nda
     return np.array([r.kappa for r in res]), [r.final for r in res]
 
 
+def climber(sc, poses: np.ndarray, seed: int):
+    """The scenario's own planner class and params, built for point robots at `poses`."""
+    cls, config = load(planner_spec(sc), "planner", "planner")
+    bounds = platform_geometry().search_bounds
+    context = SimpleNamespace(search_bounds=bounds, seed=seed, starts=poses.copy(),
+                              period=sc.navigation.T_nav)  # fmt: skip
+    return cls(config, context)
+
+
 def greedy_runs(runs: int, minutes, seed: int) -> tuple[np.ndarray, list]:
     """κ (runs, times) and the final histograms of the greedy climber (module doc)."""
     sc = load_scenario(GREEDY)
     bounds = platform_geometry().search_bounds
     period, n = sc.navigation.T_nav, sc.robots.count
-    cls, config = load(planner_spec(sc), "planner", "planner")
     steps = [round(m * 60.0 / period) for m in minutes]
     ks, finals, in_x = [], [], np.ones(GRID[0] * GRID[1], dtype=bool)
     for run in range(runs):
@@ -78,8 +86,7 @@ def greedy_runs(runs: int, minutes, seed: int) -> tuple[np.ndarray, list]:
             if all(np.hypot(*(p - q)) >= START_GAP for q in starts):
                 starts.append(p)
         poses = np.column_stack([starts, rng.uniform(-np.pi, np.pi, n)])
-        planner = cls(config, SimpleNamespace(search_bounds=bounds, seed=seed + run,
-                                              starts=poses.copy(), period=period))  # fmt: skip
+        planner = climber(sc, poses, seed + run)
         counts = np.zeros(GRID[0] * GRID[1], dtype=np.int64)
         row = []
         for k in range(1, steps[-1] + 1):
