@@ -101,7 +101,7 @@ def _virtual_runs(setting: Setting, runs: list[int], seed: int) -> list:
         done = list(pool.map(one, runs))
     out = run_results(
         runs,
-        [res.maximiser for res in done],  # each run's tied maxima
+        [res.maxima for res in done],
         done[0].checkpoints,
         np.stack([res.histograms for res in done], axis=1),
         setting.domain,

@@ -88,7 +88,8 @@ def _tied(x: np.ndarray, c: np.ndarray, tie: float, merge: float) -> np.ndarray:
 
 def tied_maxima(fields: list) -> list[np.ndarray]:
     """Each run's tied maxima (K_r, 2), largest first (`TIE`); Gaussian sources of shared
-    weights and width climbed all at once, as `maximisers`."""
+    weights and width climbed all at once (a climb costs numpy's per-call overhead, not
+    arithmetic)."""
     f0 = fields[0]
     if _shared_gaussian(fields):
         stacked = np.stack([np.asarray(f.positions, dtype=float) for f in fields])
@@ -109,13 +110,8 @@ def _shared_gaussian(fields: list) -> bool:
 
 
 def maximisers(fields: list) -> np.ndarray:
-    """The maximisers (R, 2) of one field per run: Gaussian sources of shared weights and
-    width climbed all at once (a climb costs numpy's per-call overhead, not arithmetic)."""
-    f0 = fields[0]
-    if _shared_gaussian(fields):
-        stacked = np.stack([np.asarray(f.positions, dtype=float) for f in fields])
-        return GaussianSources(stacked, f0.weights, f0.m).maximiser()
-    return np.stack([np.asarray(f.maximiser(), dtype=float) for f in fields])
+    """The maximisers (R, 2) of one field per run: the largest of each run's tied maxima."""
+    return np.stack([m[0] for m in tied_maxima(fields)])
 
 
 @dataclass(frozen=True)

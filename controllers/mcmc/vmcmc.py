@@ -57,7 +57,7 @@ class VirtualResult:
     histogram: np.ndarray  # combined chain, bx·by
     checkpoints: np.ndarray  # real-time steps at which histograms were taken
     histograms: np.ndarray  # (n_checkpoints, bx·by)
-    maximiser: np.ndarray  # the tied maxima (K, 2), largest first (fields.TIE)
+    maxima: np.ndarray  # the tied maxima (K, 2), largest first (fields.TIE)
     real_steps: int  # nominal steps of the real chains (vehicle-steps)
     virtual_steps: int
     transit_steps: int
