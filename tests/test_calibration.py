@@ -157,9 +157,11 @@ def test_a_heli_plant_draws_its_attitude_from_a_posterior_per_seed(tmp_path):
         "backward_ratio": p("uniform", [0.6, 1.0], [0.5, 1]),
         "force_std": p("lognormal", [0.0039, 0.5], [0, 0.05]),
         "vertical_ratio": p("lognormal", [1.0, 0.6], [0.1, 5.0]),
+        "correlation_time": p("lognormal", [3.6, 0.5], [0.2, 30.0]),
     }  # fmt: skip
     post = {"parameters": list(ATTITUDE), "prior": prior, "weights": [1.0, 1.0],
-            "particles": [[14.0, 0.1, 0.8, 0.004, 0.5], [30.0, 0.3, 0.9, 0.002, 2.0]]}  # fmt: skip
+            "particles": [[14.0, 0.1, 0.8, 0.004, 0.5, 1.5],
+                          [30.0, 0.3, 0.9, 0.002, 2.0, 6.0]]}  # fmt: skip
     path = tmp_path / "posterior.json"
     path.write_text(json.dumps(post))
     plants = []
@@ -173,6 +175,7 @@ def test_a_heli_plant_draws_its_attitude_from_a_posterior_per_seed(tmp_path):
         std = bed.craft[0].plant.gusts.std
         assert std[0] == std[1] == pytest.approx(draw["force_std"])
         assert std[2] == pytest.approx(draw["vertical_ratio"] * draw["force_std"])
+        assert bed.craft[0].plant.gusts.tau == draw["correlation_time"]
     assert {p["flybar_frequency"] for p in plants} == {14.0, 30.0}  # both particles drawn
     again = build_bed(
         load_scenario("heli_hover_lti", {"seed": 3, "plant": {"posterior": str(path)}})

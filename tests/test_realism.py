@@ -224,3 +224,40 @@ def test_the_frame_workers_give_the_detections_and_image_of_the_main_process():
     finally:
         pipeline.close()
         bed.close()
+
+
+def test_frames_queued_faster_than_the_workers_take_them_do_not_hang_the_run():
+    """A starved worker (a loaded host) blocked sending a recorded image once filled its
+    socket with queued frames: main and worker waited for each other. Every frame of a
+    burst comes back, in order, with its image."""
+    import threading
+
+    from rcsim.devices.frame_process import FramePipeline, FrameSetup, poses_of
+    from rcsim.world import GLOBAL_EYE
+
+    bed = build_bed(scenario(realism="lab"))
+    back = []
+    pipeline = FramePipeline(
+        FrameSetup(bed.world.model, GLOBAL_EYE, bed.camera.width, bed.camera.height,
+                   tuple(bed.camera.hidden), bed.sensor, bed.detector),
+        lambda i, det, img: back.append((i, img.shape)),
+    )  # fmt: skip
+    done = []
+
+    def burst():
+        jobs = [pipeline.submit(k, [poses_of(bed.world.data)], bed.sensor.draw(), True)
+                for k in range(60)]  # fmt: skip
+        done.append([len(j.result()) for j in jobs])
+
+    try:
+        worker = threading.Thread(target=burst, daemon=True)
+        worker.start()
+        worker.join(120.0)
+        assert done, "the frame pipeline hung"
+        assert done[0] == [bed.n] * 60
+        assert [i for i, _ in back] == list(range(60))
+        assert all(shape == (bed.camera.height, bed.camera.width, 3) for _, shape in back)
+    finally:
+        if done:
+            pipeline.close()
+        bed.close()

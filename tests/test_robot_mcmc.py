@@ -268,3 +268,22 @@ def test_on_the_local_trap_field_a_greedy_climber_stays_and_the_sampler_finds_th
     assert nearest > 0.6  # never within the global peak's basin (44 cm)
     k, _ = local_trap.sampler_runs({"mcmc": {"bias": {}, "share_best": True}}, 60, [30.0], 0)
     assert np.mean(k[:, 0] <= 0.05) >= 0.4  # 59 % [52, 66] over 200 runs (docs)
+
+
+def test_the_lab_tracking_bound_widens_the_clearance_to_keep_the_robots_apart():
+    """§4.5.3's clearance is the step on the ideal bed (13.9 cm between centres on nominal
+    paths); `lab` states a bound on a robot's distance from its path (6.4 cm) and the
+    design takes it twice: 7 + 2 (3.06 + 6.4) = 25.9 cm of clearance, 7 cm kept. An
+    explicit clearance that cannot keep it is refused."""
+    from rcsim.config import load_scenario
+
+    ideal = load_scenario("epuck_mcmc").mcmc_separation()
+    assert (ideal.clearance, ideal.tracking) == (0.2, 0.0)
+    assert ideal.guaranteed == pytest.approx(0.2 - 2 * ideal.deviation)
+    assert ideal.deviation == pytest.approx(0.0306, abs=5e-4)
+    lab = load_scenario("epuck_mcmc", {"realism": "lab"}).mcmc_separation()
+    assert lab.tracking == 0.064
+    assert lab.clearance == pytest.approx(0.07 + 2 * (lab.deviation + 0.064))
+    assert lab.guaranteed == pytest.approx(0.07)
+    with pytest.raises(ScenarioError, match=r"mcmc\.clearance"):
+        load_scenario("epuck_mcmc", {"realism": "lab", "mcmc": {"clearance": 0.2}})

@@ -105,7 +105,9 @@ def overrides(values: dict, seed: int) -> dict:
             "cyclic_phase": values["cyclic_phase"],
             "gain_bx_backward": values["backward_ratio"] * gain_bx,
         },
-        "disturbance": {k: values[k] for k in ("force_std", "vertical_ratio") if k in values},
+        "disturbance": {
+            k: values[k] for k in ("force_std", "vertical_ratio", "correlation_time") if k in values
+        },
     }
 
 

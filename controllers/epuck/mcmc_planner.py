@@ -23,6 +23,7 @@ from v̄T, u1_min, u2_max and the Dubins geometry (`transition_time`, `path_devi
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -38,6 +39,7 @@ from controllers.mcmc.streams import PLANNER, states
 HEADINGS = 721
 
 
+@functools.lru_cache(maxsize=64)
 def transition_time(step: float, radius: float, v_straight: float, v_arc: float) -> float:
     """Least period in which the robot can drive from any reference pose to the next: the
     worst over end headings of the fastest Dubins path from (0, 0, 0) to (step, 0, ψ)
@@ -50,6 +52,7 @@ def transition_time(step: float, radius: float, v_straight: float, v_arc: float)
     )  # fmt: skip
 
 
+@functools.lru_cache(maxsize=64)
 def path_deviation(step: float, radius: float) -> float:
     """Farthest a robot's Dubins path to the next reference strays from the segment
     x_k → x_{k+1} the clearance rule checks, over the end headings (the opposing one
@@ -73,18 +76,34 @@ class Separation:
     min_period: float  # s, `transition_time`
     deviation: float  # m, `path_deviation`
     clearance: float  # m, between checked segments of one period
-    guaranteed: float  # m, clearance − 2 deviation: least centre distance, perfect tracking
+    tracking: float  # m, the bound on a robot's distance from its own Dubins path
+    guaranteed: float  # m, clearance − 2 (deviation + tracking): least centre distance
 
 
 def separation(
-    step: float, clearance: float, radius: float, v_straight: float, v_arc: float
+    step: float,
+    clearance: float | None,
+    radius: float,
+    v_straight: float,
+    v_arc: float,
+    tracking: float = 0.0,
+    diameter: float = 0.0,
 ) -> Separation:
     """§4.5.3's figures for a step v̄T, a clearance between checked segments and the
-    followers' Dubins radius and speeds."""
+    followers' Dubins radius and speeds, for robots that stay within `tracking` of their
+    Dubins paths.
+
+    Without a clearance of its own the design takes the step (§4.5.3: the step length
+    "guarantees a minimal separation"), or more where that would not keep `diameter`
+    between two robots each `tracking` off its path: diameter + 2 (deviation + tracking).
+    """
     dev = path_deviation(step, radius)
+    if clearance is None:
+        clearance = max(step, diameter + 2.0 * (dev + tracking))
     return Separation(
-        transition_time(step, radius, v_straight, v_arc), dev, clearance, clearance - 2.0 * dev
-    )
+        transition_time(step, radius, v_straight, v_arc), dev, clearance, tracking,
+        clearance - 2.0 * (dev + tracking),
+    )  # fmt: skip
 
 
 @dataclass
@@ -256,6 +275,9 @@ class MCMCPlannerConfig:
     g2: float
     delta: float
     clearance: float | None = None  # m; None: the step
+    # m: how far a robot may stray from its Dubins path, which the clearance must allow for
+    # (the bed resolves `clearance` from it, `separation`)
+    tracking_bound: float = 0.0
     variable_speed: SpeedConfig | None = None
     bias: BiasConfig | None = None
     share_best: bool = False

@@ -334,7 +334,7 @@ class PlantSection(Strict):
     # A posterior of the attitude dynamics (tools/calibrate_heli.py; a path under
     # scenarios/ or absolute): each helicopter's flybar, cyclic phase and backward cyclic
     # drawn from it per seed and helicopter, beneath the values set here; the room's air
-    # too (its force_std and vertical_ratio over the disturbance section's)
+    # too (its force_std, vertical_ratio and correlation_time over the disturbance section's)
     posterior: str | None = None
 
     @field_validator("posterior")
@@ -351,7 +351,8 @@ class PlantSection(Strict):
 
 
 # What a posterior of the attitude dynamics may hold (scenarios/priors/mcx2_attitude.yaml)
-ATTITUDE = ("flybar_frequency", "cyclic_phase", "backward_ratio", "force_std", "vertical_ratio")
+ATTITUDE = ("flybar_frequency", "cyclic_phase", "backward_ratio", "force_std", "vertical_ratio",
+            "correlation_time")  # fmt: skip
 
 
 def attitude_posterior(path: str):

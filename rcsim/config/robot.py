@@ -211,15 +211,15 @@ class McmcSection(Strict):
     g1: NonNegFloat = 12.0  # (3.40), §4.5.3
     g2: float = 0.51
     delta: PositiveFloat = 0.0101
-    # m, kept between the robots' checked segments of a period; default: the step (§4.5.3).
+    # m, kept between the robots' checked segments of a period; default: the step (§4.5.3),
+    # or more where the tracking bound needs it (controllers/epuck/mcmc_planner.separation)
     clearance: PositiveFloat | None = None
+    # m: how far a robot may stray from its Dubins path (ideal: 0, a profile's with its
+    # source); the clearance allows for it twice and the summary counts where it was exceeded
+    tracking_bound: NonNegFloat = 0.0
     variable_speed: McmcSpeedSection | None = None  # Alg. 4.1 (VV)
     bias: McmcBiasSection | None = None  # Alg. 4.2 (NH)
     share_best: bool = False  # Alg. 4.4: the group's best measurement to every robot
-
-    @property
-    def separation(self) -> float:
-        return self.step if self.clearance is None else self.clearance
 
 
 class RobotsSection(Strict):
@@ -368,7 +368,7 @@ class RobotScenario(ScenarioBase):
     def start_separation(self) -> float:
         """Least distance between random starts: the MCMC clearance keeps robots this far."""
         if self.planner == "mcmc" and self.mcmc is not None:
-            return max(self.robots.min_separation, self.mcmc.separation)
+            return max(self.robots.min_separation, self.mcmc_separation().clearance)
         return self.robots.min_separation
 
     def _check_field(self, source: str) -> None:
@@ -393,10 +393,19 @@ class RobotScenario(ScenarioBase):
                         f"the {xmax - xmin:.2f} x {ymax - ymin:.2f} m search space"
                     )
 
+    def mcmc_separation(self):
+        """§4.5.3's design figures for this scenario's step, clearance, tracking bound and
+        Dubins geometry (controllers/epuck/mcmc_planner.separation)."""
+        from controllers.epuck.mcmc_planner import separation
+        from rcsim.world import epuck_geometry
+
+        m, f = self.mcmc, self.follower()
+        return separation(m.step, m.clearance, f.radius, f.v_straight, f.v_arc,
+                          m.tracking_bound, 2 * epuck_geometry().body_radius)  # fmt: skip
+
     def _check_mcmc(self, source: str) -> None:
         """§4.5.3's limits: the least T_s, the separation a step and the Dubins geometry
         guarantee, and how many robots that leaves room for."""
-        from controllers.epuck.mcmc_planner import separation
         from rcsim.world import epuck_geometry, platform_geometry
 
         m, nav = self.mcmc, self.navigation
@@ -407,8 +416,7 @@ class RobotScenario(ScenarioBase):
         if m.share_best and m.bias is None:
             raise ScenarioError(f"{source}: mcmc.share_best: Alg. 4.4 needs mcmc.bias (Alg. 4.2)")
         v_max = m.step / nav.T_nav
-        follower = self.follower()
-        radius, v_arc, wheel = follower.radius, follower.v_arc, follower.v_straight
+        radius = self.follower().radius
         if m.variable_speed is not None:
             vv = m.variable_speed
             if vv.v_min < nav.u1_min or vv.v_min >= v_max:
@@ -421,16 +429,25 @@ class RobotScenario(ScenarioBase):
                     f"{source}: mcmc.r_d: {m.r_d} m must stay below v_min T_s = "
                     f"{vv.v_min * nav.T_nav:.3f} m (Assumption 4.1)"
                 )
-        sep = separation(m.step, m.separation, radius, wheel, v_arc)
-        field = "mcmc.clearance" if m.clearance is not None else "mcmc.step"
-        need = 2 * robot.body_radius + 2 * sep.deviation
-        if sep.guaranteed < 2 * robot.body_radius:
+        sep = self.mcmc_separation()
+        need = 2 * robot.body_radius + 2 * (sep.deviation + sep.tracking)
+        if m.clearance is None and m.step < 2 * (robot.body_radius + sep.deviation):
+            raise ScenarioError(  # the thesis' design: the step itself keeps robots apart
+                f"{source}: mcmc.step: a step of {100 * m.step:.1f} cm is smaller than the "
+                f"{200 * (robot.body_radius + sep.deviation):.1f} cm the robots need on their "
+                f"paths (diameter {200 * robot.body_radius:.0f} cm + twice the "
+                f"{100 * sep.deviation:.1f} cm a Dubins path of radius {100 * radius:.2f} cm "
+                f"strays from its segment, navigation.turn_radius: {nav.turn_radius}); or set "
+                f"mcmc.clearance"
+            )
+        if sep.guaranteed < 2 * robot.body_radius - 1e-12:
             raise ScenarioError(
-                f"{source}: {field}: a clearance of {100 * m.separation:.1f} cm is smaller than "
-                f"the {100 * need:.1f} cm the robots need (diameter "
+                f"{source}: mcmc.clearance: a clearance of {100 * sep.clearance:.1f} cm is "
+                f"smaller than the {100 * need:.1f} cm the robots need (diameter "
                 f"{200 * robot.body_radius:.0f} cm + twice the {100 * sep.deviation:.1f} cm a "
                 f"Dubins path of radius {100 * radius:.2f} cm strays from its segment, "
-                f"navigation.turn_radius: {nav.turn_radius})"
+                f"navigation.turn_radius: {nav.turn_radius}, and twice mcmc.tracking_bound: "
+                f"{m.tracking_bound} m)"
             )
         if nav.T_nav < sep.min_period:
             raise ScenarioError(
@@ -441,7 +458,7 @@ class RobotScenario(ScenarioBase):
             )
         # Robots a clearance apart on Xn = X eroded by 2 r_D: the random-start packing bound.
         w, h = xmax - xmin - 4 * m.r_d, ymax - ymin - 4 * m.r_d
-        d = m.separation
+        d = sep.clearance
         fit = int(0.40 * (w + d) * (h + d) / (math.pi * d * d / 4))
         if self.robots.count > fit:
             raise ScenarioError(

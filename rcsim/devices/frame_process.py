@@ -152,6 +152,13 @@ class FramePipeline:
         if self._next is None:
             self._next = index
         k = self._worker_of(index)
+        # A worker's last frame back before it gets the next. Unbounded, frames queued to a
+        # starved worker (a loaded host) filled its socket while it sat blocked sending a
+        # result (a recorded image) the main process was not reading: both waited for
+        # ever. The physics waits for the worker instead (wall time only: each frame's
+        # detections are still taken at its simulated time).
+        while self._sent[k]:
+            self._take(k)
         self._workers[k][1].send((index, renders, draws, keep_image))
         self._sent[k] += 1
         return FrameResult(self, index)

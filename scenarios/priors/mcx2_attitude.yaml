@@ -47,3 +47,14 @@ parameters:
     args: [1.0, 0.6]
     range: [0.1, 5.0]
     source: "surface-layer turbulence (Panofsky and Dutton 1984) against heave damping: a stated range"
+  correlation_time:  # s: how long the room's air keeps its push (disturbance.correlation_time)
+    dist: lognormal
+    # The lab profile's L / u' = 3.6 s at an integral scale L = 1 m and the dissipation
+    # epsilon = 0.021 W/kg of heli_lab.yaml: tau = L^(2/3) epsilon^(-1/3). L between a wake's
+    # width (0.3 m) and the room's (3 m) gives 1.6-7.5 s, epsilon within x/÷ 3 a further
+    # x/÷ 1.4; sigma 0.5 of the log: 1.3-9.8 s at 2 sigma. Drawn apart from force_std
+    # (which holds epsilon's and L's spread too): the link u' = (epsilon L)^(1/3) is left
+    # to the data.
+    args: [3.6, 0.5]
+    range: [0.2, 30.0]
+    source: "heli_lab.yaml's integral scale and dissipation, their guesses as the spread"

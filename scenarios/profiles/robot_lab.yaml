@@ -78,3 +78,11 @@ compute:
   # The lab PCs' time for each role (compute.lab, rcsim/config/base.py, with its source):
   # a result takes effect at its consumer's first frame after it is ready.
   model: lab
+mcmc:
+  # The bound the design keeps a robot within of its Dubins path (the clearance allows for
+  # it twice: controllers/epuck/mcmc_planner.separation), from the hardware's figure: the
+  # thesis' reference error, 1.7 cm mean on the random walk (Fig. 4.12), as a Rayleigh
+  # distance (sigma = 1.7 / sqrt(pi / 2) = 1.36 cm) that none of a 30-min run's 7 x 500
+  # period ends exceeds with 95 % probability: sigma sqrt(2 ln(3500 / 0.05)) = 6.4 cm.
+  # The summary counts the period ends beyond it (separation.tracking_beyond_bound).
+  tracking_bound: 0.064

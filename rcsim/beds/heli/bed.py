@@ -119,7 +119,7 @@ class HeliBed(HeliRecording, FormationChanges, Bed):
                 Gusts(
                     self.draws[i].get("force_std", d.force_std),
                     d.torque_std,
-                    d.correlation_time,
+                    self.draws[i].get("correlation_time", d.correlation_time),
                     np.random.default_rng([s.seed, 1] if i == 0 else [s.seed, 1, i]),
                     self.draws[i].get("vertical_ratio", d.vertical_ratio),
                 )

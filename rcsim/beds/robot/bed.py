@@ -83,10 +83,10 @@ def planner_spec(scenario: RobotScenario) -> UserClass:
     """The planner to build: a user's class, or a shipped one with its section as params."""
     if isinstance(scenario.planner, UserClass):
         return scenario.planner
-    section = getattr(scenario, scenario.planner)
-    return UserClass(
-        python=SHIPPED_PLANNERS[scenario.planner], params=section.model_dump(mode="json")
-    )
+    params = getattr(scenario, scenario.planner).model_dump(mode="json")
+    if scenario.planner == "mcmc":  # the clearance the design resolves (tracking bound)
+        params["clearance"] = scenario.mcmc_separation().clearance
+    return UserClass(python=SHIPPED_PLANNERS[scenario.planner], params=params)
 
 
 def estimator_spec(scenario: RobotScenario) -> UserClass:
@@ -451,9 +451,10 @@ class RobotBed(RobotRecording, Bed):
 
     def separation_results(self) -> dict:
         """The closest approach seen, with its pair and time, beside what the design
-        guarantees: the guarantee holds for robots on their planned paths; a robot's
-        tracking error (ground truth against its reference, `tracking_error_max_cm`, at
-        the period's end) comes off it twice, once a robot."""
+        guarantees. The guarantee holds for robots within the design's tracking bound of
+        their paths (0 on the ideal bed: on them); where a robot strayed further (ground
+        truth against its reference at the period's end, `tracking_error_max_cm`) the
+        excess comes off it twice, once a robot, and `tracking_beyond_bound` counts it."""
         gap, pair, when = self.closest
         names = self.world.names
         out: dict = {
@@ -469,6 +470,9 @@ class RobotBed(RobotRecording, Bed):
             out.update(design)
             g = design["guaranteed_cm"]
             out["below_guarantee"] = pair is not None and 100 * gap < g - 1e-9
+            bound = design.get("tracking_bound_cm", 0.0)
+            if bound > 0:  # where the design states a bound, how often a robot broke it
+                out["tracking_beyond_bound"] = int(np.sum(100 * np.asarray(errors) > bound))
         return out
 
     def separation_headline(self, sep: dict) -> str:
@@ -476,6 +480,12 @@ class RobotBed(RobotRecording, Bed):
         text = f"closest {sep['min_seen_cm']} cm"
         if "guaranteed_cm" not in sep:
             return text
+        beyond = sep.get("tracking_beyond_bound")
+        if beyond:
+            text += (
+                f" (tracking beyond its {sep['tracking_bound_cm']} cm bound {beyond}x, "
+                f"up to {sep['tracking_error_max_cm']} cm)"
+            )
         if sep.get("below_guarantee"):
             a, b = sep["closest_pair"]
             return (f"{text}: BELOW the guarantee of {sep['guaranteed_cm']} cm, {a}–{b} at "

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.epuck.mcmc_planner import MCMCPlanner, separation
+from controllers.epuck.mcmc_planner import MCMCPlanner
 from controllers.epuck.mcmc_planner import bed_sampler as sampler_for
 from controllers.mcmc import kernel as K
 from controllers.mcmc.domains import Rectangle
@@ -63,9 +63,7 @@ class FieldBed(FieldRecording, RobotBed):
         self.env = states(scenario.seed, [(0, i) for i in range(self.n)], ENV)
         self.separation = None
         if scenario.planner == "mcmc":
-            m = scenario.mcmc
-            f = self.followers[0]
-            self.separation = separation(m.step, m.separation, f.radius, f.v_straight, f.v_arc)
+            self.separation = scenario.mcmc_separation()
         self.bounds = bounds
         self.grid = fs.bins if fs else (1, 1)
         self.counts = np.zeros(self.grid[0] * self.grid[1], dtype=np.int64)
@@ -141,9 +139,11 @@ class FieldBed(FieldRecording, RobotBed):
         s = self.separation
         return {
             "rule": "Algorithm 3.1's clearance between the period's checked segments, less "
-            "twice a Dubins path's deviation from its segment (§4.5.3)",
+            "twice a Dubins path's deviation from its segment and twice the tracking bound "
+            "(§4.5.3; mcmc.tracking_bound)",
             "clearance_cm": round(100 * s.clearance, 2),
             "path_deviation_cm": round(100 * s.deviation, 2),
+            "tracking_bound_cm": round(100 * s.tracking, 2),
             "guaranteed_cm": round(100 * s.guaranteed, 2),
             "min_period_s": round(s.min_period, 3),
             "period_s": self.scenario.navigation.T_nav,

@@ -1,0 +1,7 @@
+# A maximum at the centre (issue 33, part 1): 11 bed runs of epuck_mcmc_central (g2 = 0.30
+# by the one-step rule) beside 200 point-vehicle twin runs, as robot_mcmc_fig_4_14.
+#   ./tools/rcsim sweep robot_mcmc_central
+extends: robot_mcmc_fig_4_14
+name: robot_mcmc_central
+description: "One central source, g2 = 0.30: 11 bed runs beside 200 twin runs"
+scenario: epuck_mcmc_central
