@@ -28,7 +28,7 @@ import numpy as np
 from pydantic import Field
 
 from controllers.mcmc.engine import Mission, simulate
-from controllers.mcmc.metrics import kappa_at, success_rate
+from controllers.mcmc.metrics import bootstrap_interval, kappa_at, success_rate
 from rcsim.config import load_scenario
 from rcsim.config.base import (
     PositiveFloat,
@@ -180,14 +180,21 @@ def compare(spec: ComparisonSpec, out: Path, engine=None, log=print) -> dict:
         "xi": xi,
         "wall_time_s": None,
     }
+    maxima = np.asarray(bed_maxima(bed))
+    hist_twin = np.asarray(tw["long_histogram"])
+    result["area_share_near"] = float(np.mean(near_bins(maxima, bins)))
+    result["near_radius_cm"] = 100 * NEAR
+    result["twin_maximiser_rank_fine"] = maximiser_rank(hist_twin, maxima, bins)
+    result["twin_share_near"] = near_share(hist_twin, maxima, bins)
     if hist_bed is not None:
         from controllers.mcmc.metrics import bin_index, kappa_tied
 
-        maxima = np.asarray(done[0]["field"]["maxima_m"])
         target = bin_index(maxima, platform_geometry().search_bounds, bins)
         result["bed_summed_kappa_fine"] = float(
             kappa_tied(hist_bed, target, 1.0, float(len(hist_bed)), np.ones(len(hist_bed), bool))
         )
+        result["bed_maximiser_rank_fine"] = maximiser_rank(hist_bed, maxima, bins)
+        result["bed_share_near"] = near_share(hist_bed, maxima, bins)
     result["wall_time_s"] = round(time.perf_counter() - started, 1)
     (out / "comparison.json").write_text(
         json.dumps({**result, "bed_histogram": None if hist_bed is None else hist_bed.tolist(),
@@ -198,6 +205,48 @@ def compare(spec: ComparisonSpec, out: Path, engine=None, log=print) -> dict:
     )
     write_markdown(result, out / "comparison.md")
     return result
+
+
+NEAR = 0.30  # m: the neighbourhood of a maximiser whose share of the samples is reported
+
+
+def bed_maxima(scenario) -> list:
+    """The scenario's tied maxima (controllers/mcmc/fields.py), largest first (m)."""
+    from rcsim.beds.robot.field import bed_field
+
+    return bed_field(scenario.field, platform_geometry().search_bounds,
+                     np.random.default_rng(scenario.seed)).maxima()  # fmt: skip
+
+
+def _centres(bins) -> np.ndarray:
+    """The bins' centres (m), in the histograms' order (x-major, as bin_index)."""
+    xmin, xmax, ymin, ymax = platform_geometry().search_bounds
+    cx = xmin + (np.arange(bins[0]) + 0.5) * (xmax - xmin) / bins[0]
+    cy = ymin + (np.arange(bins[1]) + 0.5) * (ymax - ymin) / bins[1]
+    return np.stack(np.meshgrid(cx, cy, indexing="ij"), axis=-1).reshape(-1, 2)
+
+
+def near_bins(maxima: np.ndarray, bins, radius: float = NEAR) -> np.ndarray:
+    """The bins whose centres lie within `radius` of any of the maxima."""
+    c = _centres(bins)
+    d = np.hypot(c[:, None, 0] - maxima[None, :, 0], c[:, None, 1] - maxima[None, :, 1])
+    return d.min(axis=1) <= radius
+
+
+def near_share(hist: np.ndarray, maxima: np.ndarray, bins) -> float:
+    """The share of the samples within NEAR of a maximiser (the area's: `near_bins`' mean)."""
+    h = np.asarray(hist, dtype=float)
+    return float(h[near_bins(maxima, bins)].sum() / max(h.sum(), 1.0))
+
+
+def maximiser_rank(hist: np.ndarray, maxima: np.ndarray, bins) -> int:
+    """Where the best-placed maximiser's bin stands among the histogram's bins by count:
+    1 + the bins holding more samples (1: the histogram's peak is a maximiser's bin)."""
+    from controllers.mcmc.metrics import bin_index
+
+    h = np.asarray(hist)
+    best = h[bin_index(maxima, platform_geometry().search_bounds, bins)].max()
+    return 1 + int(np.sum(h > best))
 
 
 def rows_of(spec: ComparisonSpec, bed_k: np.ndarray, twin_k: np.ndarray, xi: float) -> list:
@@ -215,6 +264,13 @@ def rows_of(spec: ComparisonSpec, bed_k: np.ndarray, twin_k: np.ndarray, xi: flo
                     "xi_at_kappa_5pct": success_rate(k[:, j], 0.05),
                     "xi_at_kappa_10pct": success_rate(k[:, j], 0.10),
                     "median_kappa": float(np.median(k[:, j])),
+                    # 95 % percentile-bootstrap intervals over runs (metrics.bootstrap_interval)
+                    "median_kappa_interval": bootstrap_interval(
+                        k[:, j], "kappa_at", 0.5, seed=spec.seed
+                    ),
+                    "xi_at_kappa_5pct_interval": bootstrap_interval(
+                        (k[:, j] <= 0.05).astype(float), seed=spec.seed
+                    ),
                 }
         rows.append(row)
     return rows
@@ -268,6 +324,13 @@ def write_figures(spec, out: Path, bins, coarse, xi, hist_bed, hist_twin, bed_k,
 
 def write_markdown(r: dict, path: Path) -> None:
     pct = lambda v: "–" if v is None else f"{100 * v:.1f} %"  # noqa: E731
+
+    def with_ci(row: dict, key: str) -> str:
+        if row.get(key) is None:
+            return "–"
+        lo, hi = row[f"{key}_interval"]
+        return f"{pct(row[key])} [{100 * lo:.0f}, {100 * hi:.0f}]"
+
     q = f"κ@ξ{100 * r['xi']:g}"
     kb, fb = r["kappa_bins"], r["bins"]
     lines = [
@@ -280,6 +343,12 @@ def write_markdown(r: dict, path: Path) -> None:
         f"{r['twin_long_samples']} samples (κ on {fb[0]} × {fb[1]} bins "
         f"{pct(r['twin_long_kappa_fine'])}; the bed's summed histogram: "
         f"{pct(r['bed_summed_kappa_fine'])}).",
+        "",
+        f"The maximiser's bin ranks {r.get('bed_maximiser_rank_fine', '–')} among the bed's "
+        f"summed {fb[0]} × {fb[1]} bins by count ({r['twin_maximiser_rank_fine']} in the twin's "
+        f"long run); within {r['near_radius_cm']:g} cm of a maximiser lie "
+        f"{pct(r.get('bed_share_near'))} of the bed's samples and {pct(r['twin_share_near'])} of "
+        f"the twin's, on {pct(r['area_share_near'])} of the area.",
     ]
     for title, rows in (
         (f"κ on {kb[0]} × {kb[1]} bins (1 bin = {100 / (kb[0] * kb[1]):.1f} % of X, "
@@ -291,17 +360,19 @@ def write_markdown(r: dict, path: Path) -> None:
             "",
             f"## {title}",
             "",
-            f"| min | thesis runs | bed runs | bed {q} | bed ξ(5 %) | bed ξ(10 %) | "
-            f"twin {q} | twin ξ(5 %) | twin ξ(10 %) | twin {q}, first runs as many as the bed's |",
-            "|---|---|---|---|---|---|---|---|---|---|",
+            f"| min | thesis runs | bed runs | bed {q} | bed ξ(5 %) [95 %] | bed ξ(10 %) | "
+            f"bed median κ [95 %] | twin {q} | twin ξ(5 %) [95 %] | twin ξ(10 %) | "
+            f"twin median κ [95 %] | twin {q}, first runs as many as the bed's |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         for row in rows:
             b, t, t11 = row.get("bed", {}), row.get("twin", {}), row.get("twin_same_count", {})
             lines.append(
                 f"| {row['minutes']:g} | {row['thesis_runs']} | {b.get('runs', '–')} | "
-                f"{pct(b.get('kappa_at_xi'))} | {pct(b.get('xi_at_kappa_5pct'))} | "
-                f"{pct(b.get('xi_at_kappa_10pct'))} | {pct(t.get('kappa_at_xi'))} | "
-                f"{pct(t.get('xi_at_kappa_5pct'))} | {pct(t.get('xi_at_kappa_10pct'))} | "
+                f"{pct(b.get('kappa_at_xi'))} | {with_ci(b, 'xi_at_kappa_5pct')} | "
+                f"{pct(b.get('xi_at_kappa_10pct'))} | {with_ci(b, 'median_kappa')} | "
+                f"{pct(t.get('kappa_at_xi'))} | {with_ci(t, 'xi_at_kappa_5pct')} | "
+                f"{pct(t.get('xi_at_kappa_10pct'))} | {with_ci(t, 'median_kappa')} | "
                 f"{pct(t11.get('kappa_at_xi'))} |"
             )
     lines += ["", "Figures: fig_4_14.png (histograms), fig_4_15.png (ξ(κ), κ at ξ over time).", ""]

@@ -204,6 +204,9 @@ def test_the_comparison_runs_bed_and_twin_resumes_and_engines_agree(tmp_path):
     assert r["bed_robot_contacts"] == 0 and r["twin_long_samples"] == 7 * 500
     assert [row["twin"]["runs"] for row in r["rows"]] == [30, 30]
     assert 0 < r["rows"][1]["twin"]["kappa_at_xi"] <= 1 and len(r["rows_fine"]) == 2
+    lo, hi = r["rows"][1]["twin"]["median_kappa_interval"]
+    assert lo <= r["rows"][1]["twin"]["median_kappa"] <= hi
+    assert r["twin_share_near"] > r["area_share_near"] > 0  # the corner source draws samples
     for f in ("comparison.md", "comparison.json", "fig_4_14.png", "fig_4_15.png"):
         assert (tmp_path / "a" / f).stat().st_size > 0
     seed0 = tmp_path / "a" / "bed" / "base" / "seed_0.json"
@@ -287,3 +290,25 @@ def test_the_lab_tracking_bound_widens_the_clearance_to_keep_the_robots_apart():
     assert lab.guaranteed == pytest.approx(0.07)
     with pytest.raises(ScenarioError, match=r"mcmc\.clearance"):
         load_scenario("epuck_mcmc", {"realism": "lab", "mcmc": {"clearance": 0.2}})
+
+
+def test_the_maximisers_rank_and_neighbourhood_share_on_a_known_histogram():
+    """On 24 x 17 bins of the 2.4 x 1.75 m search space: a peak of 9 samples at the
+    maximiser's bin ranks 1; two bins holding more put it third; the bins within 30 cm
+    of a central maximiser are those whose centres lie within it (counted by hand)."""
+    from rcsim.robot_mcmc_study import maximiser_rank, near_bins, near_share
+
+    bins = (24, 17)
+    centre = np.array([[0.0, 0.0]])  # the bed's frame: the search space is centred
+    h = np.ones(24 * 17)
+    i = 12 * 17 + 8  # the bin of (0, 0): x-major, (0.0, 0.0) in x-bin 12, y-bin 8
+    h[i] = 9
+    assert maximiser_rank(h, centre, bins) == 1
+    h[[0, 100]] = 20
+    assert maximiser_rank(h, centre, bins) == 3
+    cx = -1.2 + (np.arange(24) + 0.5) * 0.1
+    cy = -0.875 + (np.arange(17) + 0.5) * (1.75 / 17)
+    by_hand = sum(1 for x in cx for y in cy if x * x + y * y <= 0.09)
+    assert near_bins(centre, bins).sum() == by_hand
+    share = near_share(h, centre, bins)
+    assert share == pytest.approx((by_hand - 1 + 9) / h.sum())

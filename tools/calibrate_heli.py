@@ -93,21 +93,14 @@ def overrides(values: dict, seed: int) -> dict:
     the thesis' LTI weights (SPEC §4): the hardware's figures are theirs, whatever the
     shipped controller's weights."""
     from controllers.heli.mpc import THESIS_LTI_Q, THESIS_LTI_R
+    from rcsim.beds.heli.spec import attitude_overrides
     from rcsim.world import heli_plant_values
 
-    gain_bx = heli_plant_values()["gain_bx"]
     return {
         "realism": "lab",
         "seed": seed,
         "controller": {"lti_weights": {"Q": list(THESIS_LTI_Q), "R": list(THESIS_LTI_R)}},
-        "plant": {
-            "flybar_frequency": values["flybar_frequency"],
-            "cyclic_phase": values["cyclic_phase"],
-            "gain_bx_backward": values["backward_ratio"] * gain_bx,
-        },
-        "disturbance": {
-            k: values[k] for k in ("force_std", "vertical_ratio", "correlation_time") if k in values
-        },
+        **attitude_overrides(values, heli_plant_values()["gain_bx"]),
     }
 
 

@@ -22,7 +22,8 @@ flies the thesis' LTV weights instead of the shipped ones (no z integrator, R = 
 named baseline of the table.
 
     python tools/heli_mismatch.py [--cases corners] [--realism lab] [--seeds 3] [--thesis-ltv]
-        [--posterior priors/mcx2_attitude_posterior.json] [--workers 2] [--robust]
+        [--posterior priors/mcx2_attitude_posterior.json [--per-particle]] [--workers 2]
+        [--robust]
 """
 
 from __future__ import annotations
@@ -138,29 +139,20 @@ def particles(path: str | None) -> tuple[list[dict], list[float] | None]:
     from rcsim.config.heli import attitude_posterior
 
     post = attitude_posterior(path)
-    out = []
-    for values in post.particles:
-        v = dict(zip(post.names, map(float, values), strict=True))
-        out.append({"plant": {"flybar_frequency": v["flybar_frequency"],
-                              "cyclic_phase": v["cyclic_phase"]},
-                    "backward_ratio": v["backward_ratio"],
-                    "disturbance": {k: v[k] for k in ("force_std", "vertical_ratio")
-                                    if k in v}})  # fmt: skip
+    out = [dict(zip(post.names, map(float, values), strict=True)) for values in post.particles]
     return out, [float(w) for w in post.weights]
 
 
 def overrides(realism: str, seed: int, plant: dict, controller: dict, particle: dict) -> dict:
     """One flight's scenario values: the case's airframe over the particle's attitude (its
     backward cyclic as a ratio to the case's forward gain)."""
-    from rcsim.world import heli_plant_values
+    from rcsim.beds.heli.spec import attitude_overrides
 
+    att = attitude_overrides(particle, plant.get("gain_bx", heli_plant_values()["gain_bx"]))
     over = {"realism": realism, "seed": seed, "controller": controller,
-            "plant": {**particle.get("plant", {}), **plant}}  # fmt: skip
-    if "backward_ratio" in particle:
-        gain_bx = plant.get("gain_bx", heli_plant_values()["gain_bx"])
-        over["plant"]["gain_bx_backward"] = particle["backward_ratio"] * gain_bx
-    if "disturbance" in particle:
-        over["disturbance"] = particle["disturbance"]
+            "plant": {**att["plant"], **plant}}  # fmt: skip
+    if att["disturbance"]:
+        over["disturbance"] = att["disturbance"]
     return over
 
 
@@ -174,6 +166,8 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=1, help="flights at once")
     ap.add_argument("--robust", action="store_true",
                     help="the robustness analysis weights (ROBUST_LTV_R, _LTI_R)")  # fmt: skip
+    ap.add_argument("--per-particle", action="store_true",
+                    help="with --posterior: each particle's row under its cell's")  # fmt: skip
     args = ap.parse_args()
     draws, weights = particles(args.posterior)
     over = f", each of {args.posterior}'s {len(draws)} particles" if args.posterior else ""
@@ -204,6 +198,12 @@ def main() -> None:
             mass = None if weights is None else [w / args.seeds for w in weights
                                                  for _ in range(args.seeds)]  # fmt: skip
             print(row(label, case, runs, mass), flush=True)
+            if args.per_particle and weights is not None:
+                for i, d in enumerate(draws):
+                    mine = runs[i * args.seeds : (i + 1) * args.seeds]
+                    values = ", ".join(f"{k} {v:.3g}" for k, v in d.items())
+                    print(f"|   particle {i} (w {weights[i]:.3f}: {values}) | {case} |"
+                          + row("", case, mine).split("|", 3)[3], flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":

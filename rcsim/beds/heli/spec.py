@@ -52,6 +52,19 @@ def attitude_draws(s: HeliScenario, n: int) -> list[dict[str, float]]:
     return [post.draw(np.random.default_rng([s.seed, 41, i])) for i in range(n)]
 
 
+AIR = ("force_std", "vertical_ratio", "correlation_time")  # a posterior's disturbance values
+
+
+def attitude_overrides(values: dict[str, float], gain_bx: float) -> dict:
+    """A particle of the attitude posterior as scenario values: the flybar and cyclic phase
+    on the plant, the backward cyclic as its ratio to the airframe's forward gain `gain_bx`,
+    the room's air on the disturbance section."""
+    plant = {k: values[k] for k in ("flybar_frequency", "cyclic_phase") if k in values}
+    if "backward_ratio" in values:
+        plant["gain_bx_backward"] = values["backward_ratio"] * gain_bx
+    return {"plant": plant, "disturbance": {k: values[k] for k in AIR if k in values}}
+
+
 def plant_values(s: HeliScenario, rng: np.random.Generator, draw: dict | None = None) -> dict:
     """The plant one helicopter flies: the model file's values, the scenario's on top,
     each spread by `plant.randomise` with draws from `rng`.
