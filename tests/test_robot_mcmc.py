@@ -312,3 +312,33 @@ def test_the_maximisers_rank_and_neighbourhood_share_on_a_known_histogram():
     assert near_bins(centre, bins).sum() == by_hand
     share = near_share(h, centre, bins)
     assert share == pytest.approx((by_hand - 1 + 9) / h.sum())
+
+
+def test_bed_and_twin_agree_on_a_central_source():
+    """One source at the centre (epuck_mcmc_central, g2 by the one-step rule), seven
+    robots, 12 min on the bed with ground-truth poses: the share of its samples within 30 cm of
+    the source lies inside the twin's 2.5–97.5 % range over 100 runs of as many steps,
+    and both above the neighbourhood's area share (a bed that kept its robots off the
+    centre, as the issue's first check found, would fall below the range)."""
+    from rcsim.beds import build_bed
+    from rcsim.robot_mcmc_study import near_bins
+
+    s = load_scenario("epuck_mcmc_central", {"perception": False, "duration": 720.0})
+    summary = build_bed(s).run(progress=False)
+    assert summary["status"] == "completed" and summary["robot_contacts"] == 0
+    f = summary["field"]
+    maxima = np.asarray(f["maxima_m"])
+    bins = tuple(f["histogram"]["bins"])
+    near = near_bins(maxima, bins)
+    bed = np.asarray(f["histogram"]["counts"])
+    bed_share = bed[near].sum() / bed.sum()
+    bounds = platform_geometry().search_bounds
+    sampler = bed_sampler(s.mcmc, s.navigation.T_nav, bounds)
+    field = bed_field(s.field, bounds, np.random.default_rng(0))
+    steps = int(bed.sum()) // 7
+    runs = simulate(sampler, lambda rg: field, list(range(100)), Mission(7, steps, 5, 0.0, bins))
+    twin = np.array([r.final[near].sum() / r.final.sum() for r in runs])
+    lo, hi = np.percentile(twin, [2.5, 97.5])
+    assert lo <= bed_share <= hi, (bed_share, lo, hi)
+    # here: bed 0.092, twin 0.066–0.098–0.130, the area's 0.064
+    assert np.median(twin) > 1.3 * near.mean() and bed_share > near.mean()
