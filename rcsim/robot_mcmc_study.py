@@ -180,7 +180,8 @@ def compare(spec: ComparisonSpec, out: Path, engine=None, log=print) -> dict:
         "xi": xi,
         "wall_time_s": None,
     }
-    maxima = np.asarray(bed_maxima(bed))
+    # a bed run's own maxima where there is one (a field of random sources is its run's)
+    maxima = np.asarray(done[0]["field"]["maxima_m"] if done else bed_maxima(bed))
     hist_twin = np.asarray(tw["long_histogram"])
     result["area_share_near"] = float(np.mean(near_bins(maxima, bins)))
     result["near_radius_cm"] = 100 * NEAR

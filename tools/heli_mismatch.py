@@ -132,8 +132,8 @@ def row(label: str, case: str, runs: list[dict], weights=None) -> str:
 
 
 def particles(path: str | None) -> tuple[list[dict], list[float] | None]:
-    """Each particle of an attitude posterior as scenario values (beneath a case's), and
-    its weight; one empty set without a posterior."""
+    """Each particle of an attitude posterior, its values by name (`overrides` makes them
+    scenario values beneath a case's), and its weight; one empty set without a posterior."""
     if path is None:
         return [{}], None
     from rcsim.config.heli import attitude_posterior
