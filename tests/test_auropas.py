@@ -87,6 +87,12 @@ WAYPOINTS_OFF = {"waypoints": [[2.0, 0.0, 1.0], [0.0, 0.0, 1.0]]}
     ("change", "message"),
     [
         ({"evaders": WAYPOINTS_OFF}, r"evaders\.waypoints\[0\]: .* off the search space"),
+        ({"evaders": {"waypoints": []}}, r"evaders\.waypoints: 0 way-point\(s\), 0 with"),
+        ({"evaders": {"waypoints": [[0.0, 0.0, 1.0]]}}, r"evaders\.waypoints: 1 way-point"),
+        (
+            {"evaders": {"waypoints": [[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]]}},
+            r"evaders\.waypoints: 2 way-point\(s\), 0 with a positive likelihood",
+        ),
         ({"importance": {"squares": [[0.0, 0.0, 0.1, 5.0]]}}, r"importance\.squares\[0\]\[3\]"),
         ({"rigs": [{**RIG, "base": [0.5, 0.5]}]}, r"rigs\[0\]\.base: .* on the platform"),
         ({"rigs": [{**RIG, "tilt_range_deg": [1.0, 40.0]}]}, r"tilt_range_deg: .*horizon"),

@@ -213,7 +213,14 @@ class AuropasScenario(RobotScenario):
         plat = platform_geometry()
         hx, hy = plat.half_size
         sx, sy = plat.search_half_size
-        for i, (x, y, _) in enumerate(self.evaders.waypoints):
+        wp = self.evaders.waypoints
+        if sum(1 for *_, p in wp if p > 0) < 2:
+            raise ScenarioError(  # an evader walks from one way-point to another
+                f"{source}: evaders.waypoints: {len(wp)} way-point(s), "
+                f"{sum(1 for *_, p in wp if p > 0)} with a positive likelihood; an evader "
+                f"needs two or more to walk between"
+            )
+        for i, (x, y, _) in enumerate(wp):
             if abs(x) > sx or abs(y) > sy:
                 raise ScenarioError(
                     f"{source}: evaders.waypoints[{i}]: ({x}, {y}) lies off the search space"
