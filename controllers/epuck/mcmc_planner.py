@@ -274,10 +274,7 @@ class MCMCPlannerConfig:
     g1: float
     g2: float
     delta: float
-    clearance: float | None = None  # m; None: the step
-    # m: how far a robot may stray from its Dubins path, which the clearance must allow for
-    # (the bed resolves `clearance` from it, `separation`)
-    tracking_bound: float = 0.0
+    clearance: float | None = None  # m; None: the step (the bed passes `separation`'s)
     variable_speed: SpeedConfig | None = None
     bias: BiasConfig | None = None
     share_best: bool = False

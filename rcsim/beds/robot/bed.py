@@ -84,8 +84,9 @@ def planner_spec(scenario: RobotScenario) -> UserClass:
     if isinstance(scenario.planner, UserClass):
         return scenario.planner
     params = getattr(scenario, scenario.planner).model_dump(mode="json")
-    if scenario.planner == "mcmc":  # the clearance the design resolves (tracking bound)
+    if scenario.planner == "mcmc":  # the clearance the design resolves from the bound
         params["clearance"] = scenario.mcmc_separation().clearance
+        del params["tracking_bound"]
     return UserClass(python=SHIPPED_PLANNERS[scenario.planner], params=params)
 
 

@@ -45,7 +45,8 @@ def bed_sampler(m: McmcSection, period: float, bounds):
     """The sampler of the scenario's chains (and of its point-vehicle twin)."""
     from rcsim.config.user_class import make_config
 
-    return sampler_for(make_config(MCMCPlanner, m.model_dump(mode="json"), "mcmc"), period, bounds)
+    params = m.model_dump(mode="json", exclude={"tracking_bound"})  # the design's, not the chain's
+    return sampler_for(make_config(MCMCPlanner, params, "mcmc"), period, bounds)
 
 
 class FieldBed(FieldRecording, RobotBed):
