@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from rcsim.beds import build_bed
+from rcsim.beds.robot.bed import planner_spec
 from rcsim.cli import main
 from rcsim.config import ScenarioError, load_scenario, parse_scenario
 from rcsim.config.base import UserClass, read_yaml
@@ -161,20 +162,17 @@ def test_the_shipped_planner_loads_through_the_same_path_and_flies_the_same(tmp_
     """`planner: mcmc` is the class controllers.epuck.mcmc_planner:MCMCPlanner built by the
     user-code loader; naming that class by hand gives the same run."""
     shipped = load_scenario("epuck_mcmc").model_copy(update={"perception": False})
+    params = planner_spec(shipped).params  # the mcmc section with the clearance it resolves
+    assert "tracking_bound" not in params and params["clearance"] >= shipped.mcmc.step
     cls, config = load(
-        UserClass(python="controllers.epuck.mcmc_planner:MCMCPlanner",
-                  params=shipped.mcmc.model_dump(mode="json")),
+        UserClass(python="controllers.epuck.mcmc_planner:MCMCPlanner", params=params),
         "planner", "planner",
     )  # fmt: skip
     assert cls.__name__ == "MCMCPlanner" and config.step == 0.2
     a_bed = build_bed(shipped)
     assert isinstance(a_bed.group, Timed) and type(a_bed.group._obj) is cls
     a = a_bed.run(60.0, progress=False)
-    by_hand = parse_scenario(
-        with_planner(
-            "controllers.epuck.mcmc_planner:MCMCPlanner", **shipped.mcmc.model_dump(mode="json")
-        )
-    )
+    by_hand = parse_scenario(with_planner("controllers.epuck.mcmc_planner:MCMCPlanner", **params))
     b = build_bed(by_hand).run(60.0, progress=False)
     assert a["field"] == b["field"] and a["tracking"] == b["tracking"]
 
