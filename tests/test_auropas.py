@@ -137,6 +137,28 @@ def test_a_smart_evader_keeps_out_of_the_held_view(tmp_path):
     assert x > -0.55  # it did move on, not just stand
 
 
+@pytest.mark.parametrize(("max_wait", "arrives"), [(10.0, True), (1e6, False)])
+def test_a_smart_evader_whose_way_point_is_watched_waits_its_stated_time_then_goes(
+    tmp_path, max_wait, arrives
+):
+    """Its way-point at the held view's centre: the view keeps it off its way, and after
+    `evaders.max_wait` it goes in anyway (seen) and arrives; with no limit it never does."""
+    s = crossing(tmp_path, 40.0)
+    wps = [(-0.6, 0.0, 1.0), (0.0, 0.0, 1.0)]
+    e = s.evaders.model_copy(update={"smart": True, "max_wait": max_wait, "waypoints": wps})
+    bed = build_bed(s.model_copy(update={"evaders": e}))
+    r = bed.run(progress=False)
+    assert r["status"] == "completed", r["error"]
+    assert bed.planners[0].waited >= 3 or r["evader_gave_up_waiting"] >= 1  # held off
+    # its first "arrival" is at its start, way-point 0
+    reached = bool(np.hypot(*bed.world.poses()[0, :2]) < 0.1 or r["evader_arrivals"] >= 2)
+    assert reached is arrives
+    assert (r["evader_gave_up_waiting"] >= 1) is arrives
+    assert (r["cameras"]["cam1"]["detection_events"] >= 1) is arrives
+    if arrives:
+        assert r["detections_per_arrival"] > 0 and r["evader_arrivals_per_hour"] > 0
+
+
 def test_the_viewer_scene_places_the_rigs_where_the_scenario_does():
     import math
 

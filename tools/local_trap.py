@@ -13,13 +13,21 @@ Printed, per planner, at each time: the median κ (8 × 6 bins) with its 95 % bo
 interval over runs, ξ(κ ≤ 5 %) with its interval, and where the runs' histograms put
 their heaviest bin: on the global maximum's, on the local one's, elsewhere.
 
+`--bed DIR …` prints the same row for the bed's runs (the run summaries in each folder,
+e.g. `rcsim sweep robot_mcmc_local_trap`'s bed/base and `rcsim sweep
+docs/examples/epuck_greedy_local_trap.yaml --runs 11`'s): κ at the summary's minutes,
+and the heaviest of the summed 24 × 17 bins' place (within 20 cm of a maximum).
+
     python tools/local_trap.py [--runs 200] [--greedy-runs 50] [--minutes 5,10,30]
+    python tools/local_trap.py --bed DIR [DIR …] [--minutes 5,10,30]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import time
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -119,16 +127,45 @@ def row(name: str, k: np.ndarray, finals: list, field, minutes) -> str:
     return f"| {name} ({len(k)} runs) | " + " | ".join(cells) + f" | {g:.0%} / {loc:.0%} |"
 
 
+def bed_row(folder: Path, field, minutes) -> str:
+    """The row of the bed's runs in `folder` (their summaries, `*.json`)."""
+    runs = [json.loads(p.read_text()) for p in sorted(folder.rglob("*.json"))]
+    runs = [r for r in runs if isinstance(r, dict) and "field" in r]
+    k = np.array([[r["field"]["kappa_at_min"][f"{m:04.1f}"] for m in minutes] for r in runs])
+    cells = []
+    for j, _ in enumerate(minutes):
+        med = kappa_at(k[:, j], 0.5)
+        lo, hi = bootstrap_interval(k[:, j], "kappa_at", xi=0.5)
+        hit = k[:, j] <= 0.05
+        slo, shi = bootstrap_interval(hit.astype(float))
+        cells.append(f"{med:.2f} [{lo:.2f}, {hi:.2f}]; {hit.mean():.0%} [{slo:.0%}, {shi:.0%}]")
+    xmin, xmax, ymin, ymax = platform_geometry().search_bounds
+    tops = []
+    for r in runs:
+        nx, ny = r["field"]["histogram"]["bins"]
+        i = int(np.argmax(r["field"]["histogram"]["counts"]))
+        tops.append(((xmin + (i // ny + 0.5) * (xmax - xmin) / nx),
+                     (ymin + (i % ny + 0.5) * (ymax - ymin) / ny)))  # fmt: skip
+    near = np.hypot(*(np.array(tops)[:, None] - field.positions[None]).transpose(2, 0, 1))
+    g, loc = np.mean(near[:, 0] < 0.2), np.mean(near[:, 1] < 0.2)
+    return f"| {folder} ({len(k)} bed runs) | " + " | ".join(cells) + f" | {g:.0%} / {loc:.0%} |"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=200, help="runs of each sampler")
     ap.add_argument("--greedy-runs", type=int, default=50)
     ap.add_argument("--minutes", default="5,10,30")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--bed", nargs="+", type=Path, help="folders of bed run summaries")
     args = ap.parse_args()
     minutes = [float(m) for m in args.minutes.split(",")]
     sc = load_scenario(SCENARIO)
     field = bed_field(sc.field, platform_geometry().search_bounds, np.random.default_rng(0))
+    if args.bed:
+        for folder in args.bed:
+            print(bed_row(folder, field, minutes))
+        return
     print(f"field {SCENARIO}: peaks {np.round(field(field.positions), 3).tolist()} at "
           f"{np.round(field.positions, 3).tolist()} m")  # fmt: skip
     heads = " | ".join(f"{m:g} min: median κ [95 %]; ξ(κ ≤ 5 %) [95 %]" for m in minutes)

@@ -161,6 +161,7 @@ class PatrolContext:
     # importances (k,) (§5.2.4)
     targets: np.ndarray | None = None
     priorities: np.ndarray | None = None
+    target_points: np.ndarray | None = None  # (k, 2) m: the squares' centres on the ground
     box: tuple[float, float] = (0.0, 0.0)  # rad, (b_pan, b_tilt): a target counts as reached
     grid: object = None  # controllers.ptz.coverage.Grid: the camera's pan-tilt grid
     guidance: np.ndarray | None = None  # ξ on `grid` (§5.2.3), the surveillance PC's map

@@ -9,7 +9,11 @@ track turns aside (±30°, ±60°, ±90°) or, with none clear, the robot waits 
 from the nearest, as the random walk does: robots pushing each other blind the tracker.
 The "smart" evader of the thesis' open question (§5.4.3) gets `avoid`: the discs (x, y,
 r) it sees watched now (where the cameras look, and where an RLP camera is heading); it
-picks way-points outside them and steers its steps around them like around a robot.
+picks way-points outside them and steers its steps around them like around a robot. It
+must still do its job: after `patience` periods of waiting on the cameras it goes on to
+its way-point anyway, heeding only the other robots, until it arrives. A period counts as
+waiting when the cameras alone keep it off the straight step to its way-point, whether
+it stands or walks round.
 """
 
 from __future__ import annotations
@@ -38,6 +42,7 @@ class WaypointPlanner:
         bounds: tuple[float, float, float, float],
         reach: float = 0.03,
         avoid=None,
+        patience: int | None = None,
     ):
         p = np.asarray(likelihoods, dtype=float)
         if len(points) < 2 or np.any(p < 0) or np.count_nonzero(p) < 2:
@@ -49,6 +54,10 @@ class WaypointPlanner:
         self.target = self._draw(-1)
         self.arrivals = 0
         self.stops = 0
+        self.patience = patience  # periods of waiting on the cameras; None: for ever
+        self.waited = 0  # periods waited on the cameras in a row
+        self.bold = False  # going on to the way-point whatever watches it
+        self.gave_up_waiting = 0
 
     def _watched(self) -> np.ndarray:
         return np.zeros((0, 3)) if self.avoid is None else np.asarray(self.avoid()).reshape(-1, 3)
@@ -70,13 +79,14 @@ class WaypointPlanner:
         if math.hypot(*d) < self.reach:
             self.target = self._draw(self.target)
             self.arrivals += 1
+            self.bold = False
             d = self.points[self.target] - pose[:2]
         dist = math.hypot(*d)
         pose = np.asarray(pose, dtype=float)
         now = np.min(np.hypot(*(others[:, 0] - pose[:2]).T)) if len(others) else np.inf
         clearance = min(self.clearance, now - 1e-9)  # robots already close may part
         xmin, xmax, ymin, ymax = self.bounds
-        discs = self._watched()
+        discs = np.zeros((0, 3)) if self.bold else self._watched()
         for turn in ASIDE:
             heading = math.atan2(d[1], d[0]) + turn
             length = min(self.step, dist) if turn == 0 else self.step
@@ -92,6 +102,12 @@ class WaypointPlanner:
                 np.hypot(*(track[:, None] - discs[None, :, :2]).transpose(2, 0, 1))
                 < discs[None, :, 2]
             )
+            if turn == 0:
+                if inside and gap >= clearance:  # the cameras alone can hold it off it
+                    self.waited = self.waited + 1 if seen else 0
+                self._lose_patience()
+                if self.bold:
+                    seen = False
             if inside and gap >= clearance and not seen:
                 return ref, path
         self.stops += 1
@@ -102,3 +118,8 @@ class WaypointPlanner:
         away = math.atan2(pose[1] - near[1], pose[0] - near[0])
         ref = np.array([pose[0], pose[1], away])
         return ref, shortest_path(pose, pose, self.radius)
+
+    def _lose_patience(self) -> None:
+        if self.patience is not None and self.waited >= self.patience and not self.bold:
+            self.bold, self.waited = True, 0
+            self.gave_up_waiting += 1

@@ -189,6 +189,7 @@ def ground_path(kind: str, speed: float, start: float = 2.0):
         return np.array([np.interp(s, arc, pts[:, 0]), np.interp(s, arc, pts[:, 1])])
 
     at.duration = start + arc[-1] / speed  # type: ignore[attr-defined]
+    at.start, at.speed = start, speed  # type: ignore[attr-defined]
     return at
 
 
@@ -247,25 +248,86 @@ class RLPPatrol(RLP):
 
 
 class StaticPatrol(Static):
-    """Static as the patrol role: camera i on the i-th most important square it centres."""
+    """Static as the patrol role, as Table 5.3's caption holds its cameras: on "the topmost
+    and the lowermost position with importance 5" — of the squares of the top importance
+    a camera centres, camera 0 on the topmost (largest y), camera 1 on the lowermost;
+    where fewer than two have it, camera i on the i-th most important."""
 
     def __init__(self, config, context):
-        order = np.argsort(-np.asarray(context.priorities), kind="stable")
-        pick = order[min(context.index, len(order) - 1)]
+        p = np.asarray(context.priorities, dtype=float)
+        tops = np.flatnonzero(p == p.max())
+        if context.target_points is not None and len(tops) >= 2 and context.index < 2:
+            y = np.asarray(context.target_points)[tops, 1]
+            pick = tops[np.argmax(y)] if context.index == 0 else tops[np.argmin(y)]
+        else:
+            order = np.argsort(-p, kind="stable")
+            pick = order[min(context.index, len(order) - 1)]
         super().__init__(np.asarray(context.targets)[pick], context.horizon)
+
+
+class TrackSetpoints(RLP):
+    """The tracking check as the thesis ran it, in our reading of §5.3.2: the path drawn
+    on the ground is imported, each of its points mapped to the pan-tilt that centres it
+    (through the look-up table, where the PC has one), and the distinct pan-tilts, in
+    order, are followed by Alg. 5.2's transition: each the reference until the MPC's
+    prediction comes within (b_φ, b_ψ) of it. The camera goes at its own pace, not the
+    path's clock; `done` once the last set point is reached."""
+
+    def __init__(self, path, aim, horizon: int, box: tuple[float, float], spacing: float):
+        t = np.arange(path.start, path.duration + 1e-9, spacing / path.speed)
+        zs = np.array([aim(path(v)) for v in t])
+        keep = np.r_[True, np.any(np.abs(np.diff(zs, axis=0)) > 1e-12, axis=1)]
+        self._next = 0
+        self.path = path
+        super().__init__(zs[keep], np.ones(int(keep.sum())), horizon, box, np.random.default_rng(0))
+
+    def _draw(self) -> int:
+        i = min(self._next, len(self.targets) - 1)
+        self._next += 1
+        return i
+
+    @property
+    def done(self) -> bool:
+        return self._next > len(self.targets)
 
 
 @dataclass(frozen=True)
 class TrackConfig:
     path: str  # straight, curved, edged (ground_path)
     speed: float = 0.03  # m/s on the ground
+    # window: the MPC sees the path's next N points on the path's clock; setpoints: the
+    # thesis' test in our reading (TrackSetpoints), the path's points `spacing` m apart
+    feed: str = "window"
+    spacing: float = 0.01
 
 
-class TrackPatrol(TrackPath):
-    """The tracking check (Table 5.2) as the patrol role."""
+class TrackPatrol:
+    """The tracking check (Table 5.2) as the patrol role, fed as `config.feed` says."""
 
     Config = TrackConfig
 
     def __init__(self, config: TrackConfig, context):
         path = ground_path(config.path, config.speed)
-        super().__init__(path, context.pan_tilt_for, context.period, context.horizon)
+        if config.feed == "window":
+            self.feed = TrackPath(path, context.pan_tilt_for, context.period, context.horizon)
+        elif config.feed == "setpoints":
+            self.feed = TrackSetpoints(
+                path, context.pan_tilt_for, context.horizon, context.box, config.spacing
+            )
+        else:
+            raise ValueError(f"unknown feed {config.feed!r} (window, setpoints)")
+        self.path = path
+
+    def references(self, plan_z: np.ndarray | None = None) -> np.ndarray:
+        return self.feed.references(plan_z)
+
+    def now(self) -> np.ndarray | None:
+        """The path's point on its clock (window), None for set points: they keep none."""
+        return self.feed.now() if isinstance(self.feed, TrackPath) else None
+
+    @property
+    def done(self) -> bool:
+        """Set points: the last one reached. The window: the path's clock past its end."""
+        if isinstance(self.feed, TrackSetpoints):
+            return self.feed.done
+        return self.feed.t > self.path.duration

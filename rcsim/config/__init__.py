@@ -13,7 +13,7 @@ from typing import Annotated
 import yaml
 from pydantic import Field, TypeAdapter
 
-from rcsim.config.auropas import AuropasScenario
+from rcsim.config.auropas import AuropasScenario, with_layout
 from rcsim.config.base import (
     ScenarioError,
     as_config,
@@ -66,13 +66,16 @@ def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
             f"{source}: testbed: unknown test bed {testbed!r} (known: {', '.join(SCHEMAS)}, mcmc)"
         )
     data = with_profile(data, source)
+    if testbed == "auropas":
+        data = with_layout(data, source)
     scenario = validate(_Union, data, source, skip=tuple(SCHEMAS))  # type: ignore[arg-type]
     scenario.check(source)
     return scenario
 
 
-# Which profiles of scenarios/profiles/ a test bed reads (AuRoPaS runs the robot bed).
-PROFILE_OF = {"robot": "robot", "auropas": "robot", "heli": "heli"}
+# Which profiles of scenarios/profiles/ a test bed reads, the later over the earlier
+# (AuRoPaS runs the robot bed, and adds its rigs' own).
+PROFILE_OF = {"robot": ("robot",), "auropas": ("robot", "auropas"), "heli": ("heli",)}
 # The robot bed's planner sections: a profile's fills one only where its planner runs.
 PLANNER_SECTIONS = ("random_walk", "mcmc")
 
@@ -87,16 +90,18 @@ def with_profile(data: dict, source: str) -> dict:
     name = data.get("realism", "ideal")
     if name == "ideal" or not isinstance(name, str):
         return data  # a wrong type is the schema's to refuse
-    bed = PROFILE_OF.get(data.get("testbed"))
-    path = scenarios_dir() / "profiles" / f"{bed}_{name}.yaml"
-    if bed is None or not path.is_file():
+    beds = PROFILE_OF.get(data.get("testbed"), ())
+    paths = [scenarios_dir() / "profiles" / f"{bed}_{name}.yaml" for bed in beds]
+    if not beds or not all(p.is_file() for p in paths):
         raise ScenarioError(
             f"{source}: realism: no profile {name!r} for testbed {data.get('testbed')!r} "
             f"(known: ideal, {', '.join(known_profiles())})"
         )
-    profile = yaml.safe_load(path.read_text()) or {}
-    if bed == "robot":  # a planner's section only where the scenario runs that planner
-        planner = data.get("planner", "random_walk")
+    profile: dict = {}
+    for path in paths:
+        profile = merged(profile, yaml.safe_load(path.read_text()) or {})
+    if "robot" in beds:  # a planner's section only where the scenario runs that planner
+        planner = data.get("planner", SCHEMAS[data["testbed"]].model_fields["planner"].default)
         for section in PLANNER_SECTIONS:
             if section != planner and section not in data:
                 profile.pop(section, None)

@@ -67,6 +67,11 @@ class PTZImageSection(Strict):
     width: Annotated[int, Field(ge=16, le=2048)] = 320
     height: Annotated[int, Field(ge=16, le=2048)] = 240
     fps: PositiveFloat = 4.0  # the thesis gives none: enough for a 1°/s camera (docs)
+    # -- the video path to the PC (rcsim/devices/imaging.py); each off at its default
+    blur_px: Annotated[float, Field(ge=0, le=5)] = 0.0  # σ of the point spread, px
+    noise_dn: Annotated[float, Field(ge=0, le=50)] = 0.0  # σ, 8-bit DN
+    stream: Literal["rgb", "mjpeg"] = "rgb"  # mjpeg: an IP video encoder's compression
+    jpeg_quality: Annotated[int, Field(ge=1, le=100)] = 90  # stream: mjpeg
 
 
 class EncoderSection(Strict):
@@ -75,6 +80,35 @@ class EncoderSection(Strict):
     period: PositiveFloat = 0.25  # T_m, s
     latency: NonNegFloat = 0.07  # s, read-out of the angle encoders
     resolution_deg: PositiveFloat = 0.01  # quantisation of the read-out: a guess
+    # σ of the instant the encoders are latched at, about its nominal one: the request
+    # leaves on the PC's timer (s)
+    latency_jitter: Annotated[float, Field(ge=0, le=0.05)] = 0.0
+    drop_probability: Annotated[float, Field(ge=0, lt=1)] = 0.0  # a read-out never arriving
+
+
+class RigErrorSection(Strict):
+    """What the true rigs do that the calibrated model (Table 5.1) does not (issue 34,
+    part 3). Each is off at its default; the `lab` profile's values and their sources:
+    scenarios/profiles/auropas_lab.yaml. A rig's pose errors are drawn once a run from
+    the seed (Monte Carlo validation)."""
+
+    # §5.3.2: the lab maps a ground point to the pan-tilt that centres it through a
+    # look-up table on the pan-tilt grid (grid.pan_tilt), "the main source of errors"
+    lookup: bool = False
+    # How many times finer than grid.pan_tilt the table is on each axis, drawn
+    # log-uniformly in this range a run and a rig (the thesis does not give it)
+    lookup_refine: tuple[
+        Annotated[float, Field(ge=1, le=64)], Annotated[float, Field(ge=1, le=64)]
+    ] = (1.0, 1.0)
+    base_std_m: Annotated[float, Field(ge=0, le=0.2)] = 0.0  # σ of x, y and H each
+    yaw_std_deg: Annotated[float, Field(ge=0, le=5)] = 0.0  # σ of pan zero's heading
+    level_std_deg: Annotated[float, Field(ge=0, le=5)] = 0.0  # σ of the base's roll, pitch
+    tilt_zero_std_deg: Annotated[float, Field(ge=0, le=5)] = 0.0  # σ of the tilt encoder's 0
+    # The gears' play (pan, tilt), deg: the encoders read the motor side, the view turns
+    # with the output side
+    backlash_deg: tuple[
+        Annotated[float, Field(ge=0, le=5)], Annotated[float, Field(ge=0, le=5)]
+    ] = (0.0, 0.0)
 
 
 class PTZMPCSection(Strict):
@@ -152,6 +186,10 @@ class EvaderSection(Strict):
     # where an RLP camera heads, and keeps this far outside those views.
     smart: bool = False
     smart_margin: NonNegFloat = 0.1  # m
+    # A smart evader must still reach its way-points: waiting on the cameras longer than
+    # this, it goes on anyway (heeding only robots) until it arrives. 10 s: an RLP camera
+    # moves on to its next target within a few seconds; a static one never does.
+    max_wait: PositiveFloat = 10.0  # s
 
 
 class TrackSection(Strict):
@@ -159,6 +197,10 @@ class TrackSection(Strict):
 
     path: Literal["straight", "curved", "edged"]
     speed: PositiveFloat = TrackConfig.speed  # m/s on the ground: ~0.5 deg/s, within 1 deg/s
+    # window: the path's next N points on its clock; setpoints: the thesis' test in our
+    # reading (controllers/ptz/patrol.py TrackSetpoints), points `spacing` m apart
+    feed: Literal["window", "setpoints"] = TrackConfig.feed
+    spacing: Annotated[float, Field(gt=0, le=0.2)] = TrackConfig.spacing
 
 
 class AuropasRemote(RobotRemote):
@@ -181,12 +223,17 @@ class AuropasScenario(RobotScenario):
     rigs: list[RigSection] = Field(default=[CAM1, CAM2], min_length=1)
     ptz_image: PTZImageSection = PTZImageSection()
     encoder: EncoderSection = EncoderSection()
+    rig_errors: RigErrorSection = RigErrorSection()
     mpc: PTZMPCSection = PTZMPCSection()
     slp: SLPSection = SLPSection()
     grid: GridSection = GridSection()
     importance: ImportanceSection = ImportanceSection()
     evaders: EvaderSection = EvaderSection()
     remote: AuropasRemote = AuropasRemote()  # type: ignore[assignment]
+    # Layout k of the family drawn by the rule of rcsim/beds/auropas/layouts.py: it sets
+    # evaders.waypoints and the importance map (issue 34, part 1; `with_layout`). None:
+    # the sections' own.
+    layout: Annotated[int, Field(ge=0)] | None = None
 
     @model_validator(mode="after")
     def _names(self) -> AuropasScenario:
@@ -246,3 +293,27 @@ class AuropasScenario(RobotScenario):
                 raise ScenarioError(f"{source}: rigs[{i}].pan_range_deg: not increasing")
         if self.encoder.latency >= self.encoder.period:
             raise ScenarioError(f"{source}: encoder.latency: must be below encoder.period")
+
+
+def with_layout(data: dict, source: str) -> dict:
+    """A scenario's mapping with its `layout`'s way-points and importance map filled in
+    (before validation, as a profile is)."""
+    k = data.get("layout")
+    if not isinstance(k, int) or isinstance(k, bool) or k < 0:
+        return data  # None, or the schema's to refuse
+    evaders, importance = data.get("evaders") or {}, data.get("importance") or {}
+    given = ["evaders.waypoints"] if "waypoints" in evaders else []
+    given += [f"importance.{key}" for key in ("squares", "floor") if key in importance]
+    if given:
+        raise ScenarioError(
+            f"{source}: layout: a drawn layout sets {', '.join(given)}; give one or the other"
+        )
+    from rcsim.beds.auropas.layouts import draw_layout
+    from rcsim.world import platform_geometry
+
+    drawn = draw_layout(k, platform_geometry().search_half_size)
+    return dict(
+        data,
+        evaders=dict(evaders, waypoints=drawn["waypoints"]),
+        importance=dict(importance, squares=drawn["squares"], floor=drawn["floor"]),
+    )

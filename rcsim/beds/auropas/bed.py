@@ -25,10 +25,12 @@ from controllers.ptz.detect import count_markers
 from controllers.ptz.mpc import PanTiltMPC, PanTiltMPCConfig
 from rcsim.beds.auropas.maps import PatrolMaps, calibrated, patrol_grid
 from rcsim.beds.auropas.recording import AuropasRecording
+from rcsim.beds.auropas.rig_errors import Backlash, PlayedView, RigTruth, looked_up
 from rcsim.beds.robot.bed import LINK_POLL, RobotBed
 from rcsim.config.auropas import AuropasScenario, RigSection
 from rcsim.config.base import UserClass
 from rcsim.devices.camera import RenderedCamera
+from rcsim.devices.imaging import Sensor, SensorConfig
 from rcsim.devices.lab_pc import ComputeModel, LabThread
 from rcsim.record import Recorder, stats
 from rcsim.remote import Unanswered
@@ -39,14 +41,18 @@ from rcsim.world import Part
 log = logging.getLogger(__name__)
 RIG_XML = "ptz_camera/ptz_camera.xml"
 MARKER_RADIUS = 0.03  # m, the e-puck's top disc (models/epuck)
+PLAY_PERIOD = 0.02  # s between updates of the gears' play
 
 
-def rig_part(spec: RigSection) -> Part:
-    """The rig model at its place, with its Table 5.1 numbers written into the MJCF so the
-    render and the calibration agree (the ideal profile)."""
+def rig_part(truth: RigTruth) -> Part:
+    """The rig model as it stands: Table 5.1's numbers written into the MJCF, where the
+    true rig differs from them (`rig_errors`) its true pose."""
+    spec = truth.spec
     vfov = 2 * math.atan(spec.sensor[1] / (2 * spec.focal))
 
     def edit(root) -> None:
+        if truth.lean != (0.0, 0.0):
+            root.find("body", "base").quat = list(truth.lean_quat)
         root.find("body", "pan").pos = [0.0, 0.0, spec.height]
         root.find("body", "tilt").pos = [spec.offset, 0.0, 0.0]
         root.find("camera", "view").pos = list(spec.optical)
@@ -91,6 +97,12 @@ class Rig:
         self.cam = calibrated(spec)
         self.grid = patrol_grid(self.cam, spec, bed.plat.search_bounds, s.grid.pan_tilt)
         self.joint = [m.joint(f"{spec.name}/{j}").qposadr[0] for j in ("pan", "tilt")]
+        self.dof = [m.joint(f"{spec.name}/{j}").dofadr[0] for j in ("pan", "tilt")]
+        e = s.rig_errors
+        self.truth = bed.rig_truth[index]
+        # What the PC's patrol takes for "the pan-tilt that centres a ground point".
+        exact = self.cam.pan_tilt_for
+        self.aim = looked_up(exact, self.grid, self.truth.refine) if e.lookup else exact
         self.act = [m.actuator(f"{spec.name}/{a}").id for a in ("pan", "tilt")]
         self.cam_id = m.camera(f"{spec.name}/view").id
         c = s.mpc
@@ -102,6 +114,17 @@ class Rig:
         )  # fmt: skip
         img = s.ptz_image
         self.camera = RenderedCamera(m, f"{spec.name}/view", img.width, img.height)
+        video = SensorConfig(blur_px=img.blur_px, noise_dn=img.noise_dn, stream=img.stream,
+                             jpeg_quality=img.jpeg_quality)  # fmt: skip
+        self.video = None if video.ideal else Sensor(
+            video, img.width, img.height, math.degrees(self.cam.fov[1]),
+            np.random.default_rng([s.seed, 36, index]),
+        )  # fmt: skip
+        self.link_rng = np.random.default_rng([s.seed, 35, index])  # the read-outs' jitter, drops
+        self.dropped = 0
+        self.play = self.view = None
+        if any(e.backlash_deg):
+            self.view = PlayedView(m, self.cam_id, spec.offset)
         self.reading: np.ndarray | None = None  # the last read-out, on its way to the PC
         self.z: np.ndarray | None = None  # what the PC knows
         self.strategy = None
@@ -114,12 +137,23 @@ class Rig:
         self.ref_err_deg: list[float] = []
         self.track_deg: list[float] = []  # the tracking check (strategy: track)
         self.track_cm: list[float] = []
+        self.to_path_deg: list[float] = []  # every feed: the distance to the path
+        self.track_ref_deg: list[float] = []  # the encoders vs the MPC's reference then
+        self.track_ref_cm: list[float] = []  # the image centre vs the reference's ground point
+        self.reference: np.ndarray | None = None
+        self.to_path_cm: list[float] = []
+        self.path_z = self.path_xy = None
         self.resolution = math.radians(s.encoder.resolution_deg)
 
-    def read(self, data) -> np.ndarray:
-        """The encoders through the serial link: quantised pan (wrapped) and tilt."""
+    def read(self, data, early: float = 0.0) -> np.ndarray:
+        """The encoders through the serial link: quantised pan (wrapped) and tilt, latched
+        `early` s before the nominal instant (to first order in the rate), the tilt off
+        by its encoder's zero."""
         q = self.resolution
-        z = np.array([wrap(float(data.qpos[self.joint[0]])), float(data.qpos[self.joint[1]])])
+        rate = np.array([data.qvel[self.dof[0]], data.qvel[self.dof[1]]])
+        z = np.array([data.qpos[self.joint[0]], data.qpos[self.joint[1]]]) - early * rate
+        z[0] = wrap(float(z[0]))
+        z[1] += self.truth.tilt_zero
         return np.round(z / q) * q
 
 
@@ -137,6 +171,8 @@ class AuropasBed(AuropasRecording, RobotBed):
             self.world.data.qpos[rig.joint[0]], self.world.data.qpos[rig.joint[1]] = start
             rig.z = start.copy()
         mujoco.mj_forward(self.world.model, self.world.data)
+        for rig in self.rigs:  # what the PC holds should the first read-out be lost
+            rig.reading = rig.read(self.world.data)
         T = s.encoder.period
         for i, rig in enumerate(self.rigs):  # the surveillance PC: patrol, then MPC (5.5)
             link = s.remote.patrol.get(rig.name)  # on the real-time clock: the whole loop's time
@@ -150,12 +186,21 @@ class AuropasBed(AuropasRecording, RobotBed):
             Task("ptz_control", T, self._ptz_task, offset=s.encoder.latency),
             Task("ptz_camera", 1.0 / s.ptz_image.fps, self._ptz_camera_task),
         ]
+        if any(r.view for r in self.rigs):  # the servos reverse no faster than ~50 ms
+            for rig in self.rigs:
+                rig.play = Backlash(s.rig_errors.backlash_deg, self._motors(rig))
+            self.loop.tasks.append(Task("ptz_play", max(self.dt, PLAY_PERIOD), self._play_task))
         if not self.rigs[0].pc.instant:  # commands that are ready after their request
             self.loop.tasks.append(Task("ptz_command", LINK_POLL, self._command_task))
 
     # -- the world and the evaders ------------------------------------------------------
     def _extra_parts(self) -> tuple:
-        return tuple(rig_part(r) for r in self.scenario.rigs)
+        s = self.scenario
+        self.rig_truth = [
+            RigTruth.draw(r, s.rig_errors, np.random.default_rng([s.seed, 34, i]))
+            for i, r in enumerate(s.rigs)
+        ]
+        return tuple(rig_part(t) for t in self.rig_truth)
 
     def _make_planners(self) -> list:
         e = self.scenario.evaders
@@ -166,6 +211,7 @@ class AuropasBed(AuropasRecording, RobotBed):
                 pts, lik, np.random.default_rng([self.scenario.seed, 300 + i]),
                 self.followers[i].radius, e.step, e.clearance, self.plat.search_bounds,
                 avoid=self._watched if e.smart else None,
+                patience=math.ceil(e.max_wait / self.scenario.navigation.T_nav - 1e-9),
             )
             for i in range(self.n)
         ]  # fmt: skip
@@ -192,34 +238,36 @@ class AuropasBed(AuropasRecording, RobotBed):
         self.ground, self.B, self.importance = m.ground, m.B, m.importance
         self.xi, self.xi_lp, self.coverage_distance = m.xi, m.xi_lp, m.distance
 
-    def _targets(self, rig: Rig) -> tuple[np.ndarray, np.ndarray]:
-        """The importance squares' centres this rig can centre, their pan-tilts and
-        importances (the RLP's prioritised positions, §5.2.4)."""
+    def _targets(self, rig: Rig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The importance squares' centres this rig can centre: their pan-tilts,
+        importances (the RLP's prioritised positions, §5.2.4) and ground points."""
         lo, hi = np.array(rig.grid.lo), np.array(rig.grid.hi)
-        zs, pr = [], []
+        zs, pr, xy = [], [], []
         for x, y, _, value in self.scenario.importance.squares:
-            z = np.array(rig.cam.pan_tilt_for(np.array([x, y])))
+            z = np.array(rig.aim(np.array([x, y])))
             if np.all(z >= lo) and np.all(z <= hi):
                 zs.append(z)
                 pr.append(value)
-        return np.array(zs).reshape(-1, 2), np.array(pr)
+                xy.append((x, y))
+        return np.array(zs).reshape(-1, 2), np.array(pr), np.array(xy).reshape(-1, 2)
 
     def _strategies(self) -> None:
         s = self.scenario
         for i, rig in enumerate(self.rigs):
-            zs, pr = self._targets(rig)
+            zs, pr, xy = self._targets(rig)
             ctx = PatrolContext(
                 camera=rig.name,
                 period=s.encoder.period,
                 horizon=s.mpc.horizon,
                 pan_range=(float(rig.grid.lo[0]), float(rig.grid.hi[0])),
                 tilt_range=(float(rig.grid.lo[1]), float(rig.grid.hi[1])),
-                pan_tilt_for=rig.cam.pan_tilt_for,
+                pan_tilt_for=rig.aim,
                 seed=s.seed,
                 index=i,
                 duration=s.duration,
                 targets=zs,
                 priorities=pr,
+                target_points=xy,
                 box=(s.mpc.b_pan, s.mpc.b_tilt),
                 grid=rig.grid,
                 guidance=self.xi[i],
@@ -231,8 +279,21 @@ class AuropasBed(AuropasRecording, RobotBed):
 
     # -- tasks ---------------------------------------------------------------------------
     def _read_task(self, t: float) -> None:
+        enc = self.scenario.encoder
         for rig in self.rigs:
-            rig.reading = rig.read(self.world.data)
+            lost, early = rig.link_rng.random(), rig.link_rng.normal(0.0, enc.latency_jitter)
+            if lost < enc.drop_probability:  # the PC keeps the last read-out it had
+                rig.dropped += 1
+                continue
+            rig.reading = rig.read(self.world.data, early)
+
+    def _motors(self, rig: Rig) -> np.ndarray:
+        return np.array([self.world.data.qpos[j] for j in rig.joint])
+
+    def _play_task(self, t: float) -> None:
+        for rig in self.rigs:
+            motors = self._motors(rig)
+            rig.view.apply(rig.play(motors), motors[1])
 
     def _ptz_task(self, t: float) -> None:
         """The surveillance PC: the delivered read-out, the strategy, one MPC solve."""
@@ -261,6 +322,7 @@ class AuropasBed(AuropasRecording, RobotBed):
             err = rig.z - window[0]
             err[0] = wrap(err[0])
             rig.ref_err_deg.append(float(np.degrees(np.hypot(*err))))
+            rig.reference = window[0]
             if hasattr(rig.strategy, "now"):  # a path to follow: Table 5.2's errors
                 self._score_track(rig, t)
 
@@ -275,17 +337,34 @@ class AuropasBed(AuropasRecording, RobotBed):
             self._command(rig, t)
 
     def _score_track(self, rig: Rig, t: float) -> None:
-        """Table 5.2's errors: the encoders against the pan-tilt that centres the path's
-        point now (deg), and the true image centre's ground point against it (cm), the
-        thesis' laser pointer."""
+        """Table 5.2's errors, once the path has begun and until its end (or, fed as set
+        points, its last set point reached): where the path's clock says (a window feed),
+        the encoders against the pan-tilt that centres the path's point now (deg) and the
+        true image centre's ground point against it (cm, the thesis' laser pointer); for
+        every feed, each one's distance to the path (deg in pan-tilt, cm on the ground)."""
+        if rig.strategy.done:
+            return
+        rig.track_ref_deg.append(rig.ref_err_deg[-1])
+        if rig.path_z is None:  # the path densely, and the pan-tilts that centre it
+            path = rig.strategy.path
+            ts = np.arange(path.start, path.duration + 1e-9, 0.002 / path.speed)
+            rig.path_xy = np.array([path(v) for v in ts])
+            rig.path_z = np.array([rig.cam.pan_tilt_for(p) for p in rig.path_xy])
+        d, cid = self.world.data, rig.cam_id
+        pos, view = d.cam_xpos[cid], -d.cam_xmat[cid].reshape(3, 3)[:, 2]
+        hit = pos[:2] - pos[2] / view[2] * view[:2]
+        rig.to_path_deg.append(float(np.degrees(polyline_distance(rig.z, rig.path_z))))
+        rig.to_path_cm.append(float(100 * polyline_distance(hit, rig.path_xy)))
+        aimed = rig.cam.centre_ground(*rig.reference)  # where the reference centres
+        if aimed is not None:
+            rig.track_ref_cm.append(float(100 * np.hypot(*(hit - aimed))))
         goal = rig.strategy.now()
+        if goal is None:
+            return
         z_goal = np.array(rig.cam.pan_tilt_for(goal))
         e = rig.z - z_goal
         e[0] = wrap(e[0])
         rig.track_deg.append(float(np.degrees(np.hypot(*e))))
-        d, cid = self.world.data, rig.cam_id
-        pos, view = d.cam_xpos[cid], -d.cam_xmat[cid].reshape(3, 3)[:, 2]
-        hit = pos[:2] - pos[2] / view[2] * view[:2]
         rig.track_cm.append(float(100 * np.hypot(*(hit - goal))))
 
     def _ptz_camera_task(self, t: float) -> None:
@@ -295,6 +374,8 @@ class AuropasBed(AuropasRecording, RobotBed):
         truth = self.world.poses()
         for rig in self.rigs:
             image = rig.camera.capture(self.world.data)
+            if rig.video is not None:  # what the frame grabber hands the PC
+                image = rig.video.frame([image])
             blobs = colour_blobs(image, det.blue_lower, det.blue_upper, 12)
             pan, tilt = rig.z
             n = count_markers(blobs, rig.cam, pan, tilt, size, MARKER_RADIUS,
@@ -341,6 +422,7 @@ class AuropasBed(AuropasRecording, RobotBed):
                 ),
                 "pan_tilt_reference_error_deg": stats(rig.ref_err_deg),
                 "mpc_fallbacks": rig.mpc.failures,
+                "encoder_readouts_lost": rig.dropped,
                 "patrol_range_deg": {
                     "pan": [round(math.degrees(v), 3) for v in (rig.grid.lo[0], rig.grid.hi[0])],
                     "tilt": [round(math.degrees(v), 3) for v in (rig.grid.lo[1], rig.grid.hi[1])],
@@ -348,12 +430,21 @@ class AuropasBed(AuropasRecording, RobotBed):
             }
             if hasattr(rig.strategy, "switches"):
                 cams[rig.name]["rlp_switches"] = rig.strategy.switches
-            if rig.track_deg:
+            if rig.to_path_deg:
                 cams[rig.name]["tracking"] = {
-                    "about": "after the first 5 s: encoders vs the pan-tilt that centres the "
-                    "path's point (deg); the true image centre on the ground vs it (cm)",
+                    "about": "after the first 5 s, until the path's end: encoders vs the "
+                    "pan-tilt that centres the path's point on its clock (deg; a window "
+                    "feed only), the true image centre on the ground vs it (cm); each's "
+                    "distance to the path (to_path_*); the encoders vs the reference the "
+                    "MPC was given (reference_deg: for set points, the current one) and "
+                    "the image centre vs the ground point it centres (reference_cm)",
+                    "feed": self.scenario.track.feed,
                     "pan_tilt_error_deg": stats(rig.track_deg[20:]),
                     "ground_error_cm": stats(rig.track_cm[20:]),
+                    "to_path_deg": stats(rig.to_path_deg[20:]),
+                    "reference_deg": stats(rig.track_ref_deg[20:]),
+                    "reference_cm": stats(rig.track_ref_cm[20:]),
+                    "to_path_cm": stats(rig.to_path_cm[20:]),
                 }
         strategy = self.scenario.strategy
         return {
@@ -372,9 +463,17 @@ class AuropasBed(AuropasRecording, RobotBed):
         }
 
     def planner_results(self) -> dict:
+        arrivals = sum(p.arrivals for p in self.planners)
+        hours = max(self.world.data.time, 1e-9) / 3600.0
+        events = sum(rig.events for rig in self.rigs)
         return {
-            "evader_arrivals": sum(p.arrivals for p in self.planners),
+            "evader_arrivals": arrivals,
+            "evader_arrivals_per_hour": round(arrivals / hours, 1),
+            # every camera's detection events over the evaders' arrivals: what a trip
+            # to a way-point costs an evader
+            "detections_per_arrival": round(events / arrivals, 3) if arrivals else None,
             "evader_stops": sum(p.stops for p in self.planners),
+            "evader_gave_up_waiting": sum(p.gave_up_waiting for p in self.planners),
         }
 
     def timing(self) -> dict:
@@ -383,6 +482,16 @@ class AuropasBed(AuropasRecording, RobotBed):
     def headline_figures(self, s: dict) -> str:
         cams = ", ".join(f"{n} {c['detection_events']}" for n, c in s["cameras"].items())
         return f"{s['strategy']}: detection events {cams}"
+
+
+def polyline_distance(p: np.ndarray, pts: np.ndarray) -> float:
+    """The distance from the point p (2,) to the polyline through pts (n, 2)."""
+    a, b = pts[:-1], pts[1:]
+    ab = b - a
+    u = np.clip(
+        np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-30), 0, 1
+    )
+    return float(np.min(np.hypot(*(a + u[:, None] * ab - p).T)))
 
 
 # Thesis Table 5.2 (camera 2): mean / max errors, pan-tilt (deg) and on the ground (cm).
