@@ -115,7 +115,8 @@ def top_bins(finals: list, field) -> tuple[float, float]:
     return float(np.mean(top == glob)), float(np.mean(top == local))
 
 
-def row(name: str, k: np.ndarray, finals: list, field, minutes) -> str:
+def kappa_cells(k: np.ndarray, minutes) -> list[str]:
+    """Per time: the median κ over runs [95 %]; ξ(κ ≤ 5 %) [95 %]."""
     cells = []
     for j, _ in enumerate(minutes):
         med = kappa_at(k[:, j], 0.5)
@@ -123,6 +124,11 @@ def row(name: str, k: np.ndarray, finals: list, field, minutes) -> str:
         hit = k[:, j] <= 0.05
         slo, shi = bootstrap_interval(hit.astype(float))
         cells.append(f"{med:.2f} [{lo:.2f}, {hi:.2f}]; {hit.mean():.0%} [{slo:.0%}, {shi:.0%}]")
+    return cells
+
+
+def row(name: str, k: np.ndarray, finals: list, field, minutes) -> str:
+    cells = kappa_cells(k, minutes)
     g, loc = top_bins(finals, field)
     return f"| {name} ({len(k)} runs) | " + " | ".join(cells) + f" | {g:.0%} / {loc:.0%} |"
 
@@ -132,13 +138,7 @@ def bed_row(folder: Path, field, minutes) -> str:
     runs = [json.loads(p.read_text()) for p in sorted(folder.rglob("*.json"))]
     runs = [r for r in runs if isinstance(r, dict) and "field" in r]
     k = np.array([[r["field"]["kappa_at_min"][f"{m:04.1f}"] for m in minutes] for r in runs])
-    cells = []
-    for j, _ in enumerate(minutes):
-        med = kappa_at(k[:, j], 0.5)
-        lo, hi = bootstrap_interval(k[:, j], "kappa_at", xi=0.5)
-        hit = k[:, j] <= 0.05
-        slo, shi = bootstrap_interval(hit.astype(float))
-        cells.append(f"{med:.2f} [{lo:.2f}, {hi:.2f}]; {hit.mean():.0%} [{slo:.0%}, {shi:.0%}]")
+    cells = kappa_cells(k, minutes)
     xmin, xmax, ymin, ymax = platform_geometry().search_bounds
     tops = []
     for r in runs:
