@@ -162,6 +162,12 @@ class PatrolContext:
     targets: np.ndarray | None = None
     priorities: np.ndarray | None = None
     target_points: np.ndarray | None = None  # (k, 2) m: the squares' centres on the ground
+    # Cooperation (scenario `cooperation:`), else None: `peer()` the other cameras' states
+    # as they were the link's latency ago, {index: (pan-tilt (2,) rad, where it is heading
+    # on the ground (2,) m or None)}; `shared(z, peer())` the share of this camera's
+    # importance-weighted view at z that the others' views hold (ptz/cooperation.py)
+    peer: object = None
+    shared: object = None
     box: tuple[float, float] = (0.0, 0.0)  # rad, (b_pan, b_tilt): a target counts as reached
     grid: object = None  # controllers.ptz.coverage.Grid: the camera's pan-tilt grid
     guidance: np.ndarray | None = None  # ξ on `grid` (§5.2.3), the surveillance PC's map

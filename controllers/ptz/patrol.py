@@ -23,6 +23,7 @@ import numpy as np
 from controllers.mcmc.domains import Rectangle
 from controllers.mcmc.fields import GriddedField
 from controllers.mcmc.samplers import MCMCParams, RobotPlanner, Sampler
+from controllers.ptz.cooperation import distinct_targets
 from controllers.ptz.coverage import Grid
 
 
@@ -48,8 +49,10 @@ class SLP:
         camera: int,
         burn_in: int,
         start: tuple[float, float] | None = None,
+        discount=None,
     ):
         lo, hi = np.degrees(grid.lo), np.degrees(grid.hi)
+        self.discount = None  # none in the burn-in: the other camera is not there yet
         self.domain = Rectangle(lo[0], hi[0], lo[1], hi[1])
         self.field = guidance_field(xi, grid)
         self.sampler = Sampler(self.domain, params)
@@ -62,9 +65,12 @@ class SLP:
         self.queue: list[np.ndarray] = []
         for _ in range(burn_in):
             self._step()
+        self.discount = discount  # x (deg) → the factor on C (cooperation)
 
     def _step(self) -> np.ndarray:
         y = float(self.field(self.x))
+        if self.discount is not None:
+            y *= self.discount(self.x)
         nominal, _ = self.planner.plan(self.x, y)
         self.x = nominal
         return nominal
@@ -98,7 +104,8 @@ class RLP:
         if np.any(p < 0) or p.sum() <= 0:
             raise ValueError("RLP: priorities must be non-negative, not all zero")
         self.targets = np.asarray(targets, dtype=float)
-        self.cdf = np.cumsum(p) / p.sum()
+        self.p = p / p.sum()
+        self.cdf = np.cumsum(self.p)
         self.box = np.radians(box)  # (b_φ, b_ψ), given in degrees
         self.rng = rng
         self.horizon = horizon
@@ -109,7 +116,8 @@ class RLP:
 
     def _draw(self) -> int:
         """z_m = F⁻¹(U), U uniform on [0, 1] (inverse-transform sampling)."""
-        return int(np.searchsorted(self.cdf, self.rng.random(), side="right"))
+        cdf = np.cumsum(self._law()) if hasattr(self, "_law") else self.cdf
+        return int(min(np.searchsorted(cdf, self.rng.random(), side="right"), len(cdf) - 1))
 
     def references(self, plan_z: np.ndarray | None) -> np.ndarray:
         """The window after the MPC's last plan z*_1..N (rad): shifted by one (lines 9–11),
@@ -196,7 +204,8 @@ def ground_path(kind: str, speed: float, start: float = 2.0):
 # -- the shipped strategies as the bed builds every role: Class(config, PatrolContext) ---
 @dataclass(frozen=True)
 class SLPConfig:
-    """Alg. 5.1's chain on the pan-tilt rectangle (§5.4.2)."""
+    """Alg. 5.1's chain on the pan-tilt rectangle (§5.4.2); `cooperate`: C discounted by
+    what the other cameras see (controllers/ptz/cooperation.py), the chain online."""
 
     speed_deg_s: float = 0.08  # v̄ as printed
     g1: float = 9.0
@@ -205,6 +214,7 @@ class SLPConfig:
     border_deg: float = 0.5  # d1 of (3.43): the border ramp's width
     burn_in: int = 10_000
     offline: bool = True  # the run's whole reference generated before it starts
+    cooperate: bool = False
 
 
 def slp_params(c: SLPConfig, period: float) -> MCMCParams:
@@ -221,13 +231,23 @@ class SLPPatrol:
     Config = SLPConfig
 
     def __init__(self, config: SLPConfig, context):
+        discount = None
+        if config.cooperate:
+            if context.peer is None:
+                raise ValueError("slp.cooperate: the bed gives no peer (cooperation.enabled)")
+
+            def discount(x_deg: np.ndarray) -> float:
+                states = context.peer()
+                return 1.0 - context.shared(np.radians(x_deg), states) if states else 1.0
+
         self.slp = SLP(
             context.guidance, context.grid, slp_params(config, context.period), context.seed,
-            context.index, config.burn_in,
+            context.index, config.burn_in, discount=discount,
         )  # fmt: skip
         self.horizon = context.horizon
         steps = math.ceil(context.duration / context.period) + context.horizon + 2
-        self.table = self.slp.trajectory(steps) if config.offline else None
+        offline = config.offline and not config.cooperate  # the peer is known only online
+        self.table = self.slp.trajectory(steps) if offline else None
         self.k = 0
 
     def references(self, plan_z) -> np.ndarray:
@@ -238,13 +258,35 @@ class SLPPatrol:
         return self.table[rows]
 
 
+@dataclass(frozen=True)
+class RLPConfig:
+    """`cooperate`: the next target drawn with the other cameras' current ones taken out
+    (controllers/ptz/cooperation.py)."""
+
+    cooperate: bool = False
+
+
 class RLPPatrol(RLP):
     """RLP (Alg. 5.2) as the patrol role, over the importance squares this camera centres;
     its draws from its own stream of the scenario's seed."""
 
-    def __init__(self, config, context):
+    Config = RLPConfig
+
+    def __init__(self, config: RLPConfig | None, context):
+        self.cooperate = config is not None and config.cooperate
+        if self.cooperate and context.peer is None:
+            raise ValueError("rlp.cooperate: the bed gives no peer (cooperation.enabled)")
+        self.context = context
         rng = np.random.default_rng([context.seed, 200 + context.index])
         super().__init__(context.targets, context.priorities, context.horizon, context.box, rng)
+
+    def _law(self) -> np.ndarray:
+        if not self.cooperate:
+            return self.p
+        p = self.p
+        for _, heading in self.context.peer().values():
+            p = distinct_targets(p, self.context.target_points, heading)
+        return p
 
 
 class StaticPatrol(Static):

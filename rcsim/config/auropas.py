@@ -203,6 +203,18 @@ class TrackSection(Strict):
     spacing: Annotated[float, Field(gt=0, le=0.2)] = TrackConfig.spacing
 
 
+class CooperationSection(Strict):
+    """The cameras exchange their states and coordinate (issue 34, part 5;
+    controllers/ptz/cooperation.py): RLP draws a target the others are not heading for,
+    SLP discounts what the others see. Each camera knows the others' last read-outs and
+    where they head, `latency_s` after the exchange leaves."""
+
+    enabled: bool = False
+    # Both rigs are served by one surveillance PC (§5.3.1), but a camera's programme
+    # that coordinates with another over its middleware: 0.1 s, a guess (0-0.25 s)
+    latency_s: Annotated[float, Field(ge=0, le=5)] = 0.1
+
+
 class AuropasRemote(RobotRemote):
     """AuRoPaS' roles in processes of their own (rcsim/remote.py): the robots' pose
     estimator, and a rig's patrol strategy by rig name (one process a rig: each serves
@@ -224,6 +236,7 @@ class AuropasScenario(RobotScenario):
     ptz_image: PTZImageSection = PTZImageSection()
     encoder: EncoderSection = EncoderSection()
     rig_errors: RigErrorSection = RigErrorSection()
+    cooperation: CooperationSection = CooperationSection()
     mpc: PTZMPCSection = PTZMPCSection()
     slp: SLPSection = SLPSection()
     grid: GridSection = GridSection()
@@ -250,6 +263,10 @@ class AuropasScenario(RobotScenario):
             raise ValueError("remote.patrol: each rig's link needs its own key")
         if (self.strategy == "track") != (self.track is not None):
             raise ValueError("track: the section goes with strategy: track, and only with it")
+        if self.cooperation.enabled and self.strategy not in ("rlp", "slp"):
+            raise ValueError("cooperation.enabled: only the shipped rlp and slp cooperate")
+        if self.cooperation.enabled and self.remote.patrol:
+            raise ValueError("cooperation.enabled: not with remote.patrol (the peer is in-process)")
         return self
 
     def check(self, source: str) -> None:

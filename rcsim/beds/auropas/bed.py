@@ -21,6 +21,7 @@ from controllers.common.angles import wrap
 from controllers.common.roles import PatrolContext
 from controllers.epuck.waypoints import WaypointPlanner
 from controllers.perception.blobs import colour_blobs
+from controllers.ptz.cooperation import SharedView
 from controllers.ptz.detect import count_markers
 from controllers.ptz.mpc import PanTiltMPC, PanTiltMPCConfig
 from rcsim.beds.auropas.maps import PatrolMaps, calibrated, patrol_grid
@@ -42,6 +43,7 @@ log = logging.getLogger(__name__)
 RIG_XML = "ptz_camera/ptz_camera.xml"
 MARKER_RADIUS = 0.03  # m, the e-puck's top disc (models/epuck)
 PLAY_PERIOD = 0.02  # s between updates of the gears' play
+TOGETHER = 0.05  # m: two cameras heading within this of one another head for one spot
 
 
 def rig_part(truth: RigTruth) -> Part:
@@ -84,6 +86,8 @@ def patrol_spec(s: AuropasScenario) -> UserClass:
         return s.strategy
     section = {"slp": s.slp, "track": s.track}.get(s.strategy)
     params = section.model_dump(mode="json") if section is not None else {}
+    if s.cooperation.enabled:
+        params["cooperate"] = True
     return UserClass(python=SHIPPED_PATROLS[s.strategy], params=params)
 
 
@@ -141,6 +145,8 @@ class Rig:
         self.track_ref_deg: list[float] = []  # the encoders vs the MPC's reference then
         self.track_ref_cm: list[float] = []  # the image centre vs the reference's ground point
         self.reference: np.ndarray | None = None
+        self.sent: list[tuple] = []  # cooperation: (t, pan-tilt read, heading on the ground)
+        self.heading: np.ndarray | None = None  # where its window's end centres, on the ground
         self.to_path_cm: list[float] = []
         self.path_z = self.path_xy = None
         self.resolution = math.radians(s.encoder.resolution_deg)
@@ -164,6 +170,7 @@ class AuropasBed(AuropasRecording, RobotBed):
         super().__init__(scenario, recorder)
         s = scenario
         self.rigs = [Rig(spec, self, i) for i, spec in enumerate(s.rigs)]
+        self.together: list[bool] = []  # per control step: two rigs heading for one spot
         self._guidance()
         self._strategies()
         for rig in self.rigs:  # start looking at the centre of the patrol range
@@ -251,6 +258,37 @@ class AuropasBed(AuropasRecording, RobotBed):
                 xy.append((x, y))
         return np.array(zs).reshape(-1, 2), np.array(pr), np.array(xy).reshape(-1, 2)
 
+    def _peer(self, i: int):
+        """Rig i's view of the others, {rig index: (pan-tilt read, heading on the ground)}:
+        each one's newest state sent at least the link's latency ago."""
+        latency = self.scenario.cooperation.latency_s
+
+        def peer() -> dict:
+            now = self.world.data.time + 1e-9
+            out = {}
+            for j, other in enumerate(self.rigs):
+                sent = [state for t, *state in other.sent if t + latency <= now]
+                if j != i and sent:
+                    out[j] = tuple(sent[-1])
+            return out
+
+        return peer
+
+    def _shared(self, i: int):
+        """s for rig i against the others' states (`_peer`), as 1 − Π_j (1 − s_j)."""
+        m = self.maps
+        views = {
+            j: SharedView(m.coarse_B[i], m.coarse_B[j], m.coarse_importance,
+                          self.rigs[i].grid, self.rigs[j].grid)
+            for j in range(len(self.rigs)) if j != i
+        }  # fmt: skip
+
+        def shared(z, states: dict) -> float:
+            free = [1.0 - views[j](z, zj) for j, (zj, _) in states.items()]
+            return 1.0 - float(np.prod(free))
+
+        return shared
+
     def _strategies(self) -> None:
         s = self.scenario
         for i, rig in enumerate(self.rigs):
@@ -268,6 +306,8 @@ class AuropasBed(AuropasRecording, RobotBed):
                 targets=zs,
                 priorities=pr,
                 target_points=xy,
+                peer=self._peer(i) if s.cooperation.enabled else None,
+                shared=self._shared(i) if s.cooperation.enabled else None,
                 box=(s.mpc.b_pan, s.mpc.b_tilt),
                 grid=rig.grid,
                 guidance=self.xi[i],
@@ -297,6 +337,13 @@ class AuropasBed(AuropasRecording, RobotBed):
 
     def _ptz_task(self, t: float) -> None:
         """The surveillance PC: the delivered read-out, the strategy, one MPC solve."""
+        self._each_rig(t)
+        heads = [r.heading for r in self.rigs]
+        if len(heads) > 1 and all(h is not None for h in heads):  # two heading for one spot
+            gaps = [np.hypot(*(a - b)) for k, a in enumerate(heads) for b in heads[k + 1 :]]
+            self.together.append(min(gaps) < TOGETHER)
+
+    def _each_rig(self, t: float) -> None:
         for rig in self.rigs:
             rig.z = rig.reading
             rig.pc.frame(t)  # a frame of the rig's commands: their age, the failsafe
@@ -323,6 +370,10 @@ class AuropasBed(AuropasRecording, RobotBed):
             err[0] = wrap(err[0])
             rig.ref_err_deg.append(float(np.degrees(np.hypot(*err))))
             rig.reference = window[0]
+            rig.heading = rig.cam.centre_ground(*window[-1])
+            if self.scenario.cooperation.enabled:  # what it tells the others
+                rig.sent.append((t, rig.z.copy(), rig.heading))
+                del rig.sent[:-64]
             if hasattr(rig.strategy, "now"):  # a path to follow: Table 5.2's errors
                 self._score_track(rig, t)
 
@@ -451,6 +502,10 @@ class AuropasBed(AuropasRecording, RobotBed):
             **base,
             "strategy": strategy if isinstance(strategy, str) else f"user {strategy.python}",
             "cameras": cams,
+            # the share of control steps in which two cameras head for the same spot
+            "cameras_heading_together": (
+                round(float(np.mean(self.together)), 4) if self.together else None
+            ),
             "coverage_distance": {
                 k: {m: round(d, 6) for m, d in v.items()} if isinstance(v, dict) else v
                 for k, v in self.coverage_distance.items()

@@ -112,6 +112,7 @@ class PatrolMaps:
         coarse = Grid(self.ground.lo, self.ground.hi, s.grid.lp_ground)
         b_c = [cached_coverage(c, g, coarse) for c, g in rigs]
         imp_c = importance_map(coarse, imp.squares, imp.floor)
+        self.coarse_B, self.coarse_importance = b_c, imp_c  # the cameras' shared views
         # ‖Σ B_iᵀ ξ_i − α I‖∞ of both methods on the LP's grid (where the LP is optimal)
         # and on the fine grid.
         goal_c = target(b_c, imp_c)

@@ -1,0 +1,82 @@
+"""Cooperative patrolling (issue 34, part 5): the exchange keeps the link's latency; RLP
+draws a target the other camera is not heading for; SLP's shared view is a share."""
+
+import numpy as np
+import pytest
+
+from controllers.ptz.cooperation import SharedView, distinct_targets
+from rcsim.beds import build_bed
+from rcsim.config import ScenarioError, load_scenario
+
+
+def coop_bed(strategy: str, latency: float, **over):
+    s = load_scenario(f"ptz_patrol_{strategy}", {
+        "perception": False, "cooperation": {"enabled": True, "latency_s": latency}, **over,
+    })  # fmt: skip
+    return build_bed(s)
+
+
+def test_the_peer_is_what_the_other_sent_a_latency_ago():
+    bed = coop_bed("rlp", 1.0)
+    bed.run(6.0, progress=False)
+    now = bed.world.data.time
+    peer = bed.rigs[0].strategy.context.peer()
+    sent = [(t, z, h) for t, z, h in bed.rigs[1].sent if t + 1.0 <= now + 1e-9]
+    assert set(peer) == {1}
+    assert np.array_equal(peer[1][0], sent[-1][1]) and sent[-1][0] <= now - 1.0 + 1e-9
+    newer = [t for t, *_ in bed.rigs[1].sent if t > sent[-1][0]]
+    assert newer and min(newer) > now - 1.0  # the newer ones are still on their way
+    bed.close()
+    late = coop_bed("rlp", 5.0)
+    late.run(4.0, progress=False)
+    assert late.rigs[0].strategy.context.peer() == {}  # nothing has arrived yet
+    late.close()
+
+
+def test_distinct_targets_takes_out_the_others_square_and_falls_back_when_none_is_left():
+    p = np.array([1.0, 2.0, 1.0])
+    pts = np.array([[0.0, 0.0], [0.5, 0.0], [0.0, 0.5]])
+    q = distinct_targets(p, pts, np.array([0.5, 0.01]))
+    assert q == pytest.approx([0.5, 0.0, 0.5])
+    assert distinct_targets(p, pts, None) == pytest.approx(p / 4)
+    one = distinct_targets(np.array([1.0]), pts[:1], pts[0])
+    assert one == pytest.approx([1.0])  # nothing else to go to
+
+
+def test_a_view_shares_all_of_itself_and_nothing_with_a_view_far_away():
+    bed = coop_bed("slp", 0.0)
+    m, rig = bed.maps, bed.rigs[0]
+    view = SharedView(m.coarse_B[0], m.coarse_B[0], m.coarse_importance, rig.grid, rig.grid)
+    z = np.array(rig.cam.pan_tilt_for(np.array([0.0, 0.0])))
+    far = np.array(rig.cam.pan_tilt_for(np.array([0.9, 0.6])))
+    assert view(z, z) == pytest.approx(1.0)
+    assert view(z, far) == 0.0
+    cross = SharedView(m.coarse_B[0], m.coarse_B[1], m.coarse_importance, rig.grid,
+                       bed.rigs[1].grid)  # fmt: skip
+    z2 = np.array(bed.rigs[1].cam.pan_tilt_for(np.array([0.0, 0.0])))
+    assert 0.0 < cross(z, z2) <= 1.0  # both on the centre: they share some of it
+    bed.close()
+
+
+def test_cooperating_rlp_cameras_head_for_different_squares():
+    """Independent, the two cameras head for the same square now and then; cooperating,
+    never once they have each drawn a target knowing the other's (their first draws are
+    made before anything is exchanged)."""
+    shares = {}
+    for coop in (False, True):
+        s = load_scenario("ptz_patrol_rlp", {
+            "perception": False, "cooperation": {"enabled": coop, "latency_s": 0.0},
+        })  # fmt: skip
+        bed = build_bed(s)
+        r = bed.run(120.0, progress=False)
+        later = np.array(bed.together[80:])  # after 20 s
+        shares[coop] = (r["cameras_heading_together"], later.mean())
+        assert sum(rig.strategy.switches for rig in bed.rigs) > 10
+        bed.close()
+    assert shares[False][0] > 0.05 and shares[False][1] > 0.0
+    assert shares[True][1] == 0.0
+
+
+def test_cooperation_is_refused_where_it_cannot_act():
+    with pytest.raises(ScenarioError, match=r"cooperation\.enabled: only the shipped rlp and slp"):
+        load_scenario("ptz_patrol_static", {"cooperation": {"enabled": True}})
