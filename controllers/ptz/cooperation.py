@@ -43,7 +43,7 @@ class SharedView:
     def __init__(self, b_a: sp.csr_matrix, b_b: sp.csr_matrix, importance: np.ndarray,
                  grid_a: Grid, grid_b: Grid):  # fmt: skip
         w = sp.diags(np.asarray(importance, dtype=float))
-        self.shared = (b_a @ w @ b_b.T).toarray()  # (cells of a, cells of b)
+        self.shared = (b_a @ w @ b_b.T).tocsr()  # (cells of a, cells of b), sparse
         own = np.asarray(b_a @ np.asarray(importance, dtype=float)).ravel()
         self.own = np.maximum(own, 1e-12)
         self.grids = (grid_a, grid_b)
