@@ -474,6 +474,7 @@ class AuropasBed(AuropasRecording, RobotBed):
                 "pan_tilt_reference_error_deg": stats(rig.ref_err_deg),
                 "mpc_fallbacks": rig.mpc.failures,
                 "encoder_readouts_lost": rig.dropped,
+                "drawn": self._drawn(rig),  # the true rig against its calibration
                 "patrol_range_deg": {
                     "pan": [round(math.degrees(v), 3) for v in (rig.grid.lo[0], rig.grid.hi[0])],
                     "tilt": [round(math.degrees(v), 3) for v in (rig.grid.lo[1], rig.grid.hi[1])],
@@ -516,6 +517,23 @@ class AuropasBed(AuropasRecording, RobotBed):
                 else {"thesis_table_5_3": THESIS_TABLE_5_3}
             ),
         }
+
+    def _drawn(self, rig: Rig) -> dict:
+        """What this run drew for the rig (`rig_errors`): zeros on the ideal bed."""
+        true, nominal, e = rig.truth.spec, rig.spec, self.scenario.rig_errors
+        return {
+            "base_offset_m": [
+                round(float(a - b), 5) for a, b in zip(true.base, nominal.base, strict=True)
+            ],
+            "height_offset_m": round(float(true.height - nominal.height), 5),
+            "yaw_offset_deg": round(true.yaw_deg - nominal.yaw_deg, 4),
+            "lean_deg": [round(math.degrees(v), 4) for v in rig.truth.lean],
+            "tilt_zero_deg": round(math.degrees(rig.truth.tilt_zero), 4),
+            "lookup_cells": (
+                [round(n * rig.truth.refine) for n in self.scenario.grid.pan_tilt]
+                if e.lookup else None
+            ),
+        }  # fmt: skip
 
     def planner_results(self) -> dict:
         arrivals = sum(p.arrivals for p in self.planners)
