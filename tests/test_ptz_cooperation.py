@@ -43,19 +43,47 @@ def test_distinct_targets_takes_out_the_others_square_and_falls_back_when_none_i
     assert one == pytest.approx([1.0])  # nothing else to go to
 
 
-def test_a_view_shares_all_of_itself_and_nothing_with_a_view_far_away():
+def test_a_view_shares_all_of_itself_nothing_far_away_and_forgets_with_its_memory():
     bed = coop_bed("slp", 0.0)
     m, rig = bed.maps, bed.rigs[0]
-    view = SharedView(m.coarse_B[0], m.coarse_B[0], m.coarse_importance, rig.grid, rig.grid)
     z = np.array(rig.cam.pan_tilt_for(np.array([0.0, 0.0])))
     far = np.array(rig.cam.pan_tilt_for(np.array([0.9, 0.6])))
-    assert view(z, z) == pytest.approx(1.0)
-    assert view(z, far) == 0.0
+    now = SharedView(m.coarse_B[0], m.coarse_B[0], m.coarse_importance, rig.grid, rig.grid)
+    now.seen(0.0, z)
+    assert now(z) == pytest.approx(1.0) and now(far) == 0.0
+    now.seen(1.0, far)  # no memory: only the current view counts
+    assert now(z) == 0.0 and now(far) == pytest.approx(1.0)
+    lately = SharedView(m.coarse_B[0], m.coarse_B[0], m.coarse_importance, rig.grid,
+                        rig.grid, memory=5.0)  # fmt: skip
+    lately.seen(0.0, z)
+    lately.seen(5.0, far)  # z's view was seen 5 s ago: e^-1 of it counts
+    assert lately(z) == pytest.approx(np.exp(-1.0), rel=1e-6)
     cross = SharedView(m.coarse_B[0], m.coarse_B[1], m.coarse_importance, rig.grid,
                        bed.rigs[1].grid)  # fmt: skip
-    z2 = np.array(bed.rigs[1].cam.pan_tilt_for(np.array([0.0, 0.0])))
-    assert 0.0 < cross(z, z2) <= 1.0  # both on the centre: they share some of it
+    cross.seen(0.0, np.array(bed.rigs[1].cam.pan_tilt_for(np.array([0.0, 0.0]))))
+    assert 0.0 < cross(z) <= 1.0  # both on the centre: they share some of it
     bed.close()
+
+
+def test_cooperating_slp_cameras_discount_what_the_other_saw_lately():
+    """At 0.8 deg/s over 300 s the other's recent views (5 s) cut C somewhere; with a
+    memory of 0 (its current view alone) they never did on this layout (docs)."""
+    bed = coop_bed("slp", 0.1, slp={"speed_deg_s": 0.8})
+    factors = []
+    for rig in bed.rigs:
+        slp = rig.strategy.slp
+        inner = slp.discount
+
+        def recorded(x, inner=inner):
+            factors.append(inner(x))
+            return factors[-1]
+
+        slp.discount = recorded
+    bed.run(300.0, progress=False)
+    bed.close()
+    f = np.array(factors)
+    assert len(f) == 2 * 1200 and 0.0 <= f.min() and f.max() <= 1.0
+    assert np.mean(f < 1.0) > 0.01
 
 
 def test_cooperating_rlp_cameras_head_for_different_squares():

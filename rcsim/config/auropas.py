@@ -213,6 +213,9 @@ class CooperationSection(Strict):
     # Both rigs are served by one surveillance PC (§5.3.1), but a camera's programme
     # that coordinates with another over its middleware: 0.1 s, a guess (0-0.25 s)
     latency_s: Annotated[float, Field(ge=0, le=5)] = 0.1
+    # SLP: how long what another camera looked at stays discounted (s; 0: its current view
+    # only): the time an evader needs to cross a view, ~0.3 m at 6.4 cm/s
+    memory_s: Annotated[float, Field(ge=0, le=600)] = 5.0
 
 
 class AuropasRemote(RobotRemote):

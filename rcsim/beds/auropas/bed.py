@@ -275,16 +275,24 @@ class AuropasBed(AuropasRecording, RobotBed):
         return peer
 
     def _shared(self, i: int):
-        """s for rig i against the others' states (`_peer`), as 1 − Π_j (1 − s_j)."""
-        m = self.maps
+        """s for rig i: what the others hold in view or have held lately, as reported over
+        the link (each report arriving the latency after it left), 1 − Π_j (1 − s_j)."""
+        m, c = self.maps, self.scenario.cooperation
         views = {
             j: SharedView(m.coarse_B[i], m.coarse_B[j], m.coarse_importance,
-                          self.rigs[i].grid, self.rigs[j].grid)
+                          self.rigs[i].grid, self.rigs[j].grid, c.memory_s)
             for j in range(len(self.rigs)) if j != i
         }  # fmt: skip
+        heard = dict.fromkeys(views, -np.inf)  # the newest report taken in, per rig
 
         def shared(z, states: dict) -> float:
-            free = [1.0 - views[j](z, zj) for j, (zj, _) in states.items()]
+            now = self.world.data.time + 1e-9
+            for j, view in views.items():
+                for t, z_j, _ in self.rigs[j].sent:
+                    if heard[j] < t and t + c.latency_s <= now:
+                        view.seen(t, z_j)
+                        heard[j] = t
+            free = [1.0 - views[j](z) for j in states]
             return 1.0 - float(np.prod(free))
 
         return shared
