@@ -3,9 +3,12 @@
 - coverage matrices for 470² ground cells × 60 × 45 pan-tilt cells, both cameras: cold
   (≤ 30 s) and from the disk cache (≤ 1 s);
 - the pan-tilt MPC (5.5): median (≤ 1 ms) and max (≤ 10 ms) solve over an RLP patrol,
-  against the baseline of the same SOCP rebuilt from scratch every solve.
+  against the baseline of the same SOCP rebuilt from scratch every solve;
+- `--patrol`: the shipped 900-s RLP patrol as `rcsim run` makes it, recording on, under
+  `ideal` (the baseline) and `lab` (the rigs' imperfections, the robot bed's): real-time
+  factors (bar 5×) and their ratio, measured in the same run.
 
-    .venv/bin/python tools/bench_ptz.py
+    .venv/bin/python tools/bench_ptz.py [--patrol]
 """
 
 from __future__ import annotations
@@ -71,6 +74,24 @@ def mpc_bench(steps: int = 2000) -> None:
           f"solve: median {np.median(rebuilt):.3f} ms")  # fmt: skip
 
 
+def patrol_bench() -> None:
+    from bench_robot_bed import recorded_run
+
+    from rcsim.config import load_scenario
+
+    rtf = {}
+    for realism in ("ideal", "lab"):
+        scenario = load_scenario("ptz_patrol_rlp", {"realism": realism})
+        rtf[realism], mb, headline = recorded_run(scenario, scenario.duration)
+        print(f"ptz_patrol_rlp {scenario.duration:.0f} s, {realism}, recording on: real-time "
+              f"factor {rtf[realism]:.2f}x (bar 5x), recording {mb:.0f} MB; {headline}")  # fmt: skip
+    print(f"lab / ideal real-time factor: {rtf['lab'] / rtf['ideal']:.2f}")
+
+
 if __name__ == "__main__":
+    import sys
+
     coverage_bench()
     mpc_bench()
+    if "--patrol" in sys.argv[1:]:
+        patrol_bench()
