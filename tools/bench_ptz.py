@@ -83,8 +83,9 @@ def patrol_bench() -> None:
     for realism in ("ideal", "lab"):
         scenario = load_scenario("ptz_patrol_rlp", {"realism": realism})
         rtf[realism], mb, headline = recorded_run(scenario, scenario.duration)
-        print(f"ptz_patrol_rlp {scenario.duration:.0f} s, {realism}, recording on: real-time "
-              f"factor {rtf[realism]:.2f}x (bar 5x), recording {mb:.0f} MB; {headline}")  # fmt: skip
+        print(f"ptz_patrol_rlp {scenario.duration:.0f} s, {realism}, recording on: "
+              f"real-time factor {rtf[realism]:.2f}x (bar 5x), recording {mb:.0f} MB; "
+              f"{headline}")  # fmt: skip
     print(f"lab / ideal real-time factor: {rtf['lab'] / rtf['ideal']:.2f}")
 
 
