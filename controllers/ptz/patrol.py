@@ -105,7 +105,6 @@ class RLP:
             raise ValueError("RLP: priorities must be non-negative, not all zero")
         self.targets = np.asarray(targets, dtype=float)
         self.p = p / p.sum()
-        self.cdf = np.cumsum(self.p)
         self.box = np.radians(box)  # (b_φ, b_ψ), given in degrees
         self.rng = rng
         self.horizon = horizon
@@ -114,9 +113,13 @@ class RLP:
         self.switches = 0
         self.visits: list[int] = [self.index]
 
+    def _law(self) -> np.ndarray:
+        """The targets' law for the next draw (a cooperating camera's conditions it)."""
+        return self.p
+
     def _draw(self) -> int:
         """z_m = F⁻¹(U), U uniform on [0, 1] (inverse-transform sampling)."""
-        cdf = np.cumsum(self._law()) if hasattr(self, "_law") else self.cdf
+        cdf = np.cumsum(self._law())
         return int(min(np.searchsorted(cdf, self.rng.random(), side="right"), len(cdf) - 1))
 
     def references(self, plan_z: np.ndarray | None) -> np.ndarray:
@@ -281,9 +284,9 @@ class RLPPatrol(RLP):
         super().__init__(context.targets, context.priorities, context.horizon, context.box, rng)
 
     def _law(self) -> np.ndarray:
-        if not self.cooperate:
-            return self.p
         p = self.p
+        if not self.cooperate:
+            return p
         for _, heading in self.context.peer().values():
             p = distinct_targets(p, self.context.target_points, heading)
         return p
