@@ -91,18 +91,21 @@ def test_cooperating_rlp_cameras_head_for_different_squares():
     never once they have each drawn a target knowing the other's (their first draws are
     made before anything is exchanged)."""
     shares = {}
-    for coop in (False, True):
+    for realism, seed, coop in [("ideal", 0, False), ("ideal", 0, True), ("lab", 2, True)]:
         s = load_scenario("ptz_patrol_rlp", {
-            "perception": False, "cooperation": {"enabled": coop, "latency_s": 0.0},
+            "perception": False, "realism": realism, "seed": seed,
+            "cooperation": {"enabled": coop, "latency_s": 0.1},
         })  # fmt: skip
         bed = build_bed(s)
         r = bed.run(120.0, progress=False)
         later = np.array(bed.together[80:])  # after 20 s
-        shares[coop] = (r["cameras_heading_together"], later.mean())
+        shares[realism, coop] = (r["cameras_heading_together"], later.mean())
         assert sum(rig.strategy.switches for rig in bed.rigs) > 10
         bed.close()
-    assert shares[False][0] > 0.05 and shares[False][1] > 0.0
-    assert shares[True][1] == 0.0
+    assert shares["ideal", False][0] > 0.05 and shares["ideal", False][1] > 0.0
+    # Under lab (the look-up's quantised aims, the PC's compute time) as well: two draws
+    # made at once are resolved by the tie-break once heard of.
+    assert shares["ideal", True][1] == 0.0 and shares["lab", True][1] == 0.0
 
 
 def test_cooperation_is_refused_where_it_cannot_act():

@@ -147,3 +147,36 @@ def test_the_thesis_set_point_feed_trails_by_the_switching_box():
     assert t["to_path_cm"]["max"] < 1.0
     feed = bed.rigs[1].strategy.feed
     assert feed.switches > 100  # the path's points, one after another
+
+
+USER_TRACK = '''
+from controllers.ptz.patrol import TrackPath, ground_path
+
+
+class MyTrack:
+    """A user's tracking check: references and now(), no path or done of its own."""
+
+    def __init__(self, config, context):
+        path = ground_path("straight", 0.03)
+        self.feed = TrackPath(path, context.pan_tilt_for, context.period, context.horizon)
+
+    def references(self, plan_z=None):
+        return self.feed.references(plan_z)
+
+    def now(self):
+        return self.feed.now()
+'''
+
+
+def test_a_users_strategy_with_now_is_scored_as_the_docs_say(tmp_path):
+    """docs/controllers.md: the bed scores Table 5.2's errors for a strategy with a
+    `now()`; one without the shipped feed's `path` and `done` still is."""
+    (tmp_path / "my_track.py").write_text(USER_TRACK)
+    strategy = {"python": f"{tmp_path / 'my_track.py'}:MyTrack"}
+    bed = bed_with({"strategy": strategy, "track": None}, scenario="ptz_patrol_rlp")
+    s = bed.run(20.0, progress=False)
+    bed.close()
+    t = s["cameras"]["cam2"]["tracking"]
+    assert s["status"] == "completed" and t["feed"] is None
+    assert t["pan_tilt_error_deg"]["n"] > 40 and t["pan_tilt_error_deg"]["mean"] < 0.3
+    assert t["to_path_deg"]["n"] == 0  # no shipped path to measure against

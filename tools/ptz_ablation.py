@@ -40,17 +40,6 @@ GROUPS = [
     ("backlash", [("rig_errors", "backlash_deg")]),
     ("encoder jitter, drops", [("encoder", "latency_jitter"), ("encoder", "drop_probability")]),
 ]  # fmt: skip
-IDEAL = {  # the ideal values of the same keys (the schema's defaults)
-    ("rig_errors", "lookup"): False,
-    ("rig_errors", "lookup_refine"): [1.0, 1.0],
-    ("rig_errors", "base_std_m"): 0.0,
-    ("rig_errors", "yaw_std_deg"): 0.0,
-    ("rig_errors", "level_std_deg"): 0.0,
-    ("rig_errors", "tilt_zero_std_deg"): 0.0,
-    ("rig_errors", "backlash_deg"): [0.0, 0.0],
-    ("encoder", "latency_jitter"): 0.0,
-    ("encoder", "drop_probability"): 0.0,
-}
 THESIS = {  # Table 5.2, camera 2: mean / max, deg and cm
     "straight": (0.57, 0.66, 5.6, 7.4),
     "curved": (0.54, 0.72, 7.2, 12.9),
@@ -58,12 +47,20 @@ THESIS = {  # Table 5.2, camera 2: mean / max, deg and cm
 }
 
 
+def ideal(section: str, key: str):
+    """A key's ideal value: the schema's default (rcsim/config/auropas.py)."""
+    from rcsim.config.auropas import AuropasScenario
+
+    value = getattr(AuropasScenario.model_fields[section].default, key)
+    return list(value) if isinstance(value, tuple) else value
+
+
 def fragment(keys, lab: bool) -> dict:
     """The keys at their lab (profile) or ideal values, as a scenario fragment."""
     profile = yaml.safe_load((scenarios_dir() / "profiles" / "auropas_lab.yaml").read_text())
     out: dict = {}
     for section, key in keys:
-        value = profile[section][key] if lab else IDEAL[(section, key)]
+        value = profile[section][key] if lab else ideal(section, key)
         out.setdefault(section, {})[key] = value
     return out
 

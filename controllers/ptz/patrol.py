@@ -261,6 +261,9 @@ class SLPPatrol:
         return self.table[rows]
 
 
+SAME_SQUARE = 0.05  # m: a heading this near a square's centre heads for that square
+
+
 @dataclass(frozen=True)
 class RLPConfig:
     """`cooperate`: the next target drawn with the other cameras' current ones taken out
@@ -283,12 +286,31 @@ class RLPPatrol(RLP):
         rng = np.random.default_rng([context.seed, 200 + context.index])
         super().__init__(context.targets, context.priorities, context.horizon, context.box, rng)
 
+    def references(self, plan_z: np.ndarray | None) -> np.ndarray:
+        """Cooperating: two cameras that drew at once, each before it heard of the other's
+        draw, may head for one square; once that is heard of, the one of the higher index
+        draws again (a tie-break by index), then Alg. 5.2 as alone."""
+        if self.cooperate and self._conflict():
+            self.index = self._draw()
+            self.switches += 1
+            self.visits.append(self.index)
+            self.window[:] = self.targets[self.index]
+        return super().references(plan_z)
+
+    def _conflict(self) -> bool:
+        mine = np.asarray(self.context.target_points)[self.index]
+        return any(
+            j < self.context.index and heading is not None
+            and np.hypot(*(np.asarray(heading) - mine)) <= SAME_SQUARE
+            for j, (_, heading) in self.context.peer().items()
+        )  # fmt: skip
+
     def _law(self) -> np.ndarray:
         p = self.p
         if not self.cooperate:
             return p
         for _, heading in self.context.peer().values():
-            p = distinct_targets(p, self.context.target_points, heading)
+            p = distinct_targets(p, self.context.target_points, heading, SAME_SQUARE)
         return p
 
 

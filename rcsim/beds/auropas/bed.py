@@ -378,7 +378,7 @@ class AuropasBed(AuropasRecording, RobotBed):
             err[0] = wrap(err[0])
             rig.ref_err_deg.append(float(np.degrees(np.hypot(*err))))
             rig.reference = window[0]
-            rig.heading = rig.cam.centre_ground(*window[-1])
+            rig.heading = self._heading(rig, window[-1])
             if self.scenario.cooperation.enabled:  # what it tells the others
                 rig.sent.append((t, rig.z.copy(), rig.heading))
                 del rig.sent[:-64]
@@ -395,25 +395,40 @@ class AuropasBed(AuropasRecording, RobotBed):
         for rig in self.rigs:
             self._command(rig, t)
 
+    def _heading(self, rig: Rig, z: np.ndarray) -> np.ndarray | None:
+        """Where a rig's window ends, on the ground: the centre of the importance square
+        that holds that point (a pan-tilt through the look-up table misses its square's
+        centre by up to half a cell), else the point itself."""
+        g = rig.cam.centre_ground(*z)
+        if g is None:
+            return None
+        sq = np.array(self.scenario.importance.squares).reshape(-1, 4)
+        inside = np.all(np.abs(sq[:, :2] - g) <= sq[:, 2:3], axis=1)
+        if not inside.any():
+            return g
+        near = np.flatnonzero(inside)[np.argmin(np.hypot(*(sq[inside, :2] - g).T))]
+        return sq[near, :2].copy()
+
     def _score_track(self, rig: Rig, t: float) -> None:
         """Table 5.2's errors, once the path has begun and until its end (or, fed as set
         points, its last set point reached): where the path's clock says (a window feed),
         the encoders against the pan-tilt that centres the path's point now (deg) and the
         true image centre's ground point against it (cm, the thesis' laser pointer); for
         every feed, each one's distance to the path (deg in pan-tilt, cm on the ground)."""
-        if rig.strategy.done:
+        if getattr(rig.strategy, "done", False):
             return
         rig.track_ref_deg.append(rig.ref_err_deg[-1])
-        if rig.path_z is None:  # the path densely, and the pan-tilts that centre it
-            path = rig.strategy.path
-            ts = np.arange(path.start, path.duration + 1e-9, 0.002 / path.speed)
-            rig.path_xy = np.array([path(v) for v in ts])
-            rig.path_z = np.array([rig.cam.pan_tilt_for(p) for p in rig.path_xy])
         d, cid = self.world.data, rig.cam_id
         pos, view = d.cam_xpos[cid], -d.cam_xmat[cid].reshape(3, 3)[:, 2]
         hit = pos[:2] - pos[2] / view[2] * view[:2]
-        rig.to_path_deg.append(float(np.degrees(polyline_distance(rig.z, rig.path_z))))
-        rig.to_path_cm.append(float(100 * polyline_distance(hit, rig.path_xy)))
+        path = getattr(rig.strategy, "path", None)  # a shipped path: its distance to it
+        if rig.path_z is None and hasattr(path, "speed"):  # densely, and its pan-tilts
+            ts = np.arange(path.start, path.duration + 1e-9, 0.002 / path.speed)
+            rig.path_xy = np.array([path(v) for v in ts])
+            rig.path_z = np.array([rig.cam.pan_tilt_for(p) for p in rig.path_xy])
+        if rig.path_z is not None:
+            rig.to_path_deg.append(float(np.degrees(polyline_distance(rig.z, rig.path_z))))
+            rig.to_path_cm.append(float(100 * polyline_distance(hit, rig.path_xy)))
         aimed = rig.cam.centre_ground(*rig.reference)  # where the reference centres
         if aimed is not None:
             rig.track_ref_cm.append(float(100 * np.hypot(*(hit - aimed))))
@@ -490,7 +505,7 @@ class AuropasBed(AuropasRecording, RobotBed):
             }
             if hasattr(rig.strategy, "switches"):
                 cams[rig.name]["rlp_switches"] = rig.strategy.switches
-            if rig.to_path_deg:
+            if rig.track_ref_deg:
                 cams[rig.name]["tracking"] = {
                     "about": "after the first 5 s, until the path's end: encoders vs the "
                     "pan-tilt that centres the path's point on its clock (deg; a window "
@@ -498,7 +513,7 @@ class AuropasBed(AuropasRecording, RobotBed):
                     "distance to the path (to_path_*); the encoders vs the reference the "
                     "MPC was given (reference_deg: for set points, the current one) and "
                     "the image centre vs the ground point it centres (reference_cm)",
-                    "feed": self.scenario.track.feed,
+                    "feed": self.scenario.track.feed if self.scenario.track else None,
                     "pan_tilt_error_deg": stats(rig.track_deg[20:]),
                     "ground_error_cm": stats(rig.track_cm[20:]),
                     "to_path_deg": stats(rig.to_path_deg[20:]),
